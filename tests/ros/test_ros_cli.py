@@ -41,13 +41,21 @@ def test_bad_sim_speed_is_one_error_line(capsys: pytest.CaptureFixture[str]) -> 
     assert err[0].startswith("error: speed must lie in (0, 20]")
 
 
+@pytest.mark.parametrize(
+    ("param", "words"),
+    [
+        ("follower.max_linear_mps:=fast", ("follower.max_linear_mps",)),
+        ("detector.hue_ranges:=[0, 8, 168]", ("detector.hue_ranges", "groups of 2")),
+    ],
+)
 def test_bad_parameter_type_is_one_error_line(
-    capsys: pytest.CaptureFixture[str], ros_env: dict[str, str]
+    capsys: pytest.CaptureFixture[str], ros_env: dict[str, str], param: str, words: tuple[str, ...]
 ) -> None:
-    assert main(["ros", "teach", "-p", "follower.max_linear_mps:=fast"]) == 2
+    assert main(["ros", "teach", "-p", param]) == 2
     err = [line for line in capsys.readouterr().err.splitlines() if line.startswith("error:")]
     assert len(err) == 1
-    assert "follower.max_linear_mps" in err[0]
+    for word in words:
+        assert word in err[0]
 
 
 def test_bad_config_value_is_one_error_line(

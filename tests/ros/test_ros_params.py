@@ -1,11 +1,10 @@
-"""The generic config <-> ROS parameter mapping, plain and on a real rclpy node."""
+"""The config <-> ROS parameter adapter on a real rclpy node (the walk itself is tested in
+tests/test_configtree.py)."""
 
 from __future__ import annotations
 
-import enum
 import math
 from collections.abc import Iterator
-from dataclasses import dataclass, field
 from typing import Any
 
 import pytest
@@ -14,113 +13,23 @@ from rclpy.context import Context
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from virtual_borders.control import FollowerConfig
+from tests.config_cases import Outer
+from virtual_borders import configtree, ros
 from virtual_borders.detection.camera import CameraMount
+from virtual_borders.detection.config import DetectorConfig
 from virtual_borders.errors import ConfigError
-from virtual_borders.interaction.events import BlinkCodeConfig
-from virtual_borders.ros.params import (
-    declare_config,
-    flatten_config,
-    read_config,
-    rebuild_config,
-)
+from virtual_borders.ros import params
+from virtual_borders.ros.params import declare_config, flatten_config, read_config
+from virtual_borders.teaching import TeachingConfig
 
 pytestmark = pytest.mark.ros
 
 
-class Colour(enum.Enum):
-    RED = "red"
-    BLUE = "blue"
-
-
-@dataclass(frozen=True)
-class Inner:
-    gain_per_s: float = 1.5
-    window_px: int = 7
-    sizes_px: tuple[int, ...] = (3, 5)
-    weights: tuple[float, ...] = ()
-    limit_m: float | None = None
-
-    def __post_init__(self) -> None:
-        if self.window_px <= 0:
-            raise ConfigError("window_px must be positive")
-
-
-@dataclass(frozen=True)
-class Outer:
-    inner: Inner = field(default_factory=Inner)
-    follower: FollowerConfig = field(default_factory=FollowerConfig)
-    blink: BlinkCodeConfig = field(default_factory=BlinkCodeConfig)
-    colour: Colour = Colour.RED
-    name: str = "robot"
-    enabled: bool = True
-    timeout_s: float = 1  # an int default for a float field stays a float parameter
-
-
-def test_flatten_names_every_leaf_with_dots() -> None:
-    specs = {s.name: s for s in flatten_config(Outer())}
-    assert specs["inner.gain_per_s"].value == 1.5
-    assert specs["inner.sizes_px"].value == [3, 5]
-    assert specs["inner.limit_m"].optional
-    assert specs["follower.max_linear_mps"].value == 0.25
-    assert specs["blink.next_pulses"].value == 2
-    assert specs["colour"].value == "red"
-    assert isinstance(specs["timeout_s"].value, float)
-    assert len([n for n in specs if n.startswith("follower.")]) == len(
-        FollowerConfig.__dataclass_fields__
-    )
-
-
-def test_flatten_skips_non_init_fields_and_prefixes() -> None:
-    names = [s.name for s in flatten_config(CameraMount(), "mount.")]
-    assert names == [
-        "mount.x_m",
-        "mount.y_m",
-        "mount.z_m",
-        "mount.roll_rad",
-        "mount.pitch_rad",
-        "mount.yaw_rad",
-    ]
-
-
-def test_rebuild_replaces_only_named_leaves() -> None:
-    base = Outer()
-    cfg = rebuild_config(
-        base,
-        {
-            "follower.max_linear_mps": 0.1,
-            "inner.sizes_px": [1, 2, 3],
-            "inner.limit_m": 2.0,
-            "colour": "blue",
-            "timeout_s": 3,
-            "unknown.name": 5,
-        },
-    )
-    assert cfg.follower.max_linear_mps == 0.1
-    assert cfg.follower.stop_distance_m == FollowerConfig().stop_distance_m
-    assert cfg.inner.sizes_px == (1, 2, 3)
-    assert cfg.inner.limit_m == 2.0
-    assert cfg.colour is Colour.BLUE
-    assert cfg.timeout_s == 3.0
-    assert cfg.blink is base.blink  # untouched groups are not rebuilt
-    assert rebuild_config(base, {}) is base
-
-
-@pytest.mark.parametrize(
-    ("values", "match"),
-    [
-        ({"inner.gain_per_s": "fast"}, "inner.gain_per_s"),
-        ({"enabled": 1}, "enabled"),
-        ({"inner.window_px": True}, "inner.window_px"),
-        ({"inner.window_px": 0}, "window_px must be positive"),
-        ({"blink.previous_pulses": 2}, "different pulse counts"),
-        ({"colour": "green"}, "colour"),
-        ({"name": None}, "must be set"),
-    ],
-)
-def test_bad_values_raise_config_error(values: dict[str, object], match: str) -> None:
-    with pytest.raises(ConfigError, match=match):
-        rebuild_config(Outer(), values)
+def test_the_walk_is_re_exported_for_existing_callers() -> None:
+    assert params.flatten_config is configtree.flatten_config
+    assert params.rebuild_config is configtree.rebuild_config
+    assert params.ParamSpec is configtree.ParamSpec
+    assert ros.flatten_config is configtree.flatten_config
 
 
 @pytest.fixture
@@ -152,5 +61,60 @@ def test_declare_and_read_on_a_node(context: Context) -> None:
         assert mount.pitch_rad == pytest.approx(CameraMount().pitch_rad)
         assert math.isclose(mount.translation[2], 0.9)
         assert len(specs) == len(flatten_config(Outer()))
+    finally:
+        node.destroy_node()
+
+
+def _node(context: Context, name: str, **overrides: Any) -> Node:
+    parameters = [Parameter(k, value=v) for k, v in overrides.items()]
+    return Node(name, context=context, parameter_overrides=parameters)
+
+
+def test_grouped_tuples_are_flat_arrays_on_a_node(context: Context) -> None:
+    node = _node(context, "grouped_test", **{"inner.corners_m": [0.0, 1.0, 2.0]})
+    try:
+        declare_config(node, Outer())
+        ranges = node.get_parameter("inner.ranges")
+        assert ranges.type_ == Parameter.Type.INTEGER_ARRAY
+        assert list(ranges.value) == [1, 2, 5, 9]
+        assert node.get_parameter("inner.offset_m").type_ == Parameter.Type.DOUBLE_ARRAY
+        cfg = read_config(node, Outer())
+        assert cfg.inner.ranges == ((1, 2), (5, 9))
+        assert cfg.inner.corners_m == ((0.0, 1.0, 2.0),)
+    finally:
+        node.destroy_node()
+
+
+def test_hue_ranges_default_is_the_red_pairs_flattened(context: Context) -> None:
+    node = _node(context, "hue_default_test")
+    try:
+        declare_config(node, TeachingConfig())
+        hues = node.get_parameter("detector.hue_ranges")
+        assert hues.type_ == Parameter.Type.INTEGER_ARRAY
+        assert list(hues.value) == [0, 8, 168, 179]
+        assert read_config(node, TeachingConfig()) == TeachingConfig()
+    finally:
+        node.destroy_node()
+
+
+def test_green_pointer_hues_on_a_node(context: Context) -> None:
+    node = _node(context, "hue_green_test", **{"detector.hue_ranges": [45, 85]})
+    try:
+        default = TeachingConfig()
+        declare_config(node, default)
+        cfg = read_config(node, default)
+        assert cfg.detector.hue_ranges == ((45, 85),)
+        assert cfg.detector == DetectorConfig.green()
+        assert cfg.follower is default.follower  # only the detector changed
+    finally:
+        node.destroy_node()
+
+
+def test_hue_ranges_of_odd_length_name_the_parameter(context: Context) -> None:
+    node = _node(context, "hue_odd_test", **{"detector.hue_ranges": [0, 8, 168]})
+    try:
+        declare_config(node, TeachingConfig())
+        with pytest.raises(ConfigError, match=r"parameter detector.hue_ranges = \[0, 8, 168\]"):
+            read_config(node, TeachingConfig())
     finally:
         node.destroy_node()

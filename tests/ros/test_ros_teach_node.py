@@ -19,6 +19,7 @@ from std_srvs.srv import Trigger
 
 from virtual_borders.borders import Border, BorderKind, load_borders, save_borders
 from virtual_borders.detection.camera import kinect_camera_info
+from virtual_borders.detection.config import DetectorConfig
 from virtual_borders.frames import Pose2D
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
@@ -135,6 +136,18 @@ def test_borders_file_is_loaded_and_saved_at_every_change(graph: Graph, tmp_path
     assert graph.spin_until(lambda: int(np.count_nonzero(_cells(probe.masks[-1]))) == 0)
     assert load_borders(path) == []
     assert not probe.call("undo").success
+
+
+def test_pointer_colour_is_the_hue_ranges_parameter(graph: Graph) -> None:
+    probe = Probe(graph)
+    node = _teach(graph, **{"detector.hue_ranges": [45, 85]})
+    hues = node.get_parameter("detector.hue_ranges")
+    assert hues.type_ == Parameter.Type.INTEGER_ARRAY
+    assert list(hues.value) == [45, 85]
+    assert node.teaching.detector == DetectorConfig.green()
+    probe.map.publish(conv.grid_to_msg(_room()))
+    assert graph.spin_until(lambda: node.session is not None)
+    assert node.session.config.detector.hue_ranges == ((45, 85),)
 
 
 def test_services_move_the_state_machine(graph: Graph) -> None:

@@ -140,7 +140,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "camera/depth/image_raw, camera/color/camera_info, pose and map, drives cmd_vel, "
             "and publishes virtual_borders/map and keepout_filter_mask for Nav2. Buttons are "
             "the services ~/next, ~/previous, ~/undo. Every core setting is a ROS parameter "
-            "(e.g. follower.max_linear_mps, detector.*, mount.z_m)."
+            "(e.g. follower.max_linear_mps, detector.*, mount.z_m); the pointer colour is "
+            "detector.hue_ranges, (low, high) hue pairs one after another: "
+            "-p 'detector.hue_ranges:=[45, 85]' for a green pointer."
         ),
         epilog=_ROS_EPILOG,
     )

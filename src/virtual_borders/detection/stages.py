@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import cast
+from typing import Protocol, cast
 
 import cv2
 import numpy as np
@@ -28,6 +28,7 @@ from virtual_borders.detection.config import DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import pixel_to_optical, spot_depth_m
 
 __all__ = [
+    "BlobStages",
     "Geometry",
     "HsvBox",
     "StageMasks",
@@ -35,14 +36,13 @@ __all__ = [
     "colour_masks",
     "compute_stages",
     "core_box",
+    "depth_filter",
     "evaluate_blob",
-    "evaluate_blobs",
     "rank",
     "stages_from_hsv",
 ]
 
 Mask = npt.NDArray[np.uint8]
-_RADIUS_PX = 3  # the first window of spot_depth_m (its default radius_px)
 
 
 @dataclass(frozen=True, eq=False)
@@ -55,6 +55,19 @@ class StageMasks:
     core: Mask  # saturated white pixels
     bright: Mask  # locally bright
     combined: Mask  # (colour | core) & bright
+
+
+class BlobStages(Protocol):
+    """What the blob filters read of the pixel stages (the same pixels, 0 / 255 masks)."""
+
+    @property
+    def value(self) -> Mask: ...  # V channel
+
+    @property
+    def contrast(self) -> Mask: ...  # V - local mean, saturated at 0
+
+    @property
+    def colour(self) -> Mask: ...  # true colour pixels
 
 
 @dataclass(frozen=True, eq=False)
@@ -138,13 +151,13 @@ def _moment_axes(m: dict[str, float]) -> tuple[float, float]:
     b = m["mu02"] / area + 1.0 / 12.0
     c = m["mu11"] / area
     mid = 0.5 * (a + b)
-    half = math.sqrt(max(0.0, 0.25 * (a - b) ** 2 + c * c))
+    half = math.sqrt(max(0.0, 0.25 * ((a - b) * (a - b)) + c * c))
     return mid + half, max(mid - half, 1e-12)
 
 
 def evaluate_blob(
     blob: Mask,
-    stages: StageMasks,
+    stages: BlobStages,
     blob_xy: tuple[int, int],
     crop_xy: tuple[int, int],
     *,
@@ -188,181 +201,6 @@ def evaluate_blob(
     return _metric_filter(pixel, 4.0 * math.sqrt(major), config, geometry)
 
 
-def evaluate_blobs(
-    stages: StageMasks,
-    labels: npt.NDArray[np.int32],
-    stats: npt.NDArray[np.int32],
-    ok: npt.NDArray[np.bool_],
-    crop_xy: tuple[int, int],
-    *,
-    config: DetectorConfig,
-    geometry: Geometry,
-) -> list[SpotDetection]:
-    """:func:`evaluate_blob` on every label with ``ok`` (labels and stats of
-    ``connectedComponentsWithStats`` over ``stages.combined``), the pixel filters vectorised
-    over all blobs at once; bit-identical results, in label order.
-
-    The moments are exact integer sums relative to each blob's bounding box (as cv2.moments
-    of the blob's crop gives them), and the central moments follow OpenCV's formula.
-    """
-    points = cv2.findNonZero(stages.combined)
-    if points is None:
-        return []
-    xy = np.asarray(points).reshape(-1, 2)
-    xs, ys = xy[:, 0], xy[:, 1]
-    lab = labels[ys, xs]
-    keep = ok[lab]
-    ys, xs, lab = ys[keep], xs[keep], lab[keep]
-    n = len(stats)
-    left, top = stats[:, cv2.CC_STAT_LEFT], stats[:, cv2.CC_STAT_TOP]
-    dx = (xs - left[lab]).astype(np.int64)
-    dy = (ys - top[lab]).astype(np.int64)
-
-    def total(weights: npt.NDArray[np.int64] | None) -> npt.NDArray[np.float64]:
-        return np.bincount(lab, weights, minlength=n).astype(np.float64)
-
-    c = stages.contrast[ys, xs].astype(np.int64)
-    m = {
-        "m00": total(None),
-        "m10": total(dx),
-        "m01": total(dy),
-        "m20": total(dx * dx),
-        "m11": total(dx * dy),
-        "m02": total(dy * dy),
-        "colour": total((stages.colour[ys, xs] != 0).astype(np.int64)),
-        "w00": total(c),
-        "w10": total(c * dx),
-        "w01": total(c * dy),
-    }
-    idx = np.flatnonzero(ok & (m["m00"] > 0))
-    idx = idx[_pixel_pass(idx, m, config)]
-    cu, cv = m["w10"][idx] / m["w00"][idx], m["w01"][idx] / m["w00"][idx]
-    idx, value, u, v = _centres(
-        labels, stages.value, stats, idx, centre=(cu, cv), crop_xy=crop_xy, config=config
-    )
-    depths = _spot_depths_m(geometry, u, v)
-    found: list[SpotDetection] = []
-    for k, label in enumerate(idx.tolist()):
-        area = float(m["m00"][label])
-        major, minor = _moment_axes(
-            {
-                "m00": area,
-                "mu20": _mu(m, "m20", "m10", "m10", label),
-                "mu02": _mu(m, "m02", "m01", "m01", label),
-                "mu11": _mu(m, "m11", "m10", "m01", label),
-            }
-        )
-        fill = min(1.0, area / (4.0 * math.pi * math.sqrt(major * minor)))
-        circularity = math.sqrt(minor / major) * fill
-        if circularity < config.min_circularity:
-            continue
-        pixel = SpotDetection(float(u[k]), float(v[k]), int(value[k]), area, circularity)
-        result = _depth_filter(pixel, 4.0 * math.sqrt(major), config, geometry, depths[k])
-        if result is not None:
-            found.append(result)
-    return found
-
-
-def _centres(
-    labels: npt.NDArray[np.int32],
-    value: Mask,
-    stats: npt.NDArray[np.int32],
-    idx: npt.NDArray[np.intp],
-    *,
-    centre: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64]],
-    crop_xy: tuple[int, int],
-    config: DetectorConfig,
-) -> tuple[
-    npt.NDArray[np.intp], npt.NDArray[np.int64], npt.NDArray[np.float64], npt.NDArray[np.float64]
-]:
-    """The labels whose weighted centre (``cu``, ``cv``: relative to the bounding box) lies on
-    the blob with V >= ``min_value`` there; with that V and the centre in frame pixels."""
-    cu, cv = centre
-    iu = np.floor(cu + 0.5).astype(np.int64)
-    iv = np.floor(cv + 0.5).astype(np.int64)
-    left = stats[idx, cv2.CC_STAT_LEFT].astype(np.int64)
-    top = stats[idx, cv2.CC_STAT_TOP].astype(np.int64)
-    inside = (
-        (iu >= 0)
-        & (iu < stats[idx, cv2.CC_STAT_WIDTH])
-        & (iv >= 0)
-        & (iv < stats[idx, cv2.CC_STAT_HEIGHT])
-    )
-    py, px = np.where(inside, top + iv, 0), np.where(inside, left + iu, 0)
-    on = inside & (labels[py, px] == idx)
-    v_at = np.where(on, value[py, px], 0).astype(np.int64)
-    keep = v_at >= config.min_value
-    # integer offsets first: the same blob gives bit-identical floats from any crop
-    ox = (left + crop_xy[0]).astype(np.float64)
-    oy = (top + crop_xy[1]).astype(np.float64)
-    return idx[keep], v_at[keep], (cu + ox)[keep], (cv + oy)[keep]
-
-
-def _spot_depths_m(
-    geometry: Geometry, u: npt.NDArray[np.float64], v: npt.NDArray[np.float64]
-) -> list[float | None]:
-    """:func:`~virtual_borders.detection.depth.spot_depth_m` at every (u, v), vectorised for
-    the usual case (>= 3 valid depths in the first 7 x 7 window); all None without depth."""
-    depth = geometry.depth
-    if depth is None or geometry.camera_info is None or len(u) == 0:
-        return [None] * len(u)
-    h, w = depth.shape
-    off = np.arange(-_RADIUS_PX, _RADIUS_PX + 1)
-    xx = np.floor(u + 0.5).astype(np.int64)[:, None, None] + off[None, None, :]
-    yy = np.floor(v + 0.5).astype(np.int64)[:, None, None] + off[None, :, None]
-    inside = ((xx >= 0) & (xx < w) & (yy >= 0) & (yy < h)).reshape(len(u), -1)
-    z = depth[np.clip(yy, 0, h - 1), np.clip(xx, 0, w - 1)].astype(np.float64)
-    z = z.reshape(len(u), -1)
-    if depth.dtype == np.uint16:
-        z *= 0.001
-    with np.errstate(invalid="ignore"):
-        valid = inside & (z >= 0.1) & (z <= 10.0)
-    z[~valid] = np.nan
-    z.sort(axis=1)  # NaN last
-    n = valid.sum(axis=1)
-    rows = np.arange(len(u))
-    median = (z[rows, np.maximum(n - 1, 0) // 2] + z[rows, n // 2]) / 2.0
-    return [
-        float(median[k]) if n[k] >= 3 else spot_depth_m(depth, float(u[k]), float(v[k]))
-        for k in range(len(u))
-    ]
-
-
-def _mu(
-    m: dict[str, npt.NDArray[np.float64]], raw: str, first: str, other: str, label: int
-) -> float:
-    """OpenCV's central moment: raw - first * (other / m00), with other / m00 as m * (1/m00)."""
-    centre = float(m[other][label]) * (1.0 / float(m["m00"][label]))
-    return float(m[raw][label]) - float(m[first][label]) * centre
-
-
-def _pixel_pass(
-    idx: npt.NDArray[np.intp], m: dict[str, npt.NDArray[np.float64]], config: DetectorConfig
-) -> npt.NDArray[np.bool_]:
-    """(len(idx),) True where the area, colour share and weight filters pass and the
-    circularity may pass (the same float operations as :func:`evaluate_blob`, elementwise)."""
-    area, m10, m01 = m["m00"][idx], m["m10"][idx], m["m01"][idx]
-    inv = 1.0 / area
-    cx, cy = m10 * inv, m01 * inv
-    a = (m["m20"][idx] - m10 * cx) / area + 1.0 / 12.0
-    b = (m["m02"][idx] - m01 * cy) / area + 1.0 / 12.0
-    cc = (m["m11"][idx] - m10 * cy) / area
-    mid = 0.5 * (a + b)
-    half = np.sqrt(np.maximum(0.0, 0.25 * (a - b) ** 2 + cc * cc))
-    major, minor = mid + half, np.maximum(mid - half, 1e-12)
-    fill = np.minimum(1.0, area / (4.0 * math.pi * np.sqrt(major * minor)))
-    circularity = np.sqrt(minor / major) * fill
-    passed: npt.NDArray[np.bool_] = (
-        (area >= config.min_area_px)
-        & (area <= config.max_area_px)
-        & ~(m["colour"][idx] < config.min_colour_fraction * area)
-        # a margin for rounding (numpy's square vs math's pow): the exact test follows
-        & ~(circularity < config.min_circularity * (1.0 - 1e-9))
-        & (m["w00"][idx] > 0)
-    )
-    return passed
-
-
 def _metric_filter(
     det: SpotDetection, major_axis_px: float, config: DetectorConfig, geometry: Geometry
 ) -> SpotDetection | None:
@@ -370,12 +208,12 @@ def _metric_filter(
     info = geometry.camera_info
     if geometry.depth is None or info is None:
         return det
-    return _depth_filter(
+    return depth_filter(
         det, major_axis_px, config, geometry, spot_depth_m(geometry.depth, det.u, det.v)
     )
 
 
-def _depth_filter(
+def depth_filter(
     det: SpotDetection,
     major_axis_px: float,
     config: DetectorConfig,

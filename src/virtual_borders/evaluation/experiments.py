@@ -9,14 +9,13 @@ same seed gives the same numbers whatever ``jobs`` is.
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
+from virtual_borders.configtree import find_leaf, rebuild_config
 from virtual_borders.errors import ConfigError
 from virtual_borders.evaluation.runs import RunResult, RunSpec, run_once, with_run
 from virtual_borders.sim import PersonProfile, load_scenario, scenario_names
@@ -92,32 +91,20 @@ def multi_user_specs(users: int = 15, seed: int = 0, scenario: str = "carpet") -
 
 
 def set_parameter(spec: RunSpec, path: str, value: float) -> RunSpec:
-    """A copy of ``spec`` with the dotted field ``path`` (or a SWEEP_ALIASES name) set."""
+    """A copy of ``spec`` with the number at the dotted field ``path`` (or a SWEEP_ALIASES
+    name) set to ``value``, through the shared walk of :mod:`virtual_borders.configtree`.
+
+    An unknown name (the error lists the valid fields where the name went wrong), a leaf that
+    is not an int or float (an int leaf takes whole values only) and a value the dataclasses
+    refuse are ConfigErrors naming the parameter."""
     dotted = SWEEP_ALIASES.get(path, path)
-    parts = dotted.split(".")
-    updated: RunSpec = _replace_path(spec, parts, value, dotted)
-    return updated
-
-
-def _replace_path(obj: Any, parts: list[str], value: float, dotted: str) -> Any:
-    if not dataclasses.is_dataclass(obj) or isinstance(obj, type):
-        raise ConfigError(f"unknown parameter {dotted!r}")
-    names = {f.name for f in dataclasses.fields(obj)}
-    head = parts[0]
-    if head not in names:
-        raise ConfigError(
-            f"unknown parameter {dotted!r}: {head!r} is not one of {', '.join(sorted(names))}"
-        )
-    current = getattr(obj, head)
-    if len(parts) == 1:
-        if isinstance(current, bool) or not isinstance(current, (int, float)):
-            raise ConfigError(f"parameter {dotted!r} is not a number")
-        new: Any = type(current)(value) if isinstance(current, int) else float(value)
-    else:
-        new = _replace_path(current, parts[1:], value, dotted)
+    leaf = find_leaf(spec, dotted)
+    if leaf.kind not in (int, float):
+        raise ConfigError(f"parameter {dotted!r} is not a number")
+    number = leaf.parse(value)
     try:
-        return dataclasses.replace(obj, **{head: new})
-    except (ValueError, TypeError) as exc:
+        return rebuild_config(spec, {dotted: number})
+    except ConfigError as exc:
         raise ConfigError(f"{dotted} = {value}: {exc}") from exc
 
 

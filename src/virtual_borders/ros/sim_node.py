@@ -34,13 +34,13 @@ from sensor_msgs.msg import Image
 from std_msgs.msg import String
 from std_srvs.srv import Trigger
 
+from virtual_borders.configtree import flatten_config
 from virtual_borders.control.command import VelocityCommand
 from virtual_borders.detection.camera import CameraMount
 from virtual_borders.errors import ConfigError, VirtualBordersError
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import STATE_LED
 from virtual_borders.ros import conversions as conv
-from virtual_borders.ros.params import flatten_config
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
 from virtual_borders.teaching.protocols import SensorFrame
 

@@ -26,6 +26,13 @@ topic                           type                         QoS / meaning
 
 Services ``~/next``, ``~/previous``, ``~/undo`` (std_srvs/Trigger) are the robot's buttons.
 
+Parameters: the node's own (:class:`TeachNodeConfig`), every leaf of the core's
+``TeachingConfig`` by its dotted name (``follower.max_linear_mps``, ``detector.min_value``, ...)
+and the camera mount as ``mount.*`` (see :mod:`virtual_borders.ros.params`). The pointer colour
+is ``detector.hue_ranges``, an INTEGER_ARRAY of inclusive (low, high) OpenCV hue pairs
+(0..179) given one after another: ``[0, 8, 168, 179]`` (red, the default) or ``[45, 85]``
+(a green pointer); a length that is not even is refused.
+
 Frames: a frame is the newest colour image with a depth image of the same stamp (within
 ``sync_tolerance_s``), the newest camera info and the newest pose; it is processed once. Time:
 the session runs on the colour images' stamps; the watchdog measures the time since a frame

@@ -1,0 +1,79 @@
+"""Where a spot can be: the fast detector's cells and regions of interest.
+
+A blob survives only with V >= ``min_value`` at its centre pixel, and V is the largest of
+B, G, R, so a 16 x 16 cell whose largest byte is below ``min_value`` cannot hold a blob centre.
+One max-reduction over the interleaved BGR bytes (the only pass over the whole frame on an
+ordinary frame) marks the "hot" cells; groups of hot cells at most one cell apart, padded,
+become the rectangles the stages run on.
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+
+__all__ = ["CELL_PX", "PAD_PX", "Rect", "area_px", "grown", "hot_cells", "seed_regions"]
+
+Rect = tuple[int, int, int, int]  # x0, y0, x1, y1 (exclusive), pixels
+
+CELL_PX = 16  # side of the cells
+PAD_PX = 8  # a region reaches this far beyond its hot cells before it has to grow
+_CELL3 = np.ones((3, 3), dtype=np.uint8)
+
+
+def hot_cells(image: npt.NDArray[np.uint8], min_value: int) -> npt.NDArray[np.bool_]:
+    """(ceil(H/16), ceil(W/16)) cells of a (H, W) or (H, W, 3) uint8 image holding a byte
+    >= ``min_value`` (for BGR: a pixel whose V = max(B, G, R) is >= ``min_value``)."""
+    h, w = image.shape[:2]
+    depth = image.shape[2] if image.ndim == 3 else 1
+    gh, gw = -(-h // CELL_PX), -(-w // CELL_PX)
+    if (gh * CELL_PX, gw * CELL_PX) != (h, w):
+        padded = np.zeros((gh * CELL_PX, gw * CELL_PX, *image.shape[2:]), dtype=np.uint8)
+        padded[:h, :w] = image
+        image = padded
+    rows = image.reshape(gh, CELL_PX, gw * CELL_PX * depth).max(axis=1)
+    # the max over each cell's bytes, as a reduction over the leading axis (numpy's fast one)
+    columns = np.ascontiguousarray(rows.reshape(gh * gw, CELL_PX * depth).T)
+    cells: npt.NDArray[np.uint8] = columns.max(axis=0).reshape(gh, gw)
+    return cells >= min_value
+
+
+def seed_regions(cells: npt.NDArray[np.bool_], h: int, w: int) -> list[Rect]:
+    """Padded rectangles (pixels, clipped to h x w) around groups of hot cells; cells at most
+    one cell apart share a group (fewer regions, and no blob seen by two).
+
+    The cell grid is framed by one empty cell before the 3 x 3 dilation, so that each group's
+    dilated bounding box is its hot cells' box grown by exactly one cell.
+    """
+    framed = np.zeros((cells.shape[0] + 2, cells.shape[1] + 2), dtype=np.uint8)
+    framed[1:-1, 1:-1] = cells
+    n, _, stats, _ = cv2.connectedComponentsWithStats(cv2.dilate(framed, _CELL3), connectivity=8)
+    rects: list[Rect] = []
+    for x, y, bw, bh, _ in np.asarray(stats[1:n]).tolist():
+        # dilated box (x .. x + bw) in framed cells = hot cells (x .. x + bw - 2) of the grid
+        rects.append(
+            (
+                max(0, x * CELL_PX - PAD_PX),
+                max(0, y * CELL_PX - PAD_PX),
+                min(w, (x + bw - 2) * CELL_PX + PAD_PX),
+                min(h, (y + bh - 2) * CELL_PX + PAD_PX),
+            )
+        )
+    return rects
+
+
+def area_px(rects: list[Rect], margin: int, w: int, h: int) -> int:
+    """Pixels covered by ``rects`` each grown by ``margin`` (clipped; overlaps count twice)."""
+    return sum(
+        (min(w, x1 + margin) - max(0, x0 - margin)) * (min(h, y1 + margin) - max(0, y0 - margin))
+        for x0, y0, x1, y1 in rects
+    )
+
+
+def grown(rect: Rect, w: int, h: int) -> Rect:
+    """``rect`` grown on every side by a quarter of its half-perimeter plus 32 px (clipped),
+    for a region whose blob continues beyond it."""
+    x0, y0, x1, y1 = rect
+    grow = 4 * PAD_PX + (x1 - x0 + y1 - y0) // 4
+    return max(0, x0 - grow), max(0, y0 - grow), min(w, x1 + grow), min(h, y1 + grow)

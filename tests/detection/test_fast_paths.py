@@ -1,0 +1,180 @@
+"""The fast detector's shortcuts against the straightforward stages they replace.
+
+Every shortcut (hot cells, regions that grow, the whole-frame path for bright frames, the
+colour look-up tables, the statistics of large label images, the vectorised blob filters) must
+give exactly what the reference gives: generated frames with spots, blobs and textures at
+random places (image edges included) and random configurations, compared candidate by
+candidate (floats bit for bit).
+"""
+
+from __future__ import annotations
+
+import cv2
+import numpy as np
+import numpy.typing as npt
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from virtual_borders.detection import DetectorConfig, LaserSpotDetector, ReferenceDetector
+from virtual_borders.detection.blobs import LARGE_PX, _components
+from virtual_borders.detection.masks import colour_codes, value_channel
+from virtual_borders.detection.regions import Rect, grown, hot_cells, seed_regions
+from virtual_borders.detection.stages import colour_masks
+
+from .laser_frames import render_spot
+
+RED, GREEN = (30.0, 40.0, 250.0), (40.0, 250.0, 60.0)
+DIM_RED = (20.0, 25.0, 170.0)  # below min_value: with a white core, the blob outgrows its cells
+RIMS = (RED, RED, GREEN, DIM_RED)
+
+
+@st.composite
+def frames(draw: st.DrawFn) -> tuple[npt.NDArray[np.uint8], DetectorConfig]:
+    """A small frame (textured floor, spots of any size and colour, some at the edges) and a
+    configuration (pointer colour, clipped-hue margin, core, box window, dense threshold)."""
+    h, w = draw(st.integers(24, 160)), draw(st.integers(24, 200))
+    seed = draw(st.integers(0, 2**32 - 1))
+    rng = np.random.default_rng(seed)
+    base = draw(st.integers(40, 235))
+    img = np.clip(base + rng.normal(0, draw(st.integers(0, 25)), (h, w, 3)), 0, 255)
+    frame = img.astype(np.uint8)
+    for _ in range(draw(st.integers(0, 8))):
+        render_spot(
+            frame,
+            float(rng.uniform(-3, w + 3)),
+            float(rng.uniform(-3, h + 3)),
+            float(rng.uniform(0.6, 16.0)),
+            white_core=bool(rng.random() < 0.5),
+            rim_bgr=RIMS[int(rng.integers(0, len(RIMS)))],
+            aspect=float(rng.uniform(0.3, 1.0)),
+            angle=float(rng.uniform(0, np.pi)),
+        )
+    config = DetectorConfig(
+        hue_ranges=draw(st.sampled_from([((0, 8), (168, 179)), ((45, 85),), ((0, 179),)])),
+        clipped_hue_margin=draw(st.sampled_from([0, 3, 12])),
+        core_max_saturation=draw(st.sampled_from([0, 110, 255])),
+        local_window_px=draw(st.sampled_from([3, 9, 41])),
+        min_value=draw(st.sampled_from([120, 215])),
+        max_area_px=draw(st.sampled_from([30.0, 900.0])),
+        full_frame_fraction=draw(st.sampled_from([0.01, 0.5, 1.0])),
+    )
+    return frame, config
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(frames())
+def test_fast_detector_equals_the_reference_on_random_frames(
+    case: tuple[npt.NDArray[np.uint8], DetectorConfig],
+) -> None:
+    frame, config = case
+    expected = ReferenceDetector(config).candidates(frame)
+    assert LaserSpotDetector(config).candidates(frame) == expected
+
+
+@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(frames(), st.floats(-20, 220), st.floats(-20, 180))
+def test_fast_detector_equals_the_reference_in_a_search_window(
+    case: tuple[npt.NDArray[np.uint8], DetectorConfig], u: float, v: float
+) -> None:
+    frame, config = case
+    expected = ReferenceDetector(config).candidates(frame, near=(u, v))
+    assert LaserSpotDetector(config).candidates(frame, near=(u, v)) == expected
+
+
+@pytest.mark.parametrize(
+    "config",
+    [
+        DetectorConfig(),
+        DetectorConfig.green(),
+        DetectorConfig(clipped_hue_margin=0, core_max_saturation=0),
+        DetectorConfig(hue_ranges=((0, 179),), min_saturation=0, min_colour_value=0),
+        DetectorConfig(core_min_value=0, core_max_saturation=255, clipped_hue_margin=30),
+    ],
+)
+def test_colour_tables_equal_the_hsv_boxes_on_every_boundary(config: DetectorConfig) -> None:
+    # every hue with saturation and V on and around each threshold, plus random pixels
+    levels = np.unique(
+        np.clip(
+            np.array(
+                [0, 1, 254, 255]
+                + [
+                    t + d
+                    for t in (
+                        config.min_saturation,
+                        config.core_max_saturation,
+                        config.min_colour_value,
+                        config.core_min_value,
+                    )
+                    for d in (-1, 0, 1)
+                ]
+            ),
+            0,
+            255,
+        )
+    )
+    hue, sat, val = np.meshgrid(np.arange(180), levels, levels, indexing="ij")
+    grid = np.stack([hue, sat, val], axis=-1).reshape(1, -1, 3)
+    rng = np.random.default_rng(7)
+    noise = rng.integers(0, 256, (1, 20_000, 3))
+    noise[..., 0] %= 180
+    hsv = np.concatenate([grid, noise], axis=1).astype(np.uint8)
+    either, colour = colour_codes(hsv, config)
+    want_colour, want_core = colour_masks(hsv, config)
+    assert np.array_equal(colour, want_colour)
+    assert np.array_equal(either, want_colour | want_core)
+
+
+def test_value_channel_is_the_hsv_v() -> None:
+    rng = np.random.default_rng(3)
+    img = rng.integers(0, 256, (37, 53, 3), dtype=np.uint8)
+    hsv = cv2.cvtColor(img, cv2.COLOR_BGR2HSV)
+    assert np.array_equal(value_channel(img), hsv[..., 2])
+    assert np.array_equal(value_channel(img[5:30, 7:40]), hsv[5:30, 7:40, 2])
+
+
+def test_large_label_images_get_opencvs_statistics() -> None:
+    rng = np.random.default_rng(5)
+    dots = ((rng.random((300, 400)) < 0.08) * 255).astype(np.uint8)
+    mask = np.asarray(cv2.dilate(dots, np.ones((2, 2), np.uint8)), np.uint8)
+    assert mask.size > LARGE_PX
+    labels, stats, _ = _components(mask)
+    _, want_labels, want_stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+    assert np.array_equal(labels, want_labels)
+    assert np.array_equal(stats, want_stats)
+
+
+def test_hot_cells_and_their_regions() -> None:
+    img = np.zeros((50, 70, 3), np.uint8)
+    img[0, 0, 2] = 215  # cell (0, 0): the top-left pixel's red byte
+    img[49, 69, 0] = 230  # cell (3, 4): the bottom-right pixel's blue byte (partial cells)
+    img[20, 40, 1] = 214  # below the threshold
+    cells = hot_cells(img, 215)
+    assert cells.shape == (4, 5)
+    assert sorted(zip(*np.nonzero(cells), strict=True)) == [(0, 0), (3, 4)]
+    # each group padded by 8 px and clipped to the image
+    assert sorted(seed_regions(cells, 50, 70)) == [(0, 0, 24, 24), (56, 40, 70, 50)]
+    # cells one cell apart share a region
+    img[49, 69, 0] = 0
+    img[0, 35, 2] = 255  # cell (0, 2)
+    assert seed_regions(hot_cells(img, 215), 50, 70) == [(0, 0, 56, 24)]
+
+
+def test_a_blob_beyond_its_hot_cells_grows_its_region(monkeypatch: pytest.MonkeyPatch) -> None:
+    # a dim red disc (V 180 < min_value 215, about 16 px in radius) around a small white core
+    # that lies in one 16 x 16 cell: the disc reaches past the 8 px pad of that cell's region
+    img = np.full((200, 260, 3), 30, np.uint8)
+    render_spot(img, 120.0, 88.0, 15.4, white_core=False, rim_bgr=(20.0, 25.0, 180.0))
+    render_spot(img, 120.0, 88.0, 3.0, white_core=True, rim_bgr=(255.0, 255.0, 255.0))
+    calls: list[Rect] = []
+
+    def counted(rect: Rect, w: int, h: int) -> Rect:
+        calls.append(rect)
+        return grown(rect, w, h)
+
+    monkeypatch.setattr("virtual_borders.detection.detector.grown", counted)
+    found = LaserSpotDetector().candidates(img)
+    assert calls, "the region never grew"
+    assert found == ReferenceDetector().candidates(img)
+    assert len(found) == 1 and found[0].area_px > 650
+    assert abs(found[0].u - 120.0) < 0.5 and abs(found[0].v - 88.0) < 0.5
