@@ -6,8 +6,9 @@ clutter (the worst case). Each frame is detected with depth, intrinsics and the 
 as on the robot, by the fast detector and by the straightforward whole-frame reference; the
 detections must be equal. Speeds are frames per CPU second of this (single-threaded) process.
 The last line is JSON: ``fps`` (ordinary frames), ``fps_reference``,
-``ratio``, ``fps_worst`` (clutter), plus the split with / without a spot and with a search
-window.
+``ratio``, ``fps_worst`` (clutter), plus the split with / without a spot, by exposure (dim,
+normal, bright: a bright frame has V >= the detector's V threshold over much of the floor, so
+that V and its box mean are computed over the whole frame) and with a search window.
 """
 
 from __future__ import annotations
@@ -92,6 +93,10 @@ def main() -> int:
         "fps_with_spot": _fps(run_fast, with_spot),
         "fps_without_spot": _fps(run_fast, without),
         "fps_search_window": _fps(run_window, with_spot),
+        **{
+            f"fps_{exposure}": _fps(run_fast, [f for f in frames if exposure in f.tags])
+            for exposure in ("dim", "normal", "bright")
+        },
         "fps_worst": _fps(run_fast, clutter),
         "fps_worst_reference": _fps(run_ref, clutter),
         "clutter_candidates": len(fast.candidates(clutter[0].bgr, clutter[0].depth, camera)),

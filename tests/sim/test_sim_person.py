@@ -10,15 +10,18 @@ import pytest
 
 from tests.sim.helpers import room
 from virtual_borders.errors import ConfigError
+from virtual_borders.evaluation.runs import RunSpec, teach
 from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.events import BlinkCodeConfig, Event, blink_schedule
 from virtual_borders.interaction.feedback import TeachingState
 from virtual_borders.sim.person import PersonProfile, SimulatedPerson
+from virtual_borders.sim.person.view import RobotView, relative
 from virtual_borders.sim.scenario import GroundTruthBorder, Scenario
 
 SCENE = room()
 START = Pose2D(1.0, 1.0, 0.0)  # the square's first vertex
 STEADY = replace(PersonProfile.expert(), tremor_rad=0.0)
+VIEW = RobotView()
 
 
 def _runs(samples: list[tuple[float, bool]]) -> list[tuple[bool, float, float]]:
@@ -126,7 +129,8 @@ def test_recording_aims_lead_ahead_and_does_not_let_the_robot_cut_corners() -> N
     spot = person.update(0.1, at_corner, TeachingState.RECORD).spot_xy
     assert spot is not None
     # the corner is reached, but the second edge is out of the camera's view: the spot goes
-    # 0.4 rad to the left, 0.7 m out, so that the robot turns nearly on the spot
+    # 0.4 rad to the left (the shorter way round), 0.7 m out, so that the robot turns nearly
+    # on the spot
     assert spot == pytest.approx((1.95 + 0.7 * math.cos(0.4), 1.0 + 0.7 * math.sin(0.4)))
     turned = Pose2D(1.95, 1.0, math.pi / 2)
     spot = person.update(0.2, turned, TeachingState.RECORD).spot_xy
@@ -194,7 +198,7 @@ def test_keep_off_sweeps_the_way_round_that_has_floor() -> None:
     assert person.held_spot is not None
     assert math.dist(person.held_spot, (1.5, 1.5)) < 0.02
     assert any(abs(y) < 0.2 for y in yaws)  # turned counter-clockwise, past facing +x
-    assert all(abs(b) <= 0.45 for _, b in rel) and min(d for d, _ in rel) >= 0.65
+    assert all(VIEW.contains(d, b) for d, b in rel)
 
 
 def test_profiles() -> None:
@@ -238,8 +242,7 @@ def test_a_robot_that_ignores_the_spot_gets_another_one_in_its_view() -> None:
     # the first new spot comes after stuck_after_s, nearer the robot, away from the first
     assert math.dist(shown[1], (1.3, 1.0)) <= 0.95 and math.dist(shown[1], shown[0]) >= 0.3
     for x, y in shown:
-        bearing = math.atan2(y - pose.y, x - pose.x)
-        assert abs(bearing) <= 0.45 and 0.65 <= math.dist((x, y), (pose.x, pose.y)) <= 1.6
+        assert VIEW.contains(*relative((x, y), pose))
         assert 0.05 <= x <= 3.95 and 0.05 <= y <= 2.95  # on the floor
     assert person.phase == "record" and person._code is None  # still trying, not giving up
 
@@ -270,12 +273,13 @@ def _still_robot(
 
 
 def test_keep_off_settles_for_a_spot_on_the_keep_off_side_when_the_robot_stops_turning() -> None:
-    # facing the corner from (0.5, 0.5): the only floor in view is straight ahead, so the
-    # robot has nothing to turn to; once it has stood still stuck_after_s the person takes a
-    # spot it sees on the keep-off side, holds it keep_off_dwell_s and makes next
+    # facing the bottom wall from (0.5, 0.5): the keep-off point (0.15, 0.15) is out of view
+    # and the robot does not turn after the sweep; once it has stood still stuck_after_s the
+    # person takes a spot it sees on the keep-off side, holds it keep_off_dwell_s and makes
+    # next (facing the corner, the keep-off point would be in view 0.5 m ahead)
     person = SimulatedPerson(_bay_scene(), STEADY, np.random.default_rng(0))
     person.phase = "keep_off"
-    pose = Pose2D(0.5, 0.5, -0.75 * math.pi)
+    pose = Pose2D(0.5, 0.5, -1.75)
     _still_robot(person, pose, 8.0)
     assert [e for _, e, _ in person.codes] == [Event.NEXT]
     t_code = person.codes[0][0]
@@ -283,9 +287,7 @@ def test_keep_off_settles_for_a_spot_on_the_keep_off_side_when_the_robot_stops_t
     spot = person.held_spot
     assert spot is not None and spot[0] + spot[1] < 0.9  # on the keep-off side
     assert min(spot) > 0.0  # on the floor
-    d = math.dist(spot, (pose.x, pose.y))
-    bearing = math.atan2(spot[1] - pose.y, spot[0] - pose.x) - pose.yaw
-    assert 0.65 <= d <= 1.6 and abs(math.remainder(bearing, 2 * math.pi)) <= 0.45
+    assert VIEW.contains(*relative(spot, pose))
 
 
 def test_keep_off_gives_up_after_max_wait_when_the_keep_off_side_is_never_in_view() -> None:
@@ -298,3 +300,36 @@ def test_keep_off_gives_up_after_max_wait_when_the_keep_off_side_is_never_in_vie
     assert (
         STEADY.max_wait_s <= person.codes[0][0] <= STEADY.max_wait_s + STEADY.keep_off_dwell_s + 0.2
     )
+
+
+def test_keep_off_dot_lies_well_inside_a_small_area_near_the_robot() -> None:
+    # lab-10's square: the robot ends its recording on the border, the keep-off point is
+    # nearer than the camera sees; the dot used to go 0.8 m out, past the small square's far
+    # side (the keep-off side came out inverted). Now it is held at least 0.15 m inside.
+    small = GroundTruthBorder(
+        "small",
+        "polygon",
+        np.array([[1.0, 1.0], [1.6, 1.0], [1.6, 1.45], [1.0, 1.45]]),
+        (1.3, 1.22),
+    )
+    person = SimulatedPerson(
+        replace(room(), ground_truth=(small,)), STEADY, np.random.default_rng(0)
+    )
+    person.phase = "keep_off"
+    _turning_robot(person, Pose2D(1.05, 1.0, 0.0), 6.0)
+    assert [e for _, e, _ in person.codes] == [Event.NEXT]
+    spot = person.held_spot
+    assert spot is not None
+    assert 1.15 <= spot[0] <= 1.45 and 1.15 <= spot[1] <= 1.30
+
+
+def test_the_start_code_is_acknowledged_where_the_robot_faced_a_wall() -> None:
+    # lab-06 from start 3 (evaluation run 3): the robot is led to the bay's start by the
+    # left wall and ends up facing the wall; the person used to make ~50 codes on a dot
+    # behind the wall, never acknowledged. Now the robot is turned onto the bay and the
+    # first code is taken up within 35 s (simulated).
+    run = teach(RunSpec("lab-06", seed=23824134, start_index=3, max_duration_s=35.0))
+    first = run.session.transitions[0]
+    assert first[0] <= 35.0
+    assert (first[1].source, first[1].target) == (TeachingState.START, TeachingState.RECORD)
+    assert len(run.simulation.person.codes) <= 2

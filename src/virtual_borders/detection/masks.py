@@ -140,8 +140,9 @@ class WholeStages:
         self.config = config
         value = value_channel(image)
         contrast, bright = _bright(value, _box_mean(value, config), config)
-        colour = np.zeros_like(value)
-        combined = np.zeros_like(value)
+        # calloc'd: the pages that stay zero are never written
+        colour = np.zeros(value.shape, np.uint8)
+        combined = np.zeros(value.shape, np.uint8)
         points = cv2.findNonZero(bright)
         if points is not None:
             xy = np.asarray(points, dtype=np.int32).reshape(-1, 2)

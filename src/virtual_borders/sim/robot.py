@@ -84,17 +84,18 @@ def _approach(current: float, target: float, max_change: float) -> float:
 
 
 def _arc(pose: Pose2D, v: float, w: float, dt: float) -> Pose2D:
-    """Exact unicycle motion at constant (v, w) for dt seconds."""
-    if abs(w) < 1e-9:
-        return Pose2D(
-            pose.x + v * dt * math.cos(pose.yaw), pose.y + v * dt * math.sin(pose.yaw), pose.yaw
-        )
-    yaw = pose.yaw + w * dt
-    r = v / w
+    """Exact unicycle motion at constant (v, w) for dt seconds.
+
+    The chord form (length v dt sinc(w dt / 2) along the mean heading yaw + w dt / 2) has no
+    cancellation: the radius form r (sin(yaw1) - sin(yaw0)) loses digits when w is tiny.
+    """
+    half = 0.5 * w * dt
+    chord = v * dt * (math.sin(half) / half if half != 0.0 else 1.0)
+    heading = pose.yaw + half
     return Pose2D(
-        pose.x + r * (math.sin(yaw) - math.sin(pose.yaw)),
-        pose.y - r * (math.cos(yaw) - math.cos(pose.yaw)),
-        wrap_angle(yaw),
+        pose.x + chord * math.cos(heading),
+        pose.y + chord * math.sin(heading),
+        wrap_angle(pose.yaw + w * dt),
     )
 
 

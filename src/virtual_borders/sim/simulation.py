@@ -92,7 +92,6 @@ class Simulation:
         self.renderer = RgbdRenderer(self.world, camera)
         chosen = None if borders is None else list(borders)
         self.person = SimulatedPerson(scenario, profile, rng_person, chosen)
-        self.person.clearance_fn = self.world.clearance_at
         self.clock_s = 0.0
         self.led_state: TeachingState | None = None
         self.states: list[tuple[float, TeachingState, LedColor]] = []

@@ -72,14 +72,19 @@ borders:
   - [3.375, 0.542]
   - [3.6, 0.3]
   keep_off: [5.0, 1.75]
+# The square was at x 0.3..0.9, y 2.8..3.2: 0.3 m from two walls. The robot stops 0.6 m short
+# of the dot, and beyond its far corners there were only 0.3 m of floor to point at, so no
+# person (simulated or real) could lead it round them: it cut the square to a wedge that was
+# not even closed. Moved to 0.45 m / 0.55 m from the walls (same size, the standby LED still
+# 0.4 m from it); the sun patch and the distractors near the borders keep lab-10 the hard case.
 - name: square
   kind: polygon
   points:
-  - [0.3, 2.8]
-  - [0.9, 2.8]
-  - [0.9, 3.2]
-  - [0.3, 3.2]
-  keep_off: [0.6, 3.0]
+  - [0.45, 2.5]
+  - [1.05, 2.5]
+  - [1.05, 2.95]
+  - [0.45, 2.95]
+  keep_off: [0.75, 2.72]
 start_poses:
 - [3.0, 0.45, 1.53]
 - [5.4, 0.6, 2.69]

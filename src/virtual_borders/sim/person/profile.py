@@ -1,0 +1,185 @@
+"""How one simulated person handles the pointer: :class:`PersonProfile` (expert, novice and a
+drawn population). Every length is in metres, every time in seconds, angles in radians."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+
+import numpy as np
+
+from virtual_borders.errors import ConfigError
+from virtual_borders.interaction.events import BlinkCodeConfig
+
+__all__ = ["PersonProfile"]
+
+
+@dataclass(frozen=True, slots=True)
+class PersonProfile:
+    """How one person handles the pointer. Defaults are the paper's trained expert.
+
+    Attributes:
+        lead_m: how far ahead of the robot's closest border point the person aims (m).
+        tremor_rad: std of the hand's angular jitter (rad); on the floor it is multiplied by
+            the hand-to-spot distance. ``tremor_time_s``: its correlation time (s).
+        bias_m: constant aim offset to the left of the direction of travel (m, signed).
+        standoff_m: distance the person keeps from the aim point, on the allowed side (m).
+        hand_height_m: height of the pointer above the floor (m).
+        walking_speed_mps: the person's top walking speed (m/s).
+        hesitation_rate_hz, hesitation_duration_s: while recording, how often (events per
+            second) the person stops advancing the aim point, and for how long (s).
+        spot_loss_rate_hz, spot_loss_duration_s: how often the spot is lost by accident
+            (pointer off, or off the floor) while recording, and for how long (s, longer than
+            a blink pulse).
+        blink_jitter_s: std of each blink pulse's and gap's duration around nominal (s).
+        reaction_time_s: delay between the LED changing and the person acting on it (s).
+        repeat_after_s: how long the person waits for the LED to change before repeating
+            a code (s).
+        settle_s: how long the robot must stand still at a target before the person makes
+            the code (s).
+        start_tolerance_m, end_tolerance_m: how close to the border's first / last point the
+            robot must be (m).
+        corner_tolerance_m: at a corner (a turn of more than 0.45 rad) the person keeps
+            aiming straight on until the robot is this close to it (m), so it is not cut.
+        keep_off_dwell_s: how long the spot is held on the keep-off point (s).
+        sweep_rate_radps: angular speed of the keep-off sweep around the robot (rad/s).
+        max_wait_s: the person gives up waiting for the robot and makes the code anyway (s).
+        stuck_after_s: when the robot has ignored the spot (neither driven nor turned) this
+            long although it should move, the person tries something else (s): first a spot
+            nearer the robot and the middle of its view, then nearer still, then they accept
+            "close enough" (skip ahead along the border, make the code, or take any keep-off
+            point that is on the right side).
+        code_retries: after this many repeats of a code the LED still has not changed, the
+            person makes the code on a fresh spot in the middle of the robot's view.
+        miscount_rate: probability that a code has a wrong number of pulses (not understood).
+        early_next_rate: probability per border of starting to record too early.
+        notice_mistake_s: time until an early start is noticed and undone (s).
+        sun_margin_m: a sunlit patch of floor washes the dot out (the person sees that too):
+            the person keeps the dot at least this far outside it (m).
+        uses_buttons: press the robot's buttons instead of making blink codes.
+        blink: the blink code timing (shared with the decoder).
+    """
+
+    lead_m: float = 1.0
+    tremor_rad: float = 0.004
+    tremor_time_s: float = 0.25
+    bias_m: float = 0.0
+    standoff_m: float = 1.3
+    hand_height_m: float = 1.2
+    walking_speed_mps: float = 0.8
+    hesitation_rate_hz: float = 0.0
+    hesitation_duration_s: float = 1.5
+    spot_loss_rate_hz: float = 0.0
+    spot_loss_duration_s: float = 1.2
+    blink_jitter_s: float = 0.0
+    reaction_time_s: float = 0.4
+    repeat_after_s: float = 3.0
+    settle_s: float = 0.8
+    start_tolerance_m: float = 0.2
+    end_tolerance_m: float = 0.2
+    corner_tolerance_m: float = 0.12
+    keep_off_dwell_s: float = 2.0
+    sweep_rate_radps: float = 0.8
+    max_wait_s: float = 25.0
+    stuck_after_s: float = 3.0
+    code_retries: int = 2
+    miscount_rate: float = 0.0
+    early_next_rate: float = 0.0
+    notice_mistake_s: float = 2.0
+    sun_margin_m: float = 0.08
+    uses_buttons: bool = False
+    blink: BlinkCodeConfig = field(default_factory=BlinkCodeConfig)
+
+    def __post_init__(self) -> None:
+        rates = (self.miscount_rate, self.early_next_rate)
+        nonneg = (
+            self.tremor_rad,
+            self.hesitation_rate_hz,
+            self.spot_loss_rate_hz,
+            self.blink_jitter_s,
+            self.reaction_time_s,
+            self.sun_margin_m,
+        )
+        positive = (
+            self.lead_m,
+            self.tremor_time_s,
+            self.walking_speed_mps,
+            self.repeat_after_s,
+            self.start_tolerance_m,
+            self.end_tolerance_m,
+            self.corner_tolerance_m,
+            self.sweep_rate_radps,
+            self.max_wait_s,
+            self.stuck_after_s,
+        )
+        if not all(0.0 <= r <= 1.0 for r in rates):
+            raise ConfigError("PersonProfile: mistake rates are probabilities in 0..1")
+        if not all(math.isfinite(v) and v >= 0 for v in nonneg):
+            raise ConfigError(
+                "PersonProfile: tremor, rates, jitter, reaction and margins must be >= 0"
+            )
+        if not all(math.isfinite(v) and v > 0 for v in positive):
+            raise ConfigError("PersonProfile: lead, speeds, tolerances and waits must be > 0")
+        if self.code_retries < 0:
+            raise ConfigError("PersonProfile: code_retries must be >= 0")
+        if self.spot_loss_duration_s <= self.blink.off_max_s:
+            raise ConfigError("spot_loss_duration_s must exceed the blink code's off_max_s")
+
+    @classmethod
+    def expert(cls) -> PersonProfile:
+        """The paper's trained single user: steady, quick, no mistakes."""
+        return cls()
+
+    @classmethod
+    def novice(cls) -> PersonProfile:
+        """A typical first-time user of the multiple-user experiment."""
+        return cls(
+            lead_m=1.1,
+            tremor_rad=0.012,
+            bias_m=0.03,
+            walking_speed_mps=0.6,
+            hesitation_rate_hz=0.05,
+            spot_loss_rate_hz=0.02,
+            blink_jitter_s=0.05,
+            reaction_time_s=1.0,
+            repeat_after_s=4.0,
+            settle_s=1.5,
+            start_tolerance_m=0.3,
+            end_tolerance_m=0.3,
+            corner_tolerance_m=0.25,
+            keep_off_dwell_s=3.0,
+            sweep_rate_radps=0.5,
+            stuck_after_s=5.0,
+            code_retries=3,
+            miscount_rate=0.1,
+            early_next_rate=0.15,
+        )
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator) -> PersonProfile:
+        """A first-time user drawn around :meth:`novice` (log-normal spreads, random bias
+        side; rates and jitter vary by a factor of about 2)."""
+        base = cls.novice()
+
+        def spread(value: float, sigma: float = 0.35) -> float:
+            return float(value * math.exp(sigma * rng.standard_normal()))
+
+        return replace(
+            base,
+            lead_m=min(max(spread(base.lead_m, 0.15), 0.8), 1.5),
+            tremor_rad=spread(base.tremor_rad, 0.4),
+            bias_m=float(rng.normal(0.0, 0.04)),
+            walking_speed_mps=spread(base.walking_speed_mps, 0.2),
+            hesitation_rate_hz=spread(base.hesitation_rate_hz, 0.6),
+            spot_loss_rate_hz=spread(base.spot_loss_rate_hz, 0.6),
+            blink_jitter_s=min(spread(base.blink_jitter_s, 0.4), 0.08),
+            reaction_time_s=spread(base.reaction_time_s, 0.3),
+            stuck_after_s=spread(base.stuck_after_s, 0.3),
+            miscount_rate=min(spread(base.miscount_rate, 0.6), 0.5),
+            early_next_rate=min(spread(base.early_next_rate, 0.6), 0.5),
+        )
+
+    @classmethod
+    def novice_population(cls, rng: np.random.Generator) -> PersonProfile:
+        """Alias of :meth:`sample`: one participant of the multiple-user experiment."""
+        return cls.sample(rng)

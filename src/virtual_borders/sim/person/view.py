@@ -1,0 +1,216 @@
+"""What the simulated person sees of the room, and what they have learnt of the robot's view.
+
+Positions are map-frame metres (REP 105); a bearing is radians from the robot's heading, left
+positive. :class:`RobotView` is the part of the floor where the robot's camera finds the dot,
+as a trained user knows it from practice (measured with the default camera and detector: see
+``tests/sim/test_sim_person_view.py``). :class:`Floor` knows where there is floor to point at
+(the prior map: walls and furniture stop the dot) and where sunlight washes the dot out (the
+scenario's sun patches: the person sees the bright floor, and their own dot fading on it).
+Nothing here reads the robot's internal state: only its pose, which the person sees.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+import numpy.typing as npt
+from scipy.ndimage import distance_transform_edt
+
+from virtual_borders.frames import Pose2D, wrap_angle
+from virtual_borders.sim.scenario import Scenario
+
+__all__ = ["Floor", "RobotView", "polar", "relative"]
+
+FloatArray = npt.NDArray[np.float64]
+BoolArray = npt.NDArray[np.bool_]
+
+
+def relative(xy: tuple[float, float], robot: Pose2D) -> tuple[float, float]:
+    """Distance (m) and bearing (rad, left positive) of map point ``xy`` from the robot."""
+    bearing = math.atan2(xy[1] - robot.y, xy[0] - robot.x) - robot.yaw
+    return math.dist(xy, (robot.x, robot.y)), wrap_angle(bearing)
+
+
+def polar(robot: Pose2D, bearing_rad: float, reach_m: float) -> tuple[float, float]:
+    """The map point ``reach_m`` from the robot at ``bearing_rad`` from its heading."""
+    angle = robot.yaw + bearing_rad
+    return robot.x + reach_m * math.cos(angle), robot.y + reach_m * math.sin(angle)
+
+
+@dataclass(frozen=True, slots=True)
+class RobotView:
+    """Where on the floor the robot sees the dot, with a margin for the hand's tremor.
+
+    Attributes:
+        min_reach_m, max_reach_m: nearest and farthest dot from the robot's centre (m).
+        near_reach_m: up to this reach the camera sees wider (m) ...
+        near_half_angle_rad: ... within this bearing of the heading (rad);
+        far_half_angle_rad: beyond ``near_reach_m``, within this bearing (rad).
+    """
+
+    min_reach_m: float = 0.45
+    near_reach_m: float = 0.65
+    max_reach_m: float = 1.6
+    near_half_angle_rad: float = 0.55
+    far_half_angle_rad: float = 0.45
+
+    def half_angle_rad(self, reach_m: float) -> float:
+        """How far to the side (rad) a dot at ``reach_m`` may be."""
+        return self.near_half_angle_rad if reach_m <= self.near_reach_m else self.far_half_angle_rad
+
+    def contains(self, reach_m: float, bearing_rad: float) -> bool:
+        """Whether a dot at ``reach_m`` and ``bearing_rad`` is in the robot's view."""
+        inside = self.min_reach_m - 1e-9 <= reach_m <= self.max_reach_m + 1e-9
+        return inside and abs(bearing_rad) <= self.half_angle_rad(reach_m) + 1e-9
+
+
+class Floor:
+    """The room as the person sees it: floor, obstacles and sunlit patches.
+
+    Args:
+        scenario: the world (its prior map and lighting).
+        sun_margin_m: how far outside a sunlit patch the person keeps the dot (m).
+        view: the robot's view as the person knows it.
+    """
+
+    def __init__(
+        self, scenario: Scenario, sun_margin_m: float = 0.08, view: RobotView | None = None
+    ) -> None:
+        grid = scenario.prior
+        self._grid = grid
+        occupied = np.pad(grid.obstacle_mask(), 1, constant_values=True)
+        dist = distance_transform_edt(~occupied) * grid.resolution
+        #: metres from each cell's centre to the nearest obstacle (good to half a cell)
+        self._clear: FloatArray = np.maximum(dist[1:-1, 1:-1] - 0.5 * grid.resolution, 0.0)
+        self._patches = tuple(
+            np.asarray(p.polygon, dtype=np.float64) for p in scenario.lighting.sun_patches
+        )
+        self.sun_margin_m = sun_margin_m
+        self.view = view or RobotView()
+
+    # -- the floor -----------------------------------------------------------------------
+    def clearance(self, xy: npt.ArrayLike) -> FloatArray:
+        """Metres from map points (N, 2) to the nearest obstacle (0 in one or off the map)."""
+        pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        cells = self._grid.world_to_cell(pts)
+        col, row = cells[:, 0], cells[:, 1]
+        inside = (col >= 0) & (row >= 0) & (col < self._grid.width) & (row < self._grid.height)
+        out = np.zeros(len(pts))
+        out[inside] = self._clear[row[inside], col[inside]]
+        return out
+
+    def clearance_at(self, x: float, y: float) -> float:
+        """:meth:`clearance` of one point (m)."""
+        return float(self.clearance([[x, y]])[0])
+
+    def sunlit(self, xy: npt.ArrayLike) -> BoolArray:
+        """Map points (N, 2) in a sunlit patch or within ``sun_margin_m`` of one."""
+        pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        out = np.zeros(len(pts), dtype=np.bool_)
+        for poly in self._patches:
+            out |= _inside(pts, poly) | (_edge_distance(pts, poly) < self.sun_margin_m)
+        return out
+
+    def usable(self, xy: npt.ArrayLike, margin_m: float = 0.03) -> BoolArray:
+        """Map points (N, 2) on the floor, ``margin_m`` clear of obstacles, out of the sun."""
+        pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
+        return (self.clearance(pts) >= margin_m) & ~self.sunlit(pts)
+
+    def usable_at(self, xy: tuple[float, float], margin_m: float = 0.03) -> bool:
+        """:meth:`usable` of one point."""
+        return bool(self.usable([xy], margin_m)[0])
+
+    def out_of_sun(self, xy: tuple[float, float]) -> tuple[float, float]:
+        """``xy``, or the nearest point just outside the sunlit patches (the person moves the
+        dot off the bright floor); unchanged where no such point is found nearby."""
+        p = np.asarray(xy, dtype=np.float64)
+        for _ in range(3):
+            if not self.sunlit([p])[0]:
+                return float(p[0]), float(p[1])
+            best: FloatArray | None = None
+            for poly in self._patches:
+                q = _nearest_on_edges(p, poly)
+                away = q - p if _inside(p[None], poly)[0] else p - q
+                norm = float(np.hypot(*away))
+                if norm < 1e-9:
+                    continue
+                cand = q + away / norm * (self.sun_margin_m + 0.01)
+                if best is None or np.hypot(*(cand - p)) < np.hypot(*(best - p)):
+                    best = cand
+            if best is None:
+                break
+            p = best
+        return float(p[0]), float(p[1])
+
+    def clear_line(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
+        """No wall between map points ``a`` and ``b`` (the camera sees over the floor)."""
+        n = max(int(math.dist(a, b) / 0.05), 1)
+        f = np.linspace(0.0, 1.0, n + 1)[:, None]
+        pts = np.asarray(a) + f * (np.asarray(b) - np.asarray(a))
+        return bool(np.all(self.clearance(pts) > 0.0))
+
+    # -- the robot's view ----------------------------------------------------------------
+    def sees(self, robot: Pose2D, xy: tuple[float, float], margin_m: float = 0.03) -> bool:
+        """Whether the robot would see a dot at ``xy``: in its view, on usable floor, with
+        no wall in between."""
+        reach, bearing = relative(xy, robot)
+        return (
+            self.view.contains(reach, bearing)
+            and self.usable_at(xy, margin_m)
+            and self.clear_line((robot.x, robot.y), xy)
+        )
+
+    def along_ray(
+        self, robot: Pose2D, bearing_rad: float, reach_m: float, margin_m: float = 0.03
+    ) -> tuple[float, float] | None:
+        """The farthest dot the robot sees at ``bearing_rad``, no farther than ``reach_m``
+        (shortened from there in 5 cm steps); None if there is none."""
+        view = self.view
+        reach = min(max(reach_m, view.min_reach_m), view.max_reach_m)
+        while reach >= view.min_reach_m - 1e-9:
+            xy = polar(robot, bearing_rad, reach)
+            if self.sees(robot, xy, margin_m):
+                return xy
+            reach -= 0.05
+        return None
+
+
+def _inside(pts: FloatArray, poly: FloatArray) -> BoolArray:
+    """Points (N, 2) inside polygon (M, 2) (even-odd rule)."""
+    x, y = pts[:, 0:1], pts[:, 1:2]
+    x1, y1 = poly[:, 0], poly[:, 1]
+    x2, y2 = np.roll(x1, -1), np.roll(y1, -1)
+    crosses = (y1 > y) != (y2 > y)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at_x = x1 + (y - y1) * (x2 - x1) / (y2 - y1)
+    hits = crosses & (x < at_x)
+    out: BoolArray = np.count_nonzero(hits, axis=1) % 2 == 1
+    return out
+
+
+def _segment_feet(pts: FloatArray, poly: FloatArray) -> FloatArray:
+    """For points (N, 2), the nearest point on each edge of polygon (M, 2): (N, M, 2)."""
+    a = poly
+    b = np.roll(poly, -1, axis=0)
+    ab = b - a
+    denom = np.maximum(np.sum(ab * ab, axis=1), 1e-12)
+    t = np.clip(np.einsum("nmk,mk->nm", pts[:, None, :] - a[None], ab) / denom, 0.0, 1.0)
+    feet: FloatArray = a[None] + t[..., None] * ab[None]
+    return feet
+
+
+def _edge_distance(pts: FloatArray, poly: FloatArray) -> FloatArray:
+    """Distance (m) of points (N, 2) to the boundary of polygon (M, 2)."""
+    feet = _segment_feet(pts, poly)
+    d: FloatArray = np.min(np.hypot(*(feet - pts[:, None, :]).transpose(2, 0, 1)), axis=1)
+    return d
+
+
+def _nearest_on_edges(p: FloatArray, poly: FloatArray) -> FloatArray:
+    """The point of the boundary of polygon (M, 2) nearest point ``p`` (2,)."""
+    feet = _segment_feet(p[None], poly)[0]
+    k = int(np.argmin(np.hypot(*(feet - p).T)))
+    out: FloatArray = feet[k]
+    return out
