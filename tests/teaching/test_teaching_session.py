@@ -118,7 +118,9 @@ def test_previous_in_start_removes_the_last_border(camera: ScriptedCamera) -> No
     assert session.posterior == camera.scenario.prior
     assert changes == [1, 0]
     assert feedback.beeps[-1] is Beep.UNDO
+    assert session.refusal is None
     session.handle_event(Event.PREVIOUS, camera.clock_s)
+    assert session.refusal == "there is no border to undo"
     assert feedback.beeps == [
         Beep.START_RECORD,
         Beep.RECORD_KEEP_OFF,
@@ -138,6 +140,8 @@ def test_next_with_a_too_short_recording_stays_in_record(camera: ScriptedCamera)
     session.handle_event(Event.NEXT, camera.clock_s)
     assert session.state is TeachingState.RECORD
     assert feedback.beeps[-1] is Beep.ERROR
+    assert session.refusal is not None
+    assert session.refusal.startswith("the recording is 0.00 m long, shorter than 0.")
 
 
 def test_keep_off_without_a_spot_cannot_commit(camera: ScriptedCamera) -> None:
@@ -151,6 +155,33 @@ def test_keep_off_without_a_spot_cannot_commit(camera: ScriptedCamera) -> None:
     session.handle_event(Event.NEXT, camera.clock_s)
     assert session.state is TeachingState.KEEP_OFF
     assert feedback.beeps[-1] is Beep.ERROR
+    assert session.refusal == "no keep-off spot seen in Keep Off yet"
+
+
+def test_a_keep_off_spot_on_the_border_is_refused_with_the_reason(camera: ScriptedCamera) -> None:
+    session, feedback = make_session(camera)
+    path = rectangle_poses(2.2, 1.3, 3.6, 2.1)
+    session.process_frame(camera.frame(path[0], ahead(path[0], 1.0)))
+    session.handle_event(Event.NEXT, camera.clock_s)
+    for pose in path:
+        session.process_frame(camera.frame(pose, ahead(pose, 1.0)))
+    session.handle_event(Event.NEXT, camera.clock_s)
+    on_edge = (3.6125, 1.7125)  # the centre of a cell of the rectangle's right edge
+    facing = Pose2D(2.9, 0.6, math.atan2(on_edge[1] - 0.6, on_edge[0] - 2.9))
+    for _ in range(5):
+        session.process_frame(camera.frame(facing, on_edge))
+    session.handle_event(Event.NEXT, camera.clock_s)
+    assert session.state is TeachingState.KEEP_OFF
+    assert feedback.beeps[-1] is Beep.ERROR
+    assert session.refusal is not None
+    assert session.refusal.startswith("the keep-off spot gives no border: ")
+    assert "lies on the border itself" in session.refusal
+    # a spot inside the rectangle then commits, and the reason is gone
+    for _ in range(5):
+        session.process_frame(camera.frame(facing, (2.9, 1.7)))
+    done = session.handle_event(Event.NEXT, camera.clock_s)
+    assert done.target is TeachingState.START
+    assert session.refusal is None
 
 
 def test_watchdog_stops_when_frames_stop(camera: ScriptedCamera) -> None:

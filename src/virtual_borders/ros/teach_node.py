@@ -365,6 +365,9 @@ class TeachNode(Node):
         response.message = (
             f"{transition.source.value} -> {transition.target.value} ({', '.join(actions)})"
         )
+        if self.session.refusal is not None:
+            response.message += f": {self.session.refusal}"
+            self.get_logger().info(f"{event.value} refused: {self.session.refusal}")
         return response
 
     def _srv_next(self, _request: Any, response: Any) -> Any:

@@ -37,6 +37,7 @@ from virtual_borders.interaction import (
     BlinkDecoder,
     Event,
     Feedback,
+    Guard,
     Guards,
     TeachingState,
     TeachingStateMachine,
@@ -129,6 +130,10 @@ class TeachingSession:
         self.last_detection: SpotDetection | None = None
         self.committed: list[CommittedBorder] = []
         self.transitions: list[tuple[float, Transition]] = []
+        #: why the last event was refused (the error beep), for logs and the robot's buttons;
+        #: None when it was carried out
+        self.refusal: str | None = None
+        self._border_problem: str | None = None
 
     # -- what the outside sees ---------------------------------------------------------------
     @property
@@ -184,6 +189,7 @@ class TeachingSession:
         """A ``next`` or ``previous`` from a blink code, a button or a service."""
         transition = self._machine.handle(event, self._guards())
         self.transitions.append((now_s, transition))
+        self.refusal = self._refusal(transition) if Action.REJECT in transition.actions else None
         for action in transition.actions:
             self._carry_out(action, now_s)
         if transition.target is not transition.source:
@@ -265,9 +271,23 @@ class TeachingSession:
                 self.config.borders,
             )
             apply_border(self._layer.posterior, border, self.config.borders)
-        except BorderError:
+        except BorderError as exc:
+            self._border_problem = str(exc)
             return None
+        self._border_problem = None
         return border
+
+    def _refusal(self, transition: Transition) -> str:
+        """Why ``transition`` (a refused event) was refused, in words."""
+        if transition.guard is Guard.NO_BORDERS:
+            return "there is no border to undo"
+        if transition.guard is Guard.RECORDING_NOT_BORDER:
+            length = self._recording_length_m()
+            least = self.config.min_record_length_m
+            return f"the recording is {length:.2f} m long, shorter than {least:.2f} m"
+        if self._keep_off_spot is None:
+            return "no keep-off spot seen in Keep Off yet"
+        return f"the keep-off spot gives no border: {self._border_problem}"
 
     def _guards(self) -> Guards:
         state = self.state
