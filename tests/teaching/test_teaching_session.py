@@ -72,15 +72,20 @@ def test_keep_off_rotates_in_place(camera: ScriptedCamera) -> None:
     assert commands[-1].angular_radps > 0.1
 
 
-def teach_rectangle(session: TeachingSession, camera: ScriptedCamera) -> None:
-    """Record a drive round lab-01's ground-truth rectangle, then point inside it."""
+def record_rectangle(session: TeachingSession, camera: ScriptedCamera) -> Pose2D:
+    """Record a drive round lab-01's ground-truth rectangle and go to Keep Off; the last pose."""
     path = rectangle_poses(2.2, 1.3, 3.6, 2.1)
     session.process_frame(camera.frame(path[0], ahead(path[0], 1.0)))
     session.handle_event(Event.NEXT, camera.clock_s)
     for pose in path:
         session.process_frame(camera.frame(pose, ahead(pose, 1.0)))
     session.handle_event(Event.NEXT, camera.clock_s)
-    last = path[-1]
+    return path[-1]
+
+
+def teach_rectangle(session: TeachingSession, camera: ScriptedCamera) -> None:
+    """Record a drive round lab-01's ground-truth rectangle, then point inside it."""
+    last = record_rectangle(session, camera)
     facing = Pose2D(last.x, last.y, math.atan2(1.7 - last.y, 2.9 - last.x))
     for _ in range(5):
         session.process_frame(camera.frame(facing, (2.9, 1.7)))
@@ -160,12 +165,7 @@ def test_keep_off_without_a_spot_cannot_commit(camera: ScriptedCamera) -> None:
 
 def test_a_keep_off_spot_on_the_border_is_refused_with_the_reason(camera: ScriptedCamera) -> None:
     session, feedback = make_session(camera)
-    path = rectangle_poses(2.2, 1.3, 3.6, 2.1)
-    session.process_frame(camera.frame(path[0], ahead(path[0], 1.0)))
-    session.handle_event(Event.NEXT, camera.clock_s)
-    for pose in path:
-        session.process_frame(camera.frame(pose, ahead(pose, 1.0)))
-    session.handle_event(Event.NEXT, camera.clock_s)
+    record_rectangle(session, camera)
     on_edge = (3.6125, 1.7125)  # the centre of a cell of the rectangle's right edge
     facing = Pose2D(2.9, 0.6, math.atan2(on_edge[1] - 0.6, on_edge[0] - 2.9))
     for _ in range(5):
