@@ -39,7 +39,6 @@ __all__ = [
     "depth_filter",
     "evaluate_blob",
     "rank",
-    "stages_from_hsv",
 ]
 
 Mask = npt.NDArray[np.uint8]
@@ -82,22 +81,11 @@ class Geometry:
 def compute_stages(bgr: npt.NDArray[np.uint8], config: DetectorConfig) -> StageMasks:
     """Run the pixel stages on ``bgr`` (any size >= 1x1). The box mean mirrors at the edges of
     ``bgr`` (OpenCV BORDER_REFLECT_101)."""
-    return stages_from_hsv(cast(Mask, cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV)), config)
-
-
-def stages_from_hsv(
-    hsv: Mask,
-    config: DetectorConfig,
-    masks: tuple[Mask, Mask] | None = None,
-    mean: Mask | None = None,
-) -> StageMasks:
-    """:func:`compute_stages` from the HSV image (OpenCV 8-bit) of the same pixels; ``masks``
-    (colour, core) from :func:`colour_masks` and ``mean`` (the box mean of V) when known."""
-    colour, core = colour_masks(hsv, config) if masks is None else masks
+    hsv = cast(Mask, cv2.cvtColor(bgr, cv2.COLOR_BGR2HSV))
+    colour, core = colour_masks(hsv, config)
     value = cv2.extractChannel(hsv, 2)
-    if mean is None:
-        win = config.local_window_px
-        mean = cast(Mask, cv2.blur(value, (win, win), borderType=cv2.BORDER_REFLECT_101))
+    win = config.local_window_px
+    mean = cv2.blur(value, (win, win), borderType=cv2.BORDER_REFLECT_101)
     contrast = cv2.subtract(value, mean)
     _, bright = cv2.threshold(contrast, config.local_offset, 255, cv2.THRESH_BINARY)
     combined = cv2.bitwise_and(cv2.bitwise_or(colour, core), bright)
