@@ -59,19 +59,24 @@ def label_blobs(
 ) -> Components:
     """Label ``masks.combined``; ``inner_edges`` (left, top, right, bottom) tell which edges
     of the rectangle lie inside the image."""
-    labels, stats, points = _components(masks.combined)
+    labels, stats, points = _components(masks.combined, masks.points)
     n = len(stats)
     if n == 1:
         return Components(labels, stats, np.zeros(1, dtype=bool), False)
     area = stats[:, _A]
     if not np.any(area[1:] <= config.max_area_px):  # every blob is already too large
         return Components(labels, stats, np.zeros(n, dtype=bool), False)
-    _, high = cv2.threshold(masks.value, config.min_value - 1, 255, cv2.THRESH_BINARY)
-    strong = cv2.findNonZero(cv2.bitwise_and(high, masks.combined))
     may_grow = np.zeros(n, dtype=bool)
-    if strong is not None:
-        xy = np.asarray(strong).reshape(-1, 2)
-        may_grow[labels[xy[:, 1], xy[:, 0]]] = True
+    if points is not None:  # the mask's pixels are known: their V decides
+        xs, ys = points[:, 0], points[:, 1]
+        strong = masks.value[ys, xs] >= config.min_value
+        may_grow[labels[ys[strong], xs[strong]]] = True
+    else:
+        _, high = cv2.threshold(masks.value, config.min_value - 1, 255, cv2.THRESH_BINARY)
+        found = cv2.findNonZero(cv2.bitwise_and(high, masks.combined))
+        if found is not None:
+            xy = np.asarray(found).reshape(-1, 2)
+            may_grow[labels[xy[:, 1], xy[:, 0]]] = True
     may_grow[0] = False
     may_grow &= area <= config.max_area_px
     h, w = masks.combined.shape
@@ -84,22 +89,24 @@ def label_blobs(
     return Components(labels, stats, candidate, open_ended, points)
 
 
-def _components(combined: npt.NDArray[np.uint8]) -> tuple[Ints, Ints, Ints | None]:
+def _components(
+    combined: npt.NDArray[np.uint8], points: Ints | None = None
+) -> tuple[Ints, Ints, Ints | None]:
     """Labels and statistics of the 8-connected components of ``combined``; on a large image
-    the statistics come from the mask's pixels (the same values, several times faster), which
-    are returned too ((N, 2) x, y in raster order)."""
+    the statistics come from the mask's pixels (``points``, (N, 2) x, y in raster order, when
+    known; the same values, several times faster), which are returned too."""
     if combined.size <= LARGE_PX:
         _, small, small_stats, _ = cv2.connectedComponentsWithStats(combined, connectivity=8)
-        return np.asarray(small, np.int32), np.asarray(small_stats, np.int32), None
+        return np.asarray(small, np.int32), np.asarray(small_stats, np.int32), points
     n, labels_ = cv2.connectedComponents(combined, connectivity=8, ltype=cv2.CV_32S)
     labels = np.asarray(labels_, np.int32)
     h, w = combined.shape
     stats = np.zeros((n, 5), dtype=np.int32)
     stats[0] = (0, 0, w, h, combined.size)
-    points = cv2.findNonZero(combined)
     if points is None:
-        return labels, stats, np.zeros((0, 2), np.int32)
-    xy = np.asarray(points, np.int32).reshape(-1, 2)
+        found = cv2.findNonZero(combined)
+        points = np.zeros((0, 2), np.int32) if found is None else np.asarray(found, np.int32)
+    xy = points.reshape(-1, 2)
     xs, ys = xy[:, 0], xy[:, 1]
     lab: Ints = labels[ys, xs]
     low = np.full((2, n), np.iinfo(np.int32).max, dtype=np.int32)

@@ -37,18 +37,31 @@ class RectMasks:
     """The stages over one rectangle, in its own pixels: V, contrast (V minus its local mean,
     saturated at 0), the true colour mask and the AND mask ((colour | core) & bright), the
     masks 0 / 255. From :class:`WholeStages` the colour mask is set only within the AND mask,
-    which is all the blob filters read."""
+    which is all the blob filters read, and ``points`` holds the AND mask's pixels ((N, 2) x, y
+    in raster order, as ``cv2.findNonZero`` gives them), already known there."""
 
     value: Mask
     contrast: Mask
     colour: Mask
     combined: Mask
+    points: npt.NDArray[np.int32] | None = None
 
     def inside(self, rect: Rect) -> RectMasks:
         """The part within ``rect`` (in these masks' pixels)."""
-        window = np.s_[rect[1] : rect[3], rect[0] : rect[2]]
+        x0, y0, x1, y1 = rect
+        window = np.s_[y0:y1, x0:x1]
+        points = self.points
+        if points is not None and (x0, y0, x1, y1) != (0, 0, *self.combined.shape[::-1]):
+            xs, ys = points[:, 0], points[:, 1]
+            points = points[(xs >= x0) & (xs < x1) & (ys >= y0) & (ys < y1)] - np.array(
+                [x0, y0], dtype=np.int32
+            )
         return RectMasks(
-            self.value[window], self.contrast[window], self.colour[window], self.combined[window]
+            self.value[window],
+            self.contrast[window],
+            self.colour[window],
+            self.combined[window],
+            points,
         )
 
 
@@ -143,6 +156,7 @@ class WholeStages:
         # calloc'd: the pages that stay zero are never written
         colour = np.zeros(value.shape, np.uint8)
         combined = np.zeros(value.shape, np.uint8)
+        self._points = np.zeros((0, 2), np.int32)
         points = cv2.findNonZero(bright)
         if points is not None:
             xy = np.asarray(points, dtype=np.int32).reshape(-1, 2)
@@ -155,7 +169,8 @@ class WholeStages:
             xs, ys = xs[keep], ys[keep]
             combined[ys, xs] = 255
             colour[ys, xs] = true_colour.reshape(-1)[keep]
-        self.whole = RectMasks(value, contrast, colour, combined)
+            self._points = xy[keep]
+        self.whole = RectMasks(value, contrast, colour, combined, self._points)
 
     def masks(self, rect: Rect) -> RectMasks:
         """The stages of ``rect`` (image pixels)."""
@@ -164,13 +179,11 @@ class WholeStages:
     def seed_cells(self) -> npt.NDArray[np.bool_]:
         """The 16 x 16 cells holding a pixel of the AND mask with V >= ``min_value`` (only a
         blob holding one can pass the V threshold at its centre)."""
-        _, strong = cv2.threshold(self.whole.value, self.config.min_value - 1, 255, 0)
-        points = cv2.findNonZero(cv2.bitwise_and(strong, self.whole.combined))
         h, w = self.whole.value.shape
         cells = np.zeros((-(-h // CELL_PX), -(-w // CELL_PX)), dtype=bool)
-        if points is not None:
-            xy = np.asarray(points).reshape(-1, 2)
-            cells[xy[:, 1] // CELL_PX, xy[:, 0] // CELL_PX] = True
+        xs, ys = self._points[:, 0], self._points[:, 1]
+        strong = self.whole.value[ys, xs] >= self.config.min_value
+        cells[ys[strong] // CELL_PX, xs[strong] // CELL_PX] = True
         return cells
 
 
