@@ -7,7 +7,8 @@ calls. Two sources compute them: :class:`RegionStages` per rectangle (V and its 
 the rectangle grown by half the box window, so that every pixel's mean is the one the whole
 image gives) and :class:`WholeStages` once for the whole image, for frames where the
 rectangles would cover most of it: V and its box mean over the image, then the colour tests
-only on the locally bright pixels, which are few; rectangles are then slices.
+only on the locally bright pixels (from a few hundred to a fifth of the frame); rectangles
+are then slices.
 """
 
 from __future__ import annotations
