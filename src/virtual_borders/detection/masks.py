@@ -157,7 +157,7 @@ class WholeStages:
         # calloc'd: the pages that stay zero are never written
         colour = np.zeros(value.shape, np.uint8)
         combined = np.zeros(value.shape, np.uint8)
-        self._points = np.zeros((0, 2), np.int32)
+        found = np.zeros((0, 2), np.int32)  # the AND mask's pixels
         points = cv2.findNonZero(bright)
         if points is not None:
             xy = np.asarray(points, dtype=np.int32).reshape(-1, 2)
@@ -170,8 +170,8 @@ class WholeStages:
             xs, ys = xs[keep], ys[keep]
             combined[ys, xs] = 255
             colour[ys, xs] = true_colour.reshape(-1)[keep]
-            self._points = xy[keep]
-        self.whole = RectMasks(value, contrast, colour, combined, self._points)
+            found = xy[keep]
+        self.whole = RectMasks(value, contrast, colour, combined, found)
 
     def masks(self, rect: Rect) -> RectMasks:
         """The stages of ``rect`` (image pixels)."""
@@ -182,7 +182,9 @@ class WholeStages:
         blob holding one can pass the V threshold at its centre)."""
         h, w = self.whole.value.shape
         cells = np.zeros((-(-h // CELL_PX), -(-w // CELL_PX)), dtype=bool)
-        xs, ys = self._points[:, 0], self._points[:, 1]
+        points = self.whole.points
+        assert points is not None  # always set for the whole image
+        xs, ys = points[:, 0], points[:, 1]
         strong = self.whole.value[ys, xs] >= self.config.min_value
         cells[ys[strong] // CELL_PX, xs[strong] // CELL_PX] = True
         return cells
