@@ -1,10 +1,11 @@
 """The fast detector's shortcuts against the straightforward stages they replace.
 
-Every shortcut (hot cells, regions that grow, the whole-frame path for bright frames, the
-colour look-up tables, the statistics of large label images, the vectorised blob filters) must
-give exactly what the reference gives: generated frames with spots, blobs and textures at
-random places (image edges included) and random configurations, compared candidate by
-candidate (floats bit for bit).
+Every shortcut (V and hot cells in one pass, regions that grow, the whole-frame path for bright
+frames, the colour look-up tables, the compiled HSV conversion, labelling, blob and depth
+filters) must give exactly what the reference gives: generated frames with spots, blobs and
+textures at random places (image edges included) and random configurations, compared
+candidate by candidate (floats bit for bit), and each compiled kernel against the OpenCV or
+numpy code it replaces.
 """
 
 from __future__ import annotations
@@ -16,10 +17,15 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from virtual_borders.detection import DetectorConfig, LaserSpotDetector, ReferenceDetector
-from virtual_borders.detection.blobs import LARGE_PX, _components
-from virtual_borders.detection.masks import colour_codes, value_channel
-from virtual_borders.detection.regions import Rect, grown, hot_cells, seed_regions
+from virtual_borders.detection import (
+    DetectorConfig,
+    LaserSpotDetector,
+    ReferenceDetector,
+    kernels,
+    spot_depth_m,
+)
+from virtual_borders.detection.masks import colour_codes
+from virtual_borders.detection.regions import Rect, grown, seed_regions, value_and_hot_cells
 from virtual_borders.detection.stages import colour_masks
 
 from .laser_frames import render_spot
@@ -125,23 +131,61 @@ def test_colour_tables_equal_the_hsv_boxes_on_every_boundary(config: DetectorCon
     assert np.array_equal(either, want_colour | want_core)
 
 
-def test_value_channel_is_the_hsv_v() -> None:
+def test_value_is_the_hsv_v() -> None:
     rng = np.random.default_rng(3)
     img = rng.integers(0, 256, (37, 53, 3), dtype=np.uint8)
     hsv = cv2.cvtColor(img, cv2.COLOR_BGR2HSV)
-    assert np.array_equal(value_channel(img), hsv[..., 2])
-    assert np.array_equal(value_channel(img[5:30, 7:40]), hsv[5:30, 7:40, 2])
+    assert np.array_equal(value_and_hot_cells(img, 215)[0], hsv[..., 2])
+    assert np.array_equal(value_and_hot_cells(img[5:30, 7:40], 215)[0], hsv[5:30, 7:40, 2])
 
 
-def test_large_label_images_get_opencvs_statistics() -> None:
-    rng = np.random.default_rng(5)
-    dots = ((rng.random((300, 400)) < 0.08) * 255).astype(np.uint8)
-    mask = np.asarray(cv2.dilate(dots, np.ones((2, 2), np.uint8)), np.uint8)
-    assert mask.size > LARGE_PX
-    labels, stats, _ = _components(mask)
-    _, want_labels, want_stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    assert np.array_equal(labels, want_labels)
-    assert np.array_equal(stats, want_stats)
+def test_compiled_hsv_is_opencvs_for_every_colour() -> None:
+    code = np.arange(1 << 24, dtype=np.uint32)
+    bgr = np.stack([code >> 16, (code >> 8) & 255, code & 255], axis=-1).astype(np.uint8)
+    want = cv2.cvtColor(bgr.reshape(4096, 4096, 3), cv2.COLOR_BGR2HSV).reshape(-1, 3)
+    assert np.array_equal(kernels.bgr_to_hsv(bgr, kernels.SDIV, kernels.HDIV), want)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 60), st.floats(0.0, 1.0), st.integers(0, 2**32 - 1))
+def test_compiled_labelling_is_opencvs(h: int, w: int, density: float, seed: int) -> None:
+    rng = np.random.default_rng(seed)
+    mask = ((rng.random((h, w)) < density) * 255).astype(np.uint8)
+    found = cv2.findNonZero(mask)
+    points = np.zeros((0, 2), np.int32) if found is None else found.reshape(-1, 2)
+    label, count = kernels.components(np.ascontiguousarray(points, dtype=np.int32))
+    n, want = cv2.connectedComponents(mask, connectivity=8)
+    assert count == n - 1
+    # the same partition: OpenCV's labels and ours map one to one
+    pairs = set(zip(want[points[:, 1], points[:, 0]].tolist(), label.tolist(), strict=True))
+    assert len(pairs) == count
+
+
+@settings(max_examples=100, deadline=None)
+@given(
+    st.sampled_from([np.uint16, np.float32, np.float64]),
+    st.integers(1, 40),
+    st.integers(1, 40),
+    st.floats(0.0, 1.0),
+    st.integers(0, 2**32 - 1),
+)
+def test_compiled_spot_depths_are_spot_depth_m(
+    dtype: type, h: int, w: int, holes: float, seed: int
+) -> None:
+    rng = np.random.default_rng(seed)
+    if dtype is np.uint16:
+        depth = rng.integers(0, 12_000, (h, w)).astype(np.uint16)
+        depth[rng.random((h, w)) < holes] = 0
+    else:
+        depth = rng.uniform(-1.0, 12.0, (h, w)).astype(dtype)
+        depth[rng.random((h, w)) < holes] = np.nan
+        depth[rng.random((h, w)) < 0.05] = np.inf
+    us, vs = rng.uniform(-20, w + 20, 6), rng.uniform(-20, h + 20, 6)
+    us[0] = np.nan
+    got = kernels.spot_depths(depth, dtype is np.uint16, us, vs, (3, 12, 3), (0.1, 10.0))
+    for k in range(6):
+        want = spot_depth_m(depth, float(us[k]), float(vs[k]))
+        assert (want is None and np.isnan(got[k])) or want == got[k]
 
 
 def test_hot_cells_and_their_regions() -> None:
@@ -149,7 +193,7 @@ def test_hot_cells_and_their_regions() -> None:
     img[0, 0, 2] = 215  # cell (0, 0): the top-left pixel's red byte
     img[49, 69, 0] = 230  # cell (3, 4): the bottom-right pixel's blue byte (partial cells)
     img[20, 40, 1] = 214  # below the threshold
-    cells = hot_cells(img, 215)
+    cells = value_and_hot_cells(img, 215)[1]
     assert cells.shape == (4, 5)
     assert sorted(zip(*np.nonzero(cells), strict=True)) == [(0, 0), (3, 4)]
     # each group padded by 8 px and clipped to the image
@@ -157,7 +201,7 @@ def test_hot_cells_and_their_regions() -> None:
     # cells one cell apart share a region
     img[49, 69, 0] = 0
     img[0, 35, 2] = 255  # cell (0, 2)
-    assert seed_regions(hot_cells(img, 215), 50, 70) == [(0, 0, 56, 24)]
+    assert seed_regions(value_and_hot_cells(img, 215)[1], 50, 70) == [(0, 0, 56, 24)]
 
 
 def test_a_blob_beyond_its_hot_cells_grows_its_region(monkeypatch: pytest.MonkeyPatch) -> None:

@@ -64,8 +64,9 @@ class DetectorConfig:
         max_height_m: with depth and a camera mount, a spot whose 3-D point lies more than this
             (metres) above or below the floor plane of ``base_link`` is refused (red LEDs on
             furniture are not floor spots).
-        full_frame_fraction: the fast path falls back to whole-frame stages when its regions of
-            interest would cover more than this share (0..1) of the frame; results are equal.
+        full_frame_fraction: the fast path runs its stages once over the whole frame when its
+            regions of interest would cover more than this share (0..1) of it; results are
+            equal.
     """
 
     hue_ranges: tuple[tuple[int, int], ...] = COLOUR_HUES["red"]

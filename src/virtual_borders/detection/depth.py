@@ -23,6 +23,9 @@ from virtual_borders.frames import Pose2D
 __all__ = ["DepthImage", "SpotLocation", "check_depth", "locate_spot", "spot_depth_m"]
 
 DepthImage = npt.NDArray[np.uint16] | npt.NDArray[np.float32]
+# spot_depth_m's defaults: window half-sizes (first, largest), valid pixels needed; depth range
+RADIUS_PX, MAX_RADIUS_PX, MIN_VALID_PX = 3, 12, 3
+MIN_DEPTH_M, MAX_DEPTH_M = 0.1, 10.0
 
 
 def check_depth(depth: npt.NDArray[np.generic], shape: tuple[int, int] | None = None) -> None:
@@ -46,11 +49,11 @@ def spot_depth_m(
     u: float,
     v: float,
     *,
-    radius_px: int = 3,
-    max_radius_px: int = 12,
-    min_valid_px: int = 3,
-    min_depth_m: float = 0.1,
-    max_depth_m: float = 10.0,
+    radius_px: int = RADIUS_PX,
+    max_radius_px: int = MAX_RADIUS_PX,
+    min_valid_px: int = MIN_VALID_PX,
+    min_depth_m: float = MIN_DEPTH_M,
+    max_depth_m: float = MAX_DEPTH_M,
 ) -> float | None:
     """Robust depth (metres, optical z) at pixel (u, v), or None when there is none.
 

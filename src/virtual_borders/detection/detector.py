@@ -3,18 +3,18 @@
 Where the time goes: a straightforward detector converts every pixel to HSV, box-filters V and
 labels the whole mask, several milliseconds per 640 x 480 frame on one core. Almost all of that
 is wasted, because a surviving blob must have V >= ``min_value`` at its centre pixel, and V is
-the largest of B, G, R. So the detector first marks the 16 x 16 cells whose largest byte
-reaches ``min_value`` (one max-reduction over the frame, :mod:`.regions`); groups of such "hot"
-cells, padded, become rectangles, and the stages run on each (:mod:`.masks`): V and its box
-mean over the rectangle plus half the box window (so that every pixel's mean is the one the
-whole frame gives), the colour tests only on the locally bright pixels. A blob that may
-continue beyond its rectangle's edge grows the rectangle. When the rectangles would cover more
-than ``full_frame_fraction`` of the frame (a bright or cluttered frame), V and its mean are
-computed once for the whole frame instead, and the rectangles are drawn around the AND mask's
-pixels with V >= ``min_value``. A few blobs then go through the reference's own per-blob
-filters, many (red clutter) through the same filters vectorised over all of them at once
-(:mod:`.blobs`). The results are exactly those of
-:class:`~virtual_borders.detection.reference.ReferenceDetector` (tests check it).
+the largest of B, G, R. So one compiled pass over the frame computes V and marks the 16 x 16
+cells whose largest V reaches ``min_value`` (:mod:`.regions`); groups of such "hot" cells,
+padded, become rectangles, and the stages run on each (:mod:`.masks`): the box mean of V over
+the rectangle plus half the box window (so that every pixel's mean is the one the whole frame
+gives), then the contrast and colour tests in one compiled pass that converts only the locally
+bright pixels to HSV and keeps the AND mask as its pixels. The blobs are labelled and filtered
+from those pixels (:mod:`.blobs`, :mod:`.kernels`); a blob that may continue beyond its
+rectangle's edge grows the rectangle. When the rectangles would cover more than
+``full_frame_fraction`` of the frame (a bright or cluttered frame), the whole frame is one
+rectangle. The results are exactly those of
+:class:`~virtual_borders.detection.reference.ReferenceDetector` (tests check it, down to the
+last bit of every float).
 """
 
 from __future__ import annotations
@@ -25,17 +25,23 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.detection.blobs import evaluate, label_blobs
+from virtual_borders.detection.blobs import blob_spots
 from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.detection.config import SpotDetection
-from virtual_borders.detection.masks import RegionStages, WholeStages
+from virtual_borders.detection.masks import rect_masks
 from virtual_borders.detection.reference import (
     WindowedDetector,
     check_frame,
     search_window,
     whole_frame_candidates,
 )
-from virtual_borders.detection.regions import Rect, area_px, grown, hot_cells, seed_regions
+from virtual_borders.detection.regions import (
+    Rect,
+    area_px,
+    grown,
+    seed_regions,
+    value_and_hot_cells,
+)
 from virtual_borders.detection.stages import Geometry
 
 __all__ = ["LaserSpotDetector"]
@@ -85,40 +91,37 @@ class LaserSpotDetector(WindowedDetector):
     ) -> list[SpotDetection]:
         cfg = self.config
         h, w = image.shape[:2]
-        cells = hot_cells(image, cfg.min_value)
+        image = np.ascontiguousarray(image)  # a search window is a view
+        value, cells = value_and_hot_cells(image, cfg.min_value)
         if not cells.any():
             return []
         rects = seed_regions(cells, h, w)
-        source: RegionStages | WholeStages = RegionStages(image, cfg)
-        limit = cfg.full_frame_fraction * h * w
-        if area_px(rects, cfg.local_window_px // 2, w, h) > limit:
-            source = WholeStages(image, cfg)
-            rects = seed_regions(source.seed_cells(), h, w)
-            if area_px(rects, 0, w, h) > limit:  # one labelling of the frame is cheaper
-                rects = [(0, 0, w, h)]
+        if area_px(rects, cfg.local_window_px // 2, w, h) > cfg.full_frame_fraction * h * w:
+            rects = [(0, 0, w, h)]  # the box mean once over the frame is cheaper
         found: dict[tuple[float, float, float, int], SpotDetection] = {}
         for rect in rects:
-            for det in self._region(source, rect, (w, h), (ox, oy), geometry):
+            for det in self._region(image, value, rect, (ox, oy), geometry):
                 found[(det.u, det.v, det.area_px, det.value)] = det  # a blob two regions saw
         return list(found.values())
 
     def _region(
         self,
-        source: RegionStages | WholeStages,
+        image: npt.NDArray[np.uint8],
+        value: npt.NDArray[np.uint8],
         rect: Rect,
-        size: tuple[int, int],
         origin: tuple[int, int],
         geometry: Geometry,
     ) -> list[SpotDetection]:
-        """The spots of ``rect`` (pixels of the searched image of ``size`` (w, h), which
-        starts at ``origin`` of the frame), growing ``rect`` until no blob that may pass
+        """The spots of ``rect`` (pixels of the searched ``image``, whose V is ``value`` and
+        which starts at ``origin`` of the frame), growing ``rect`` until no blob that may pass
         leaves it."""
-        w, h = size
+        h, w = value.shape
         while True:
             x0, y0, x1, y1 = rect
-            masks = source.masks(rect)
-            blobs = label_blobs(masks, (x0 > 0, y0 > 0, x1 < w, y1 < h), self.config)
-            if not blobs.open_ended:
-                break
+            edges = (x0 > 0, y0 > 0, x1 < w, y1 < h)
+            masks = rect_masks(image, value, rect, self.config)
+            at = (x0 + origin[0], y0 + origin[1])
+            found = blob_spots(masks, edges, at, self.config, geometry)
+            if found is not None:
+                return found
             rect = grown(rect, w, h)
-        return evaluate(masks, blobs, (x0 + origin[0], y0 + origin[1]), self.config, geometry)

@@ -7,8 +7,6 @@ speed-up. It is also what ``debug_masks`` shows.
 
 from __future__ import annotations
 
-from typing import Any
-
 import cv2
 import numpy as np
 import numpy.typing as npt
@@ -30,7 +28,6 @@ __all__ = [
     "WindowedDetector",
     "check_frame",
     "search_window",
-    "strong_labels",
     "whole_frame_candidates",
 ]
 
@@ -81,22 +78,16 @@ def whole_frame_candidates(
     crop_y: int,
     config: DetectorConfig,
     geometry: Geometry,
-    *,
-    prefilter: bool = False,
 ) -> tuple[StageMasks, list[SpotDetection]]:
     """All stages over ``bgr`` (which starts at (crop_x, crop_y) of the frame); unranked.
 
-    Straightforward: every blob within the area limits goes through every filter. With
-    ``prefilter`` only blobs holding a pixel with V >= ``min_value`` do (the others cannot pass
-    the V threshold at their centre), which gives the same result faster.
+    Straightforward: every blob within the area limits goes through every filter.
     """
     stages = compute_stages(bgr, config)
     _, labels, stats, _ = cv2.connectedComponentsWithStats(stages.combined, connectivity=8)
     areas = stats[:, cv2.CC_STAT_AREA]
     ok = (areas >= config.min_area_px) & (areas <= config.max_area_px)
     ok[0] = False
-    if prefilter:
-        ok &= strong_labels(stages.value, stages.combined, labels, config, len(stats))
     found: list[SpotDetection] = []
     for label in np.flatnonzero(ok):
         x, y, w, h = (int(s) for s in stats[label, :4])
@@ -107,24 +98,6 @@ def whole_frame_candidates(
         if det is not None:
             found.append(det)
     return stages, found
-
-
-def strong_labels(
-    value: npt.NDArray[np.uint8],
-    combined: npt.NDArray[np.uint8],
-    labels: npt.NDArray[np.integer[Any]] | Any,
-    config: DetectorConfig,
-    n: int,
-) -> npt.NDArray[np.bool_]:
-    """(n,) True for the blob labels holding a pixel of ``combined`` (the AND mask) with
-    ``value`` (V) >= ``min_value``; all three arrays cover the same pixels."""
-    _, high = cv2.threshold(value, config.min_value - 1, 255, cv2.THRESH_BINARY)
-    points = cv2.findNonZero(cv2.bitwise_and(high, combined))
-    out = np.zeros(n, dtype=bool)
-    if points is not None:
-        xy = np.asarray(points).reshape(-1, 2)
-        out[labels[xy[:, 1], xy[:, 0]]] = True
-    return out
 
 
 class WindowedDetector:

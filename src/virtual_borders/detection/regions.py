@@ -2,8 +2,8 @@
 
 A blob survives only with V >= ``min_value`` at its centre pixel, and V is the largest of
 B, G, R, so a 16 x 16 cell whose largest byte is below ``min_value`` cannot hold a blob centre.
-One max-reduction over the interleaved BGR bytes (the only pass over the whole frame on an
-ordinary frame) marks the "hot" cells; groups of hot cells at most one cell apart, padded,
+One compiled pass over the frame (the only one on an ordinary frame) computes V and marks the
+"hot" cells; groups of hot cells at most one cell apart, padded,
 become the rectangles the stages run on.
 """
 
@@ -13,7 +13,9 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-__all__ = ["CELL_PX", "PAD_PX", "Rect", "area_px", "grown", "hot_cells", "seed_regions"]
+from virtual_borders.detection import kernels
+
+__all__ = ["CELL_PX", "PAD_PX", "Rect", "area_px", "grown", "seed_regions", "value_and_hot_cells"]
 
 Rect = tuple[int, int, int, int]  # x0, y0, x1, y1 (exclusive), pixels
 
@@ -22,21 +24,16 @@ PAD_PX = 8  # a region reaches this far beyond its hot cells before it has to gr
 _CELL3 = np.ones((3, 3), dtype=np.uint8)
 
 
-def hot_cells(image: npt.NDArray[np.uint8], min_value: int) -> npt.NDArray[np.bool_]:
-    """(ceil(H/16), ceil(W/16)) cells of a (H, W) or (H, W, 3) uint8 image holding a byte
-    >= ``min_value`` (for BGR: a pixel whose V = max(B, G, R) is >= ``min_value``)."""
+def value_and_hot_cells(
+    image: npt.NDArray[np.uint8], min_value: int
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.bool_]]:
+    """V = max(B, G, R) of a (H, W, 3) uint8 BGR image (OpenCV's HSV V), and its
+    (ceil(H/16), ceil(W/16)) cells holding a pixel with V >= ``min_value``: one pass."""
     h, w = image.shape[:2]
-    depth = image.shape[2] if image.ndim == 3 else 1
-    gh, gw = -(-h // CELL_PX), -(-w // CELL_PX)
-    if (gh * CELL_PX, gw * CELL_PX) != (h, w):
-        padded = np.zeros((gh * CELL_PX, gw * CELL_PX, *image.shape[2:]), dtype=np.uint8)
-        padded[:h, :w] = image
-        image = padded
-    rows = image.reshape(gh, CELL_PX, gw * CELL_PX * depth).max(axis=1)
-    # the max over each cell's bytes, as a reduction over the leading axis (numpy's fast one)
-    columns = np.ascontiguousarray(rows.reshape(gh * gw, CELL_PX * depth).T)
-    cells: npt.NDArray[np.uint8] = columns.max(axis=0).reshape(gh, gw)
-    return cells >= min_value
+    flat = np.ascontiguousarray(image).reshape(h, w * 3)
+    value = np.empty((h, w), np.uint8)
+    cells = kernels.value_and_cells(flat, w, CELL_PX, value)
+    return value, np.asarray(cells >= min_value, dtype=np.bool_)
 
 
 def seed_regions(cells: npt.NDArray[np.bool_], h: int, w: int) -> list[Rect]:

@@ -17,7 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import Protocol, cast
+from typing import cast
 
 import cv2
 import numpy as np
@@ -28,7 +28,6 @@ from virtual_borders.detection.config import DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import pixel_to_optical, spot_depth_m
 
 __all__ = [
-    "BlobStages",
     "Geometry",
     "HsvBox",
     "StageMasks",
@@ -54,19 +53,6 @@ class StageMasks:
     core: Mask  # saturated white pixels
     bright: Mask  # locally bright
     combined: Mask  # (colour | core) & bright
-
-
-class BlobStages(Protocol):
-    """What the blob filters read of the pixel stages (the same pixels, 0 / 255 masks)."""
-
-    @property
-    def value(self) -> Mask: ...  # V channel
-
-    @property
-    def contrast(self) -> Mask: ...  # V - local mean, saturated at 0
-
-    @property
-    def colour(self) -> Mask: ...  # true colour pixels
 
 
 @dataclass(frozen=True, eq=False)
@@ -145,7 +131,7 @@ def _moment_axes(m: dict[str, float]) -> tuple[float, float]:
 
 def evaluate_blob(
     blob: Mask,
-    stages: BlobStages,
+    stages: StageMasks,
     blob_xy: tuple[int, int],
     crop_xy: tuple[int, int],
     *,
