@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import numpy as np
 import numpy.typing as npt
 import pytest
@@ -182,3 +184,26 @@ def test_bad_config_is_refused(kwargs: dict[str, object]) -> None:
 def test_unknown_colour_is_refused() -> None:
     with pytest.raises(ConfigError, match="purple"):
         DetectorConfig.for_colour("purple")
+
+
+def test_warm_up_runs_every_kernel_for_both_depth_types(monkeypatch: pytest.MonkeyPatch) -> None:
+    from virtual_borders.detection import kernels
+
+    called: dict[str, list[str]] = {}
+    for name in ("value_and_cells", "rect_stages", "blob_rows", "spot_depths", "metric_filter"):
+        kernel = getattr(kernels, name)
+
+        def recording(*args: Any, _name: str = name, _kernel: Any = kernel) -> Any:
+            called.setdefault(_name, []).append(str(args[0].dtype))
+            return _kernel(*args)
+
+        monkeypatch.setattr(kernels, name, recording)
+    LaserSpotDetector().warm_up()
+    assert set(called) == {
+        "value_and_cells",
+        "rect_stages",
+        "blob_rows",
+        "spot_depths",
+        "metric_filter",
+    }
+    assert set(called["spot_depths"]) == {"uint16", "float32"}

@@ -51,8 +51,9 @@ def blob_spots(
         masks.colour,
         masks.value,
         inner_edges,
-        (config.min_area_px, config.max_area_px),
-        (config.min_colour_fraction, config.min_circularity, config.min_value),
+        # fixed argument types (floats, an int): one compiled version for every config
+        (float(config.min_area_px), float(config.max_area_px)),
+        (float(config.min_colour_fraction), float(config.min_circularity), int(config.min_value)),
     )
     if open_ended:
         return None
@@ -92,18 +93,19 @@ def _depth_filter(
         )
         return [d for d in kept if d is not None]
     r = mount.rotation_optical_to_base[2] if mount is not None else np.zeros(3)
+    z_m = float(mount.z_m) if mount is not None else 0.0
     ok = kernels.metric_filter(
         u,
         v,
         axis_px,
         z,
-        (info.fx, info.fy, info.cx, info.cy),
-        (float(r[0]), float(r[1]), float(r[2]), mount.z_m if mount else 0.0, mount is not None),
+        (float(info.fx), float(info.fy), float(info.cx), float(info.cy)),
+        (float(r[0]), float(r[1]), float(r[2]), z_m, mount is not None),
         (
-            config.min_diameter_m,
-            config.max_diameter_m,
-            config.blur_allowance_px,
-            config.max_height_m,
+            float(config.min_diameter_m),
+            float(config.max_diameter_m),
+            float(config.blur_allowance_px),
+            float(config.max_height_m),
         ),
     )
     focal = math.sqrt(info.fx * info.fy)

@@ -26,7 +26,7 @@ import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.detection.blobs import blob_spots
-from virtual_borders.detection.camera import CameraInfo, CameraMount
+from virtual_borders.detection.camera import CameraInfo, CameraMount, kinect_camera_info
 from virtual_borders.detection.config import SpotDetection
 from virtual_borders.detection.masks import rect_masks
 from virtual_borders.detection.reference import (
@@ -84,6 +84,19 @@ class LaserSpotDetector(WindowedDetector):
             "combined": stages.combined,
             "accepted": accepted,
         }
+
+    def warm_up(self) -> None:
+        """Compile the detector's kernels now rather than on the first camera frame (numba
+        compiles them on first use, about 10 s once per installation, then loads them from its
+        disk cache): one small frame with a spot, with uint16 and with float32 depth."""
+        size = 96
+        img = np.full((size, size, 3), 40, np.uint8)
+        cv2.circle(img, (48, 48), 5, (40, 40, 250), -1)
+        cv2.circle(img, (48, 48), 2, (255, 255, 255), -1)
+        info = kinect_camera_info(size, size)
+        mount = CameraMount(z_m=0.5, pitch_rad=0.55)
+        for depth in (np.full((size, size), 1000, np.uint16), np.ones((size, size), np.float32)):
+            self.candidates(img, depth, info, mount=mount)
 
     # -- the fast path -------------------------------------------------------------------------
     def _find(

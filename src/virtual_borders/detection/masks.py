@@ -101,7 +101,7 @@ def rect_masks(
         mean,
         (cx0, cy0),
         rect,
-        config.local_offset,
+        int(config.local_offset),
         bits,
         verdicts,
         kernels.SDIV,

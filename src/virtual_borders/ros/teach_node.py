@@ -147,6 +147,10 @@ class TeachNode(Node):
         self._last_stamp_s = -1.0
         self._last_frame_node_s: float | None = None
         self._frames_alive = False  # a frame was processed since the last watchdog stop
+        from virtual_borders.detection import LaserSpotDetector
+
+        # compiled now (once per installation ~10 s, then from the disk cache), not on a frame
+        LaserSpotDetector(self.teaching.detector).warm_up()
         self._make_publishers()
         self._make_subscriptions()
         for name, handler in (("next", self._srv_next), ("previous", self._srv_previous)):
