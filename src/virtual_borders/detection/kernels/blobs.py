@@ -1,0 +1,207 @@
+"""Blob kernels: 8-connected components of a set of pixels, and the pixel filters of
+``stages.evaluate_blob`` for each component, from the pixels alone."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+from virtual_borders.detection.kernels.jit import compiled
+
+__all__ = ["BLOB_FIELDS", "blob_rows", "components"]
+
+
+@compiled
+def _root(parent: Any, i: int) -> int:
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]  # path halving
+        i = parent[i]
+    return i
+
+
+@compiled
+def components(points: Any) -> tuple[Any, int]:
+    """The 8-connected components of a set of pixels given in raster order ((N, 2) x, y):
+    (component of each pixel, numbered 0.. in the order of their first pixel; count). Each
+    pixel is joined to its left neighbour and to the pixels x - 1 .. x + 1 of the row above,
+    found by one pointer that moves along that row."""
+    n = len(points)
+    parent = np.arange(n)
+    row_y, row_start, above_start, above_end, j = -2, 0, 0, 0, 0
+    for i in range(n):
+        x, y = points[i, 0], points[i, 1]
+        if y != row_y:
+            if y == row_y + 1:
+                above_start, above_end = row_start, i
+            else:
+                above_start = above_end = i
+            row_y, row_start, j = y, i, above_start
+        if i > row_start and points[i - 1, 0] == x - 1:
+            parent[_root(parent, i)] = _root(parent, i - 1)
+        while j < above_end and points[j, 0] < x - 1:
+            j += 1
+        k = j
+        while k < above_end and points[k, 0] <= x + 1:
+            a, b = _root(parent, i), _root(parent, k)
+            if a != b:
+                parent[max(a, b)] = min(a, b)
+            k += 1
+    label = np.empty(n, np.int64)
+    count = 0
+    for i in range(n):
+        r = _root(parent, i)
+        if r == i:
+            label[i] = count
+            count += 1
+        else:
+            label[i] = label[r]
+    return label, count
+
+
+# the columns of blob_rows' result
+BLOB_FIELDS = ("passed", "u", "v", "value", "area", "circularity", "major_axis_px", "left", "top")
+
+
+@compiled
+def blob_rows(
+    points: Any,
+    contrast: Any,
+    colour: Any,
+    value: Any,
+    inner_edges: tuple[bool, bool, bool, bool],
+    area_limits: tuple[float, float],
+    limits: tuple[float, float, int],
+) -> tuple[Any, bool]:
+    """The blobs of a rectangle's AND mask (``points`` in raster order with their ``contrast``
+    and ``colour``, from :func:`rect_stages`; ``value`` is the rectangle's V) and the pixel
+    filters of ``stages.evaluate_blob`` for each that may pass, with the same floating-point
+    operations in the same order.
+
+    A blob may pass with its area within ``area_limits`` (min, max px) and a pixel with V >=
+    ``min_value``; ``limits`` = (min_colour_fraction, min_circularity, min_value). When such a
+    blob (or one still too small) touches an edge of the rectangle that ``inner_edges`` (left,
+    top, right, bottom) marks as inside the image, it may continue beyond: the result is then
+    (no rows, True). Otherwise (rows, False), rows of BLOB_FIELDS: passed (0 / 1), the
+    contrast-weighted centroid (u, v) relative to the blob's bounding box, V at its pixel, area
+    (px), circularity, the major axis 4 sqrt(lambda_max) (px), the box's left and top.
+    """
+    min_area, max_area = area_limits
+    min_colour_fraction, min_circularity, min_value = limits
+    label, count = components(points)
+    area, box, strong = _boxes(points, label, count, value, min_value)
+    h, w = value.shape
+    left, top, right, bottom = inner_edges
+    candidate = np.zeros(count, np.bool_)
+    for k in range(count):
+        if not strong[k] or area[k] > max_area:
+            continue
+        if (
+            (left and box[k, 0] == 0)
+            or (top and box[k, 1] == 0)
+            or (right and box[k, 2] == w - 1)
+            or (bottom and box[k, 3] == h - 1)
+        ):
+            return np.zeros((0, 9), np.float64), True
+        candidate[k] = area[k] >= min_area
+    sums = _moments(points, contrast, colour, label, box, candidate)
+    picked = np.flatnonzero(candidate)
+    out = np.zeros((len(picked), 9), np.float64)
+    for row in range(len(picked)):
+        k = picked[row]
+        s = sums[k]
+        a = float(area[k])
+        major, minor = _axes(a, float(s[0]), float(s[1]), float(s[2]), float(s[3]), float(s[4]))
+        fill = min(1.0, a / (4.0 * math.pi * math.sqrt(major * minor)))
+        circularity = math.sqrt(minor / major) * fill
+        out[row, 4], out[row, 5], out[row, 6] = a, circularity, 4.0 * math.sqrt(major)
+        out[row, 7], out[row, 8] = box[k, 0], box[k, 1]
+        if s[8] < min_colour_fraction * a or circularity < min_circularity or s[5] <= 0:
+            continue
+        cu, cv = float(s[6]) / float(s[5]), float(s[7]) / float(s[5])
+        iu, iv = math.floor(cu + 0.5), math.floor(cv + 0.5)
+        # the centre must lie on the blob (not a ring or a crescent) and pass the V threshold
+        cx, cy = box[k, 0] + iu, box[k, 1] + iv
+        centre = 0
+        inside = 0 <= iu <= box[k, 2] - box[k, 0] and 0 <= iv <= box[k, 3] - box[k, 1]
+        if inside and _label_at(points, label, cx, cy) == k:
+            centre = value[cy, cx]
+        out[row, 1], out[row, 2], out[row, 3] = cu, cv, centre
+        out[row, 0] = 1.0 if centre >= min_value else 0.0
+    return out, False
+
+
+@compiled
+def _boxes(points: Any, label: Any, count: int, value: Any, min_value: int) -> tuple[Any, Any, Any]:
+    """Per component: area (px), bounding box (left, top, right, bottom; inclusive) and
+    whether a pixel has V >= ``min_value``."""
+    area = np.zeros(count, np.int64)
+    box = np.empty((count, 4), np.int64)
+    box[:, 0:2] = 1 << 30
+    box[:, 2:4] = -1
+    strong = np.zeros(count, np.bool_)
+    for i in range(len(points)):
+        k, x, y = label[i], points[i, 0], points[i, 1]
+        area[k] += 1
+        box[k, 0], box[k, 1] = min(box[k, 0], x), min(box[k, 1], y)
+        box[k, 2], box[k, 3] = max(box[k, 2], x), max(box[k, 3], y)
+        if value[y, x] >= min_value:
+            strong[k] = True
+    return area, box, strong
+
+
+@compiled
+def _moments(points: Any, contrast: Any, colour: Any, label: Any, box: Any, candidate: Any) -> Any:
+    """Per candidate component, the exact integer sums relative to its bounding box: m10 m01
+    m20 m11 m02 of its pixels, w00 w10 w01 of its contrast, its true-colour pixels."""
+    sums = np.zeros((len(box), 9), np.int64)
+    for i in range(len(points)):
+        k = label[i]
+        if not candidate[k]:
+            continue
+        dx, dy = np.int64(points[i, 0]) - box[k, 0], np.int64(points[i, 1]) - box[k, 1]
+        c = np.int64(contrast[i])
+        s = sums[k]
+        s[0] += dx
+        s[1] += dy
+        s[2] += dx * dx
+        s[3] += dx * dy
+        s[4] += dy * dy
+        s[5] += c
+        s[6] += c * dx
+        s[7] += c * dy
+        s[8] += colour[i] != 0
+    return sums
+
+
+@compiled
+def _label_at(points: Any, label: Any, x: int, y: int) -> int:
+    """The component of pixel (x, y) among ``points`` (raster order), -1 if it is not one."""
+    lo, hi = 0, len(points)
+    while lo < hi:  # the first point at or after (x, y) in raster order
+        mid = (lo + hi) // 2
+        if points[mid, 1] < y or (points[mid, 1] == y and points[mid, 0] < x):
+            lo = mid + 1
+        else:
+            hi = mid
+    if lo < len(points) and points[lo, 0] == x and points[lo, 1] == y:
+        return int(label[lo])
+    return -1
+
+
+@compiled
+def _axes(
+    area: float, m10: float, m01: float, m20: float, m11: float, m02: float
+) -> tuple[float, float]:
+    """(major, minor) eigenvalues of the second central moments per pixel plus 1/12 px^2, from
+    raw moments relative to the bounding box (OpenCV's central moments, then
+    ``stages._moment_axes``)."""
+    inv = 1.0 / area
+    cx, cy = m10 * inv, m01 * inv
+    a = (m20 - m10 * cx) / area + 1.0 / 12.0
+    b = (m02 - m01 * cy) / area + 1.0 / 12.0
+    c = (m11 - m10 * cy) / area
+    mid = 0.5 * (a + b)
+    half = math.sqrt(max(0.0, 0.25 * ((a - b) * (a - b)) + c * c))
+    return mid + half, max(mid - half, 1e-12)

@@ -1,0 +1,134 @@
+"""Pixel kernels: V and the hot cells in one read of the frame, OpenCV's 8-bit BGR -> HSV, and a
+rectangle's contrast, colour test and AND mask in one pass."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+
+from virtual_borders.detection.kernels.jit import compiled
+
+__all__ = ["HDIV", "HSV_SHIFT", "SDIV", "bgr_to_hsv", "rect_stages", "value_and_cells"]
+
+HSV_SHIFT = 12  # OpenCV's hsv_shift
+# OpenCV's tables: saturate_cast<int>((255 << 12) / i), saturate_cast<int>((180 << 12) / (6 i));
+# no quotient is a tie at .5 for i <= 255, so rounding half up is OpenCV's rounding.
+_I = np.arange(1, 256, dtype=np.float64)
+SDIV = np.concatenate([[0], np.floor((255 << HSV_SHIFT) / _I + 0.5)]).astype(np.int32)
+HDIV = np.concatenate([[0], np.floor((180 << HSV_SHIFT) / (6.0 * _I) + 0.5)]).astype(np.int32)
+_HALF = 1 << (HSV_SHIFT - 1)
+
+
+@compiled
+def _hsv(b: Any, g: Any, r: Any, sdiv: Any, hdiv: Any) -> tuple[int, int, int]:
+    """OpenCV's 8-bit BGR -> HSV (hue 0..179) of one pixel."""
+    v = max(b, g, r)
+    diff = v - min(b, g, r)
+    s = (diff * sdiv[v] + _HALF) >> HSV_SHIFT
+    if v == r:
+        h = g - b
+    elif v == g:
+        h = b - r + 2 * diff
+    else:
+        h = r - g + 4 * diff
+    h = (h * hdiv[diff] + _HALF) >> HSV_SHIFT
+    if h < 0:
+        h += 180
+    return h, s, v
+
+
+@compiled
+def bgr_to_hsv(bgr: Any, sdiv: Any, hdiv: Any) -> Any:
+    """(N, 3) BGR uint8 -> (N, 3) HSV uint8, as ``cv2.cvtColor(..., COLOR_BGR2HSV)``."""
+    out = np.empty_like(bgr)
+    for i in range(bgr.shape[0]):
+        h, s, v = _hsv(np.int32(bgr[i, 0]), np.int32(bgr[i, 1]), np.int32(bgr[i, 2]), sdiv, hdiv)
+        out[i, 0], out[i, 1], out[i, 2] = h, s, v
+    return out
+
+
+@compiled
+def value_and_cells(flat: Any, w: int, cell: int, value: Any) -> Any:
+    """Write V = max(B, G, R) of the frame, given as its (H, 3 W) interleaved bytes, into
+    ``value`` (H, W) and return the (ceil(H / cell), ceil(W / cell)) largest V of each cell."""
+    h = flat.shape[0]
+    gh, gw = (h + cell - 1) // cell, (w + cell - 1) // cell
+    cells = np.zeros((gh, gw), np.uint8)
+    top = np.empty(w, np.uint8)  # the largest V of each column within the band of cells
+    for cy in range(gh):
+        top[:] = 0
+        for y in range(cy * cell, min(h, cy * cell + cell)):
+            src, dst = flat[y], value[y]
+            # two simple loops (each vectorised by the compiler) rather than one
+            for x in range(w):
+                dst[x] = max(src[3 * x], src[3 * x + 1], src[3 * x + 2])
+            for x in range(w):
+                top[x] = max(top[x], dst[x])
+        for cx in range(gw):
+            best = np.uint8(0)
+            for x in range(cx * cell, min(w, cx * cell + cell)):
+                best = max(best, top[x])
+            cells[cy, cx] = best
+    return cells
+
+
+@compiled
+def rect_stages(
+    flat: Any,
+    value: Any,
+    mean: Any,
+    origin: tuple[int, int],
+    rect: tuple[int, int, int, int],
+    offset: int,
+    bits: Any,
+    verdicts: Any,
+    sdiv: Any,
+    hdiv: Any,
+) -> tuple[Any, Any, Any]:
+    """The pixel stages of ``rect`` (x0, y0, x1, y1, frame pixels) of the frame (``flat``: its
+    (H, 3 W) interleaved BGR bytes) with its V channel ``value``; ``mean`` is the box mean of V
+    over a rectangle starting at ``origin`` (x, y) that holds ``rect``. ``bits`` (3, 256) are
+    the per-channel code bits, ``verdicts`` (2, 256) the (colour OR core, colour) verdicts of a
+    code (0 / 255).
+
+    Returns the AND mask's pixels ((N, 2) int32 x, y in ``rect``'s pixels, raster order) with
+    their contrast (V - mean, uint8) and true-colour verdict (0 / 255).
+    """
+    x0, y0, x1, y1 = rect
+    ox, oy = origin
+    h, w = y1 - y0, x1 - x0
+    size = max(16, h * w // 16)
+    points = np.empty((size, 2), np.int32)
+    contrast = np.empty(size, np.uint8)
+    colour = np.empty(size, np.uint8)
+    n = 0
+    for y in range(h):
+        # row slices indexed from 0: the compiler then knows no index is negative
+        vrow, mrow = value[y0 + y, x0:x1], mean[y0 + y - oy, x0 - ox : x1 - ox]
+        src = flat[y0 + y, 3 * x0 : 3 * x1]
+        for x in range(w):
+            c = np.int32(vrow[x]) - np.int32(mrow[x])
+            if c <= offset:
+                continue
+            i = 3 * x
+            hue, sat, val = _hsv(
+                np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2]), sdiv, hdiv
+            )
+            code = bits[0, hue] + bits[1, sat] + bits[2, val]
+            if verdicts[0, code] == 0:
+                continue
+            if n == len(contrast):
+                points, contrast, colour = _grow(points, contrast, colour)
+            points[n, 0], points[n, 1] = x, y
+            contrast[n], colour[n] = c, verdicts[1, code]
+            n += 1
+    return points[:n], contrast[:n], colour[:n]
+
+
+@compiled
+def _grow(points: Any, contrast: Any, colour: Any) -> tuple[Any, Any, Any]:
+    n = len(contrast)
+    more = (np.empty((2 * n, 2), np.int32), np.empty(2 * n, np.uint8), np.empty(2 * n, np.uint8))
+    more[0][:n], more[1][:n], more[2][:n] = points, contrast, colour
+    return more
