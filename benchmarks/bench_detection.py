@@ -1,14 +1,15 @@
 """Frames per second of the laser-spot detector at 640 x 480 on one core.
 
 Frames come from the test generator (tests/detection/laser_frames.py): ordinary frames with
-and without a spot (all floors, exposures and distractors), and one frame full of bright red
-clutter (the worst case). Each frame is detected with depth, intrinsics and the camera mount,
-as on the robot, by the fast detector and by the straightforward whole-frame reference; the
-detections must be equal. Speeds are frames per CPU second of this (single-threaded) process.
-The last line is JSON: ``fps`` (ordinary frames), ``fps_reference``,
-``ratio``, ``fps_worst`` (clutter), plus the split with / without a spot, by exposure (dim,
-normal, bright: a bright frame has V >= the detector's V threshold over much of the floor, so
-that V and its box mean are computed over the whole frame) and with a search window.
+and without a spot (all floors, exposures and distractors), and frames full of bright red
+clutter (the worst case; ``fps_worst`` is the slowest of them, each measured on its own). Each
+frame is detected with depth, intrinsics and the camera mount, as on the robot, by the fast
+detector and by the straightforward whole-frame reference; the detections must be equal.
+Speeds are frames per CPU second of this (single-threaded) process. The last line is JSON:
+``fps`` (ordinary frames), ``fps_reference``, ``ratio``, ``fps_worst`` (clutter), plus the
+split with / without a spot, by exposure (dim, normal, bright: a bright frame has V >= the
+detector's V threshold over much of the floor, so that V's box mean is computed over the
+whole frame) and with a search window.
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from virtual_borders.detection import LaserSpotDetector, ReferenceDetector, Spot
 
 ROOT = Path(__file__).resolve().parents[1]
 N_FRAMES = 200
+N_CLUTTER = 5
 MIN_SECONDS = 1.0
 
 
@@ -66,7 +68,7 @@ def main() -> int:
     gen = _load_generator()
     camera, mount = gen.CAMERA, gen.MOUNT
     frames = [gen.make_frame(seed) for seed in range(10_000, 10_000 + N_FRAMES)]
-    clutter = [gen.clutter_frame(1)]
+    clutter = [gen.clutter_frame(seed) for seed in range(N_CLUTTER)]
     fast, ref = LaserSpotDetector(), ReferenceDetector()
 
     def run_fast(f: Any) -> SpotDetection | None:
@@ -97,9 +99,12 @@ def main() -> int:
             f"fps_{exposure}": _fps(run_fast, [f for f in frames if exposure in f.tags])
             for exposure in ("dim", "normal", "bright")
         },
-        "fps_worst": _fps(run_fast, clutter),
-        "fps_worst_reference": _fps(run_ref, clutter),
-        "clutter_candidates": len(fast.candidates(clutter[0].bgr, clutter[0].depth, camera)),
+        "fps_worst": min(_fps(run_fast, [f]) for f in clutter),
+        "fps_worst_reference": min(_fps(run_ref, [f]) for f in clutter),
+        "clutter_frames": len(clutter),
+        "clutter_candidates": min(
+            len(fast.candidates(f.bgr, f.depth, camera, mount=mount)) for f in clutter
+        ),
         "mismatches": mismatches,
     }
     figures["ratio"] = figures["fps"] / figures["fps_reference"]
