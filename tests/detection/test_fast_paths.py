@@ -24,7 +24,7 @@ from virtual_borders.detection import (
     kernels,
     spot_depth_m,
 )
-from virtual_borders.detection.masks import colour_codes
+from virtual_borders.detection.masks import colour_tables
 from virtual_borders.detection.regions import Rect, grown, seed_regions, value_and_hot_cells
 from virtual_borders.detection.stages import colour_masks
 
@@ -125,7 +125,9 @@ def test_colour_tables_equal_the_hsv_boxes_on_every_boundary(config: DetectorCon
     noise = rng.integers(0, 256, (1, 20_000, 3))
     noise[..., 0] %= 180
     hsv = np.concatenate([grid, noise], axis=1).astype(np.uint8)
-    either, colour = colour_codes(hsv, config)
+    bits, verdicts = colour_tables(config)  # as the compiled colour test reads them
+    code = bits[0, hsv[..., 0]] + bits[1, hsv[..., 1]] + bits[2, hsv[..., 2]]
+    either, colour = verdicts[0, code], verdicts[1, code]
     want_colour, want_core = colour_masks(hsv, config)
     assert np.array_equal(colour, want_colour)
     assert np.array_equal(either, want_colour | want_core)

@@ -23,7 +23,7 @@ from virtual_borders.detection import kernels
 from virtual_borders.detection.config import DetectorConfig
 from virtual_borders.detection.regions import Rect
 
-__all__ = ["RectMasks", "colour_codes", "colour_tables", "rect_masks"]
+__all__ = ["RectMasks", "colour_tables", "rect_masks"]
 
 Mask = npt.NDArray[np.uint8]
 # bits of the per-channel tables: hue (in a range, in a widened range, a valid 8-bit hue),
@@ -67,16 +67,6 @@ def colour_tables(config: DetectorConfig) -> tuple[Mask, Mask]:
     core = (code & (_HUE | _PALE | _CLIPPED)) == (_HUE | _PALE | _CLIPPED)
     verdicts = np.stack([colour | core, colour]).astype(np.uint8) * np.uint8(255)
     return np.stack([hue, sat, val]), verdicts
-
-
-def colour_codes(hsv: Mask, config: DetectorConfig) -> tuple[Mask, Mask]:
-    """(colour OR core, colour) masks, 0 / 255, of an OpenCV 8-bit HSV image of any shape
-    (..., 3) by the tables: the inclusive boxes of
-    :func:`~virtual_borders.detection.stages.colour_boxes` and
-    :func:`~virtual_borders.detection.stages.core_box`."""
-    bits, verdicts = colour_tables(config)
-    code = bits[0, hsv[..., 0]] + bits[1, hsv[..., 1]] + bits[2, hsv[..., 2]]
-    return verdicts[0, code], verdicts[1, code]
 
 
 def rect_masks(
