@@ -24,9 +24,9 @@ from virtual_borders.detection import (
     kernels,
     spot_depth_m,
 )
-from virtual_borders.detection.masks import colour_tables
+from virtual_borders.detection.masks import colour_tables, rect_masks
 from virtual_borders.detection.regions import Rect, grown, seed_regions, value_and_hot_cells
-from virtual_borders.detection.stages import colour_masks
+from virtual_borders.detection.stages import colour_masks, compute_stages
 
 from .laser_frames import render_spot
 
@@ -146,6 +146,42 @@ def test_compiled_hsv_is_opencvs_for_every_colour() -> None:
     bgr = np.stack([code >> 16, (code >> 8) & 255, code & 255], axis=-1).astype(np.uint8)
     want = cv2.cvtColor(bgr.reshape(4096, 4096, 3), cv2.COLOR_BGR2HSV).reshape(-1, 3)
     assert np.array_equal(kernels.bgr_to_hsv(bgr, kernels.SDIV, kernels.HDIV), want)
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(frames(), st.data())
+def test_rectangle_stages_are_the_whole_frame_stages_within_it(
+    case: tuple[npt.NDArray[np.uint8], DetectorConfig], data: st.DataObject
+) -> None:
+    frame, config = case
+    h, w = frame.shape[:2]
+    x0, x1 = sorted(data.draw(st.lists(st.integers(0, w), min_size=2, max_size=2, unique=True)))
+    y0, y1 = sorted(data.draw(st.lists(st.integers(0, h), min_size=2, max_size=2, unique=True)))
+    _assert_rect_stages(frame, config, (x0, y0, x1, y1))
+
+
+def test_rectangle_stages_when_half_the_pixels_are_spot_like() -> None:
+    # a bright red / dark checkerboard: every other pixel is in the AND mask, far more than the
+    # kernel's first guess of a sixteenth, so its buffers must grow
+    frame = np.full((64, 96, 3), 30, np.uint8)
+    frame[(np.indices((64, 96)).sum(axis=0) % 2) == 0] = (20, 20, 250)
+    _assert_rect_stages(frame, DetectorConfig(), (0, 0, 96, 64))
+    _assert_rect_stages(frame, DetectorConfig(), (5, 7, 60, 40))
+
+
+def _assert_rect_stages(frame: npt.NDArray[np.uint8], config: DetectorConfig, rect: Rect) -> None:
+    x0, y0, x1, y1 = rect
+    value, _ = value_and_hot_cells(frame, config.min_value)
+    masks = rect_masks(frame, value, rect, config)
+    want = compute_stages(frame, config)
+    inner = np.s_[y0:y1, x0:x1]
+    found = cv2.findNonZero(want.combined[inner])
+    points = np.zeros((0, 2), np.int32) if found is None else found.reshape(-1, 2)
+    assert np.array_equal(masks.points, points)  # the AND mask, in raster order
+    xs, ys = points[:, 0], points[:, 1]
+    assert np.array_equal(masks.contrast, want.contrast[inner][ys, xs])
+    assert np.array_equal(masks.colour, want.colour[inner][ys, xs])
+    assert np.array_equal(masks.value, want.value[inner])
 
 
 @settings(max_examples=200, deadline=None)
