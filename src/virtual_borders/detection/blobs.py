@@ -94,7 +94,7 @@ def _depth_filter(
         return [d for d in kept if d is not None]
     r = mount.rotation_optical_to_base[2] if mount is not None else np.zeros(3)
     z_m = float(mount.z_m) if mount is not None else 0.0
-    ok = kernels.metric_filter(
+    ok, diameters = kernels.metric_filter(
         u,
         v,
         axis_px,
@@ -108,13 +108,12 @@ def _depth_filter(
             float(config.max_height_m),
         ),
     )
-    focal = math.sqrt(info.fx * info.fy)
     out = []
-    for det, d_m, a, keep in zip(found, depths, axis_px.tolist(), ok.tolist(), strict=True):
+    for k, (det, d_m) in enumerate(zip(found, depths, strict=True)):
         if d_m is None:
             out.append(det)
-        elif keep:
-            diameter = a * d_m / focal
+        elif ok[k]:
+            diameter = float(diameters[k])
             out.append(
                 SpotDetection(det.u, det.v, det.value, det.area_px, det.circularity, diameter, d_m)
             )

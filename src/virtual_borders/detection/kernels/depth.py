@@ -64,9 +64,10 @@ def metric_filter(
     intrinsics: tuple[float, float, float, float],
     floor: tuple[float, float, float, float, bool],
     limits: tuple[float, float, float, float],
-) -> Any:
-    """The verdicts (True: kept) of ``stages.depth_filter`` for spots at (u, v) with major axes
-    ``axes_px`` and depths ``zs`` (m; NaN: none, kept), with the same floating-point operations:
+) -> tuple[Any, Any]:
+    """The verdicts (True: kept) of ``stages.depth_filter`` and the spots' diameters (m; NaN
+    without depth) for spots at (u, v) with major axes ``axes_px`` and depths ``zs`` (m; NaN:
+    none, kept), with the same floating-point operations:
     ``intrinsics`` = (fx, fy, cx, cy) of an undistorted camera, ``floor`` = the optical-to-base
     rotation's last row, the camera height (m) and whether to check the height at all,
     ``limits`` = (min_diameter_m, max_diameter_m, blur_allowance_px, max_height_m)."""
@@ -75,15 +76,16 @@ def metric_filter(
     min_d, max_d, blur, max_height = limits
     focal = math.sqrt(fx * fy)
     ok = np.ones(len(us), np.bool_)
+    diameters = np.full(len(us), np.nan)
     for k in range(len(us)):
         z = zs[k]
         if math.isnan(z):
             continue
-        diameter = axes_px[k] * z / focal
+        diameter = diameters[k] = axes_px[k] * z / focal
         largest = max_d + blur * z / focal
         if not min_d <= diameter <= largest:
             ok[k] = False
         elif check_height:
             x, y = (us[k] - cx) / fx * z, (vs[k] - cy) / fy * z
             ok[k] = not abs(r0 * x + r1 * y + r2 * z + z_m) > max_height
-    return ok
+    return ok, diameters
