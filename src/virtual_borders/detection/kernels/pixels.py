@@ -102,15 +102,22 @@ def rect_stages(
     points = np.empty((size, 2), np.int32)
     contrast = np.empty(size, np.uint8)
     colour = np.empty(size, np.uint8)
+    bright = np.empty(w, np.int64)  # the columns of a row's locally bright pixels
     n = 0
     for y in range(h):
         # row slices indexed from 0: the compiler then knows no index is negative
         vrow, mrow = value[y0 + y, x0:x1], mean[y0 + y - oy, x0 - ox : x1 - ox]
         src = flat[y0 + y, 3 * x0 : 3 * x1]
+        if n + w > len(contrast):  # room for a whole row (not inside the loops: it slows them)
+            points, contrast, colour = _grow(points, contrast, colour, n + w)
+        # without a branch (the bright pixels of a texture are scattered: a branch per pixel
+        # would be mispredicted at every one of them)
+        m = 0
         for x in range(w):
-            c = np.int32(vrow[x]) - np.int32(mrow[x])
-            if c <= offset:
-                continue
+            bright[m] = x
+            m += np.int32(vrow[x]) - np.int32(mrow[x]) > offset
+        for j in range(m):
+            x = bright[j]
             i = 3 * x
             hue, sat, val = _hsv(
                 np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2]), sdiv, hdiv
@@ -118,17 +125,17 @@ def rect_stages(
             code = bits[0, hue] + bits[1, sat] + bits[2, val]
             if verdicts[0, code] == 0:
                 continue
-            if n == len(contrast):
-                points, contrast, colour = _grow(points, contrast, colour)
             points[n, 0], points[n, 1] = x, y
-            contrast[n], colour[n] = c, verdicts[1, code]
+            contrast[n], colour[n] = vrow[x] - mrow[x], verdicts[1, code]
             n += 1
     return points[:n], contrast[:n], colour[:n]
 
 
 @compiled
-def _grow(points: Any, contrast: Any, colour: Any) -> tuple[Any, Any, Any]:
+def _grow(points: Any, contrast: Any, colour: Any, needed: int) -> tuple[Any, Any, Any]:
+    """The three buffers, copied into ones at least twice as long and ``needed`` long."""
     n = len(contrast)
-    more = (np.empty((2 * n, 2), np.int32), np.empty(2 * n, np.uint8), np.empty(2 * n, np.uint8))
+    size = max(2 * n, needed)
+    more = (np.empty((size, 2), np.int32), np.empty(size, np.uint8), np.empty(size, np.uint8))
     more[0][:n], more[1][:n], more[2][:n] = points, contrast, colour
     return more
