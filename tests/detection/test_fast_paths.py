@@ -226,6 +226,21 @@ def test_compiled_spot_depths_are_spot_depth_m(
         assert (want is None and np.isnan(got[k])) or want == got[k]
 
 
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 30), st.integers(1, 40), st.floats(0.0, 0.3), st.integers(0, 2**32 - 1))
+def test_cell_groups_are_opencvs_components_of_the_dilated_grid(
+    h: int, w: int, density: float, seed: int
+) -> None:
+    cells = np.random.default_rng(seed).random((h, w)) < density
+    framed = np.zeros((h + 2, w + 2), np.uint8)
+    framed[1:-1, 1:-1] = cells
+    dilated = cv2.dilate(framed, np.ones((3, 3), np.uint8))
+    n, _, stats, _ = cv2.connectedComponentsWithStats(dilated, connectivity=8)
+    # OpenCV's dilated boxes (framed cells), shrunk by the dilation: the hot cells' boxes
+    want = sorted((x, y, x + bw - 3, y + bh - 3) for x, y, bw, bh, _ in stats[1:n].tolist())
+    assert sorted(map(tuple, kernels.cell_groups(cells).tolist())) == want
+
+
 def test_hot_cells_and_their_regions() -> None:
     img = np.zeros((50, 70, 3), np.uint8)
     img[0, 0, 2] = 215  # cell (0, 0): the top-left pixel's red byte

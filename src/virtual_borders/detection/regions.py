@@ -9,7 +9,6 @@ become the rectangles the stages run on.
 
 from __future__ import annotations
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
@@ -21,7 +20,6 @@ Rect = tuple[int, int, int, int]  # x0, y0, x1, y1 (exclusive), pixels
 
 CELL_PX = 16  # side of the cells
 PAD_PX = 8  # a region reaches this far beyond its hot cells before it has to grow
-_CELL3 = np.ones((3, 3), dtype=np.uint8)
 
 
 def value_and_hot_cells(
@@ -40,24 +38,18 @@ def seed_regions(cells: npt.NDArray[np.bool_], h: int, w: int) -> list[Rect]:
     """Padded rectangles (pixels, clipped to h x w) around groups of hot cells; cells at most
     one cell apart share a group (fewer regions, and no blob seen by two).
 
-    The cell grid is framed by one empty cell before the 3 x 3 dilation, so that each group's
-    dilated bounding box is its hot cells' box grown by exactly one cell.
+    A group's dilated box is its hot cells' box grown by one cell; the region is the hot
+    cells' box padded by PAD_PX.
     """
-    framed = np.zeros((cells.shape[0] + 2, cells.shape[1] + 2), dtype=np.uint8)
-    framed[1:-1, 1:-1] = cells
-    n, _, stats, _ = cv2.connectedComponentsWithStats(cv2.dilate(framed, _CELL3), connectivity=8)
-    rects: list[Rect] = []
-    for x, y, bw, bh, _ in np.asarray(stats[1:n]).tolist():
-        # dilated box (x .. x + bw) in framed cells = hot cells (x .. x + bw - 2) of the grid
-        rects.append(
-            (
-                max(0, x * CELL_PX - PAD_PX),
-                max(0, y * CELL_PX - PAD_PX),
-                min(w, (x + bw - 2) * CELL_PX + PAD_PX),
-                min(h, (y + bh - 2) * CELL_PX + PAD_PX),
-            )
+    return [
+        (
+            max(0, left * CELL_PX - PAD_PX),
+            max(0, top * CELL_PX - PAD_PX),
+            min(w, (right + 1) * CELL_PX + PAD_PX),
+            min(h, (bottom + 1) * CELL_PX + PAD_PX),
         )
-    return rects
+        for left, top, right, bottom in kernels.cell_groups(cells).tolist()
+    ]
 
 
 def area_px(rects: list[Rect], margin: int, w: int, h: int) -> int:

@@ -13,7 +13,7 @@ check every byte of the HSV conversion and each kernel against the code it repla
 Every kernel is compiled once per argument types on first use and cached on disk.
 """
 
-from virtual_borders.detection.kernels.blobs import BLOB_FIELDS, blob_rows, components
+from virtual_borders.detection.kernels.blobs import BLOB_FIELDS, blob_rows, cell_groups, components
 from virtual_borders.detection.kernels.depth import metric_filter, spot_depths
 from virtual_borders.detection.kernels.pixels import (
     HDIV,
@@ -31,6 +31,7 @@ __all__ = [
     "SDIV",
     "bgr_to_hsv",
     "blob_rows",
+    "cell_groups",
     "components",
     "metric_filter",
     "rect_stages",

@@ -10,7 +10,7 @@ import numpy as np
 
 from virtual_borders.detection.kernels.jit import compiled
 
-__all__ = ["BLOB_FIELDS", "blob_rows", "components"]
+__all__ = ["BLOB_FIELDS", "blob_rows", "cell_groups", "components"]
 
 
 @compiled
@@ -205,3 +205,28 @@ def _axes(
     mid = 0.5 * (a + b)
     half = math.sqrt(max(0.0, 0.25 * ((a - b) * (a - b)) + c * c))
     return mid + half, max(mid - half, 1e-12)
+
+
+@compiled
+def cell_groups(cells: Any) -> Any:
+    """Bounding boxes ((n, 4) left, top, right, bottom; inclusive, in cells) of the groups of
+    True cells of a (H, W) grid, where a group is an 8-connected component of the grid dilated
+    by 3 x 3 (so cells with up to two empty cells between them share a group)."""
+    gh, gw = cells.shape
+    dilated = np.zeros((gh + 2, gw + 2), np.bool_)  # framed: cell (y, x) is (y + 1, x + 1)
+    for y in range(gh):
+        for x in range(gw):
+            if cells[y, x]:
+                dilated[y : y + 3, x : x + 3] = True
+    ys, xs = np.nonzero(dilated)  # raster order
+    points = np.empty((len(xs), 2), np.int32)
+    points[:, 0], points[:, 1] = xs, ys
+    label, count = components(points)
+    box = np.empty((count, 4), np.int64)
+    box[:, 0:2] = 1 << 30
+    box[:, 2:4] = -1
+    for i in range(len(points)):
+        k, x, y = label[i], points[i, 0] - 1, points[i, 1] - 1  # back to grid cells
+        box[k, 0], box[k, 1] = min(box[k, 0], x + 1), min(box[k, 1], y + 1)
+        box[k, 2], box[k, 3] = max(box[k, 2], x - 1), max(box[k, 3], y - 1)
+    return box

@@ -115,7 +115,7 @@ def rect_stages(
         m = 0
         for x in range(w):
             bright[m] = x
-            m += np.int32(vrow[x]) - np.int32(mrow[x]) > offset
+            m += int(np.int32(vrow[x]) - np.int32(mrow[x]) > offset)
         for j in range(m):
             x = bright[j]
             i = 3 * x
