@@ -12,6 +12,7 @@ formula); the survivors then go through the depth filters, compiled too.
 
 from __future__ import annotations
 
+import functools
 import math
 
 import numpy as np
@@ -45,19 +46,15 @@ def blob_spots(
     passes the blob filters, in the order of their first pixels; None when a blob that may pass
     (or one still too small) touches an edge of the rectangle that ``inner_edges`` (left, top,
     right, bottom) marks as inside the image, so that it may continue beyond."""
+    area_limits, limits = _pixel_limits(config)
     rows, open_ended = kernels.blob_rows(
-        masks.points,
-        masks.contrast,
-        masks.colour,
-        masks.value,
-        inner_edges,
-        # fixed argument types (floats, an int): one compiled version for every config
-        (float(config.min_area_px), float(config.max_area_px)),
-        (float(config.min_colour_fraction), float(config.min_circularity), int(config.min_value)),
+        masks.points, masks.contrast, masks.colour, masks.value, inner_edges, area_limits, limits
     )
     if open_ended:
         return None
     passed = rows[rows[:, 0] > 0]
+    if len(passed) == 0:
+        return []
     # integer offsets first: the same blob gives bit-identical floats from any rectangle
     u = passed[:, 1] + (passed[:, 7].astype(np.int64) + origin[0]).astype(np.float64)
     v = passed[:, 2] + (passed[:, 8].astype(np.int64) + origin[1]).astype(np.float64)
@@ -65,18 +62,47 @@ def blob_spots(
         SpotDetection(uk, vk, int(row[3]), row[4], row[5])
         for uk, vk, row in zip(u.tolist(), v.tolist(), passed.tolist(), strict=True)
     ]
-    return _depth_filter(found, passed[:, 6], config, geometry)
+    return _depth_filter(found, u, v, passed[:, 6], config=config, geometry=geometry)
+
+
+@functools.lru_cache(maxsize=16)
+def _pixel_limits(
+    config: DetectorConfig,
+) -> tuple[tuple[float, float], tuple[float, float, int]]:
+    """blob_rows' limits, with fixed types (one compiled version serves every config)."""
+    return (float(config.min_area_px), float(config.max_area_px)), (
+        float(config.min_colour_fraction),
+        float(config.min_circularity),
+        int(config.min_value),
+    )
+
+
+@functools.lru_cache(maxsize=16)
+def _metric_limits(config: DetectorConfig) -> tuple[float, float, float, float]:
+    """metric_filter's limits, with fixed types."""
+    return (
+        float(config.min_diameter_m),
+        float(config.max_diameter_m),
+        float(config.blur_allowance_px),
+        float(config.max_height_m),
+    )
 
 
 def _depth_filter(
-    found: list[SpotDetection], axis_px: Floats, config: DetectorConfig, geometry: Geometry
+    found: list[SpotDetection],
+    u: Floats,
+    v: Floats,
+    axis_px: Floats,
+    *,
+    config: DetectorConfig,
+    geometry: Geometry,
 ) -> list[SpotDetection]:
-    """:func:`~virtual_borders.detection.stages.depth_filter` on every detection (compiled, the
-    same float operations); a detection without depth keeps the pixel verdict."""
+    """:func:`~virtual_borders.detection.stages.depth_filter` on every detection (at pixels
+    ``u``, ``v``; compiled, the same float operations); a detection without depth keeps the
+    pixel verdict."""
     info, mount, depth = geometry.camera_info, geometry.mount, geometry.depth
-    if depth is None or info is None or not found:
+    if depth is None or info is None:
         return found
-    u, v = np.array([d.u for d in found]), np.array([d.v for d in found])
     z = kernels.spot_depths(
         depth,
         depth.dtype == np.uint16,
@@ -101,19 +127,15 @@ def _depth_filter(
         z,
         (float(info.fx), float(info.fy), float(info.cx), float(info.cy)),
         (float(r[0]), float(r[1]), float(r[2]), z_m, mount is not None),
-        (
-            float(config.min_diameter_m),
-            float(config.max_diameter_m),
-            float(config.blur_allowance_px),
-            float(config.max_height_m),
-        ),
+        _metric_limits(config),
     )
     out = []
-    for k, (det, d_m) in enumerate(zip(found, depths, strict=True)):
+    for det, d_m, keep, diameter in zip(
+        found, depths, ok.tolist(), diameters.tolist(), strict=True
+    ):
         if d_m is None:
             out.append(det)
-        elif ok[k]:
-            diameter = float(diameters[k])
+        elif keep:
             out.append(
                 SpotDetection(det.u, det.v, det.value, det.area_px, det.circularity, diameter, d_m)
             )
