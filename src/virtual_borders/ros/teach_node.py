@@ -149,7 +149,7 @@ class TeachNode(Node):
         self._frames_alive = False  # a frame was processed since the last watchdog stop
         from virtual_borders.detection import LaserSpotDetector
 
-        # compiled now (once per installation ~10 s, then from the disk cache), not on a frame
+        # compiled now (once per installation ~11 s, then from the disk cache), not on a frame
         LaserSpotDetector(self.teaching.detector).warm_up()
         self._make_publishers()
         self._make_subscriptions()
