@@ -87,7 +87,7 @@ class LaserSpotDetector(WindowedDetector):
 
     def warm_up(self) -> None:
         """Compile the detector's kernels now rather than on the first camera frame (numba
-        compiles them on first use, about 10 s once per installation, then loads them from its
+        compiles them on first use, about 11 s once per installation, then loads them from its
         disk cache): one small frame with a spot, with uint16 and with float32 depth."""
         size = 96
         img = np.full((size, size, 3), 40, np.uint8)
