@@ -5,18 +5,24 @@ Layout (coordinates are map-frame metres, not WGS84: the file says so in its mar
     {"type": "FeatureCollection",
      "virtual_borders": {"version": 1, "frame": "map", "units": "m",
                          "map": {"width": W, "height": H, "resolution": R,
-                                 "origin": [x, y, yaw]} | null},
+                                 "origin": [x, y, yaw]} | null,
+                         "store": {"id": STORE_ID, "revision": N}},   # optional
      "features": [{"type": "Feature", "id": ID,
                    "geometry": {"type": "LineString", "coordinates": [[x, y], ...]}
                              | {"type": "Polygon", "coordinates": [[[x, y], ..., first]]},
                    "properties": {"id": ID, "kind": "separating" | "polygon",
                                   "keep_off": [x, y], "created": ISO-8601 UTC,
-                                  "created_s": unix seconds, "length_m": metres}}]}
+                                  "created_s": unix seconds, "length_m": metres,
+                                  "name": NAME, "note": TEXT}}]}
 
 A polygon's ring is closed (first point repeated) as GeoJSON requires and keeps the taught
 order (not re-oriented to the right-hand rule). ``created_s`` keeps the exact time; a file
-with only ``created`` is read too. Files are written atomically; a file without the marker,
-of another version or malformed is refused with :class:`BordersFileError` and not touched.
+with only ``created`` is read too, and so is a file without ``name``/``note`` (the name is then
+the id, the note empty). ``store`` is written by a border store's export
+(:mod:`virtual_borders.store`): the store and the revision the borders are from; files
+without it load as before. Files are written atomically; a file without the marker, of another
+version or malformed (including numbers too large for a float, JSON nested too deeply or a
+``created_s`` outside 1970..9999) is refused with :class:`BordersFileError` and not touched.
 """
 
 from __future__ import annotations
@@ -25,6 +31,7 @@ import datetime as dt
 import json
 import math
 from collections.abc import Sequence
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
@@ -35,11 +42,40 @@ from virtual_borders.borders.model import Border, BorderKind
 from virtual_borders.errors import BorderError, BordersFileError
 from virtual_borders.maps.grid import OccupancyGrid
 
-__all__ = ["FORMAT_VERSION", "MARKER", "border_geometry", "load_borders", "save_borders"]
+__all__ = [
+    "FORMAT_VERSION",
+    "MARKER",
+    "BordersDocument",
+    "StoreStamp",
+    "border_geometry",
+    "borders_to_geojson",
+    "geojson_text",
+    "load_borders",
+    "load_borders_document",
+    "save_borders",
+]
 
 #: The top-level key that marks a virtual-borders GeoJSON file.
 MARKER = "virtual_borders"
 FORMAT_VERSION = 1
+
+
+@dataclass(frozen=True)
+class StoreStamp:
+    """Which border store, at which revision, a GeoJSON file was exported from."""
+
+    store_id: str
+    revision: int
+
+
+@dataclass(frozen=True)
+class BordersDocument:
+    """A loaded borders file: its borders in order, the map geometry it records (or None) and
+    the store stamp it carries (None for a file not exported by a store)."""
+
+    borders: tuple[Border, ...]
+    map_info: dict[str, Any] | None
+    stamp: StoreStamp | None
 
 
 def _iso(created_s: float) -> str:
@@ -80,33 +116,59 @@ def _feature(border: Border) -> dict[str, Any]:
             "created": _iso(border.created_s),
             "created_s": border.created_s,
             "length_m": border.length_m,
+            "name": border.name,
+            "note": border.note,
         },
     }
 
 
 def borders_to_geojson(
-    borders: Sequence[Border], prior: OccupancyGrid | None = None
+    borders: Sequence[Border],
+    prior: OccupancyGrid | None = None,
+    *,
+    stamp: StoreStamp | None = None,
 ) -> dict[str, Any]:
-    """The GeoJSON object (a dict) for ``borders``; ``prior`` adds the map's geometry."""
-    return {
-        "type": "FeatureCollection",
-        MARKER: {"version": FORMAT_VERSION, "frame": "map", "units": "m", "map": _map_info(prior)},
-        "features": [_feature(b) for b in borders],
+    """The GeoJSON object (a dict) for ``borders``; ``prior`` adds the map's geometry,
+    ``stamp`` the store and revision they come from."""
+    marker: dict[str, Any] = {
+        "version": FORMAT_VERSION,
+        "frame": "map",
+        "units": "m",
+        "map": _map_info(prior),
     }
+    if stamp is not None:
+        marker["store"] = {"id": stamp.store_id, "revision": stamp.revision}
+    return {"type": "FeatureCollection", MARKER: marker, "features": [_feature(b) for b in borders]}
+
+
+def geojson_text(
+    borders: Sequence[Border],
+    prior: OccupancyGrid | None = None,
+    *,
+    stamp: StoreStamp | None = None,
+) -> str:
+    """The exact text :func:`save_borders` writes (same input, same bytes)."""
+    doc = borders_to_geojson(borders, prior, stamp=stamp)
+    return json.dumps(doc, indent=1, allow_nan=False) + "\n"
 
 
 def save_borders(
-    path: Path | str, borders: Sequence[Border], prior: OccupancyGrid | None = None
+    path: Path | str,
+    borders: Sequence[Border],
+    prior: OccupancyGrid | None = None,
+    *,
+    stamp: StoreStamp | None = None,
 ) -> None:
     """Write ``borders`` to ``path`` as GeoJSON, atomically (the old file stays on failure).
 
-    ``prior`` records the map's size, resolution and origin so a later load can check it.
-    Raises :class:`BordersFileError` when the file cannot be written.
+    ``prior`` records the map's size, resolution and origin so a later load can check it;
+    ``stamp`` records the store revision they come from. Raises :class:`BordersFileError`
+    when the file cannot be written.
     """
     ids = [b.id for b in borders]
     if len(set(ids)) != len(ids):
         raise BordersFileError(path, "two borders have the same id; nothing written")
-    text = json.dumps(borders_to_geojson(borders, prior), indent=1, allow_nan=False) + "\n"
+    text = geojson_text(borders, prior, stamp=stamp)
     try:
         write_text_atomic(path, text)
     except OSError as exc:
@@ -128,6 +190,10 @@ def _read_json(path: Path) -> Any:
         return json.loads(text)
     except json.JSONDecodeError as exc:
         raise _fail(path, f"not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    except RecursionError:
+        raise _fail(path, "JSON nested too deeply") from None
+    except ValueError as exc:  # e.g. an integer literal of more digits than Python converts
+        raise _fail(path, f"not valid JSON ({str(exc).splitlines()[0]})") from None
 
 
 def _check_header(path: Path, doc: Any) -> dict[str, Any]:
@@ -196,7 +262,26 @@ def _border(feature: Any) -> Border:
     created_s = _created_s(props)
     if not math.isfinite(created_s):
         raise ValueError("'created_s' must be finite")
-    return Border(border_id, kind, points, (keep_off[0], keep_off[1]), created_s)
+    name = props.get("name", "")
+    note = props.get("note", "")
+    if not isinstance(name, str) or not isinstance(note, str):
+        raise ValueError("'name' and 'note' must be strings")
+    keep = (float(keep_off[0]), float(keep_off[1]))
+    return Border(border_id, kind, points, keep, created_s, name=name, note=note)
+
+
+def _stamp(marker: dict[str, Any]) -> StoreStamp | None:
+    store = marker.get("store")
+    if store is None:
+        return None
+    if not isinstance(store, dict):
+        raise ValueError("'store' must be an object {id, revision}")
+    store_id, revision = store.get("id"), store.get("revision")
+    if not isinstance(store_id, str) or not isinstance(revision, int) or revision < 0:
+        raise ValueError("'store' must hold a string 'id' and an integer 'revision' >= 0")
+    if isinstance(revision, bool):
+        raise ValueError("'store.revision' must be an integer")
+    return StoreStamp(store_id, revision)
 
 
 def load_borders(path: Path | str, *, expect_map: OccupancyGrid | None = None) -> list[Border]:
@@ -206,6 +291,13 @@ def load_borders(path: Path | str, *, expect_map: OccupancyGrid | None = None) -
     corrupt or foreign file, a malformed feature (named by its index), duplicate ids, or,
     with ``expect_map``, a file recorded for a map of another size, resolution or origin.
     """
+    return list(load_borders_document(path, expect_map=expect_map).borders)
+
+
+def load_borders_document(
+    path: Path | str, *, expect_map: OccupancyGrid | None = None
+) -> BordersDocument:
+    """:func:`load_borders` with the file's recorded map and store stamp."""
     file = Path(path)
     doc = _read_json(file)
     marker = _check_header(file, doc)
@@ -213,8 +305,12 @@ def load_borders(path: Path | str, *, expect_map: OccupancyGrid | None = None) -
     for index, feature in enumerate(doc["features"]):
         try:
             borders.append(_border(feature))
-        except (ValueError, TypeError, BorderError) as exc:
+        except (ValueError, TypeError, OverflowError, BorderError) as exc:
             raise _fail(file, f"feature {index}: {exc}") from None
+    try:
+        stamp = _stamp(marker)
+    except ValueError as exc:
+        raise _fail(file, str(exc)) from None
     ids = [b.id for b in borders]
     if len(set(ids)) != len(ids):
         raise _fail(file, "two borders have the same id")
@@ -223,4 +319,7 @@ def load_borders(path: Path | str, *, expect_map: OccupancyGrid | None = None) -
         wanted = _map_info(expect_map)
         if recorded is not None and recorded != wanted:
             raise _fail(file, f"made for another map ({recorded}), not this one ({wanted})")
-    return borders
+    recorded_map = marker.get("map")
+    return BordersDocument(
+        tuple(borders), recorded_map if isinstance(recorded_map, dict) else None, stamp
+    )

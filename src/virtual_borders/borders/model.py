@@ -33,6 +33,10 @@ from virtual_borders.errors import BorderError, ConfigError
 
 __all__ = [
     "DEFAULT_CONFIG",
+    "MAX_CREATED_S",
+    "MAX_ID_CHARS",
+    "MAX_NAME_CHARS",
+    "MAX_NOTE_CHARS",
     "Border",
     "BorderConfig",
     "BorderKind",
@@ -93,6 +97,42 @@ class BorderConfig:
 
 #: The default configuration, shared by every function's default argument.
 DEFAULT_CONFIG = BorderConfig()
+
+
+#: Longest border id, name and note (characters).
+MAX_ID_CHARS = 128
+MAX_NAME_CHARS = 128
+MAX_NOTE_CHARS = 4000
+#: Latest creation time a border may have: 9999-12-31T23:59:59Z, seconds since the epoch.
+MAX_CREATED_S = 253402300799.0
+
+
+def _check_id(border_id: object) -> None:
+    if not isinstance(border_id, str) or not border_id:
+        raise BorderError(f"border id must be a non-empty string, got {border_id!r}")
+    if len(border_id) > MAX_ID_CHARS:
+        raise BorderError(
+            f"border id must be at most {MAX_ID_CHARS} characters, got {len(border_id)}: "
+            f"{border_id[:20]!r}..."
+        )
+    bad = [c for c in border_id if c.isspace() or c in "/\\" or not c.isprintable()]
+    if bad:
+        raise BorderError(
+            f"border id must not contain whitespace, '/', '\\' or control characters "
+            f"(found {bad[0]!r}): {border_id!r}"
+        )
+
+
+def _checked_text(value: object, what: str, limit: int, multiline: bool = False) -> str:
+    if not isinstance(value, str):
+        raise BorderError(f"border {what} must be a string, got {value!r}")
+    if len(value) > limit:
+        raise BorderError(f"border {what} must be at most {limit} characters, got {len(value)}")
+    allowed = "\n\t" if multiline else ""
+    bad = [c for c in value if not c.isprintable() and c not in allowed]
+    if bad:
+        raise BorderError(f"border {what} must not contain control characters ({bad[0]!r})")
+    return value
 
 
 def new_border_id() -> str:
@@ -182,7 +222,14 @@ class Border:
         points: (N, 2) chain in the ``map`` frame, metres, as taught (before the rays of a
             separating curve are added); read-only. A polygon does not repeat its first point.
         keep_off: L*, the last laser spot (x, y) in the ``map`` frame, metres: the keep-off side.
-        created_s: creation time, seconds since the Unix epoch.
+        created_s: creation time, seconds since the Unix epoch, in
+            [0, :data:`MAX_CREATED_S`] (year 1970 to 9999).
+        name: what people call it (at most :data:`MAX_NAME_CHARS` characters, no control
+            characters); ``""`` (the default) becomes the id.
+        note: free text (at most :data:`MAX_NOTE_CHARS` characters), ``""`` when none.
+
+    An id is at most :data:`MAX_ID_CHARS` characters without whitespace, ``/``, ``\\`` or
+    control characters, so that it can be one segment of a URL path and a file name.
     """
 
     id: str
@@ -190,10 +237,11 @@ class Border:
     points: FloatArray
     keep_off: tuple[float, float]
     created_s: float = field(default_factory=time.time)
+    name: str = ""
+    note: str = ""
 
     def __post_init__(self) -> None:
-        if not isinstance(self.id, str) or not self.id or any(c.isspace() for c in self.id):
-            raise BorderError(f"border id must be a non-empty string without spaces: {self.id!r}")
+        _check_id(self.id)
         if not isinstance(self.kind, BorderKind):
             raise BorderError(f"border kind must be a BorderKind, got {self.kind!r}")
         pts = _as_points(self.points, f"border {self.id} points")[:, :2].copy()
@@ -214,9 +262,16 @@ class Border:
             raise BorderError(f"keep_off must be finite, got ({kx}, {ky})")
         object.__setattr__(self, "keep_off", (kx, ky))
         created = float(self.created_s)
-        if not math.isfinite(created):
-            raise BorderError(f"created_s must be finite, got {self.created_s}")
+        if not (math.isfinite(created) and 0.0 <= created <= MAX_CREATED_S):
+            raise BorderError(
+                f"created_s must be seconds since 1970 up to the year 9999 "
+                f"(0 to {MAX_CREATED_S:.0f}), got {self.created_s}"
+            )
         object.__setattr__(self, "created_s", created)
+        object.__setattr__(
+            self, "name", _checked_text(self.name, "name", MAX_NAME_CHARS) or self.id
+        )
+        object.__setattr__(self, "note", _checked_text(self.note, "note", MAX_NOTE_CHARS, True))
 
     @property
     def length_m(self) -> float:
@@ -231,6 +286,8 @@ class Border:
             and bool(np.array_equal(self.points, other.points))
             and self.keep_off == other.keep_off
             and self.created_s == other.created_s
+            and self.name == other.name
+            and self.note == other.note
         )
 
 
@@ -242,6 +299,8 @@ def make_border(
     *,
     border_id: str | None = None,
     created_s: float | None = None,
+    name: str = "",
+    note: str = "",
 ) -> Border:
     """A :class:`Border` from taught ``poses`` (N, 2|3, map frame, metres) and L*.
 
@@ -270,4 +329,6 @@ def make_border(
         points=chain,
         keep_off=(float(keep[0]), float(keep[1])),
         created_s=time.time() if created_s is None else created_s,
+        name=name,
+        note=note,
     )
