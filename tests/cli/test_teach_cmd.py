@@ -12,6 +12,7 @@ from virtual_borders.borders import load_borders
 from virtual_borders.cli import main
 from virtual_borders.data.examples import example_map_path, load_examples
 from virtual_borders.maps.io import load_map
+from virtual_borders.store import read_stamp
 
 MAP = example_map_path()
 CARPET, DOORWAY = load_examples()
@@ -40,8 +41,9 @@ def test_teach_polygon_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) 
     assert out["id"] == "carpet" and out["kind"] == "polygon"
     assert out["length_m"] == pytest.approx(6.5, abs=0.1)
     assert out["keep_off_area_m2"] == pytest.approx(2.5, abs=6.5 * 0.05)
-    for name in ("map.yaml", "map.pgm", "keepout.yaml", "keepout.pgm", "borders.geojson"):
+    for name in ("map.yaml", "map.r0.pgm", "keepout.yaml", "keepout.r0.pgm", "borders.geojson"):
         assert (tmp_path / name).is_file()
+    assert not list(tmp_path.glob("*.r0.yaml")) and not list(tmp_path.glob(".*"))[1:]
     keepout = load_map(tmp_path / "keepout.yaml")
     assert int(np.count_nonzero(keepout.cells == 100)) * 0.05**2 == pytest.approx(
         out["keep_off_area_m2"]
@@ -57,6 +59,8 @@ def test_teach_adds_to_a_borders_file(tmp_path: Path, capsys: pytest.CaptureFixt
     kinds = [b.kind.value for b in load_borders(layer_file)]
     assert kinds == ["polygon", "separating"]
     assert not (tmp_path / "borders.geojson").exists()
+    assert (tmp_path / "layer.vbstore").is_file() and "at revision 2" in text
+    assert read_stamp(tmp_path / "keepout.yaml").revision == 2  # type: ignore[union-attr]
     # the doorway border closes the right room: its free cells became keep-off
     post = load_map(tmp_path / "map.yaml")
     assert post.cells[60, 130] == 100 and post.cells[60, 60] == 0
@@ -94,3 +98,26 @@ def test_teach_help(capsys: pytest.CaptureFixture[str]) -> None:
         main(["teach", "--help"])
     assert exc.value.code == 0
     assert "--keep-off X Y" in capsys.readouterr().out
+
+
+def test_teach_stale_revision_is_refused(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    layer_file = tmp_path / "layer.geojson"
+    assert main([*_teach(tmp_path, CARPET), "--borders", str(layer_file)]) == 0
+    before = layer_file.read_bytes()
+    capsys.readouterr()
+    args = [*_teach(tmp_path, DOORWAY), "--borders", str(layer_file), "--expect-revision", "0"]
+    assert main(args) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("error: ") and err.count("\n") == 1
+    assert "made against revision 0, the store is at revision 1" in err
+    assert layer_file.read_bytes() == before
+
+
+def test_teach_name_and_note(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    layer_file = tmp_path / "layer.geojson"
+    extra = ["--borders", str(layer_file), "--id", "c1", "--name", "Carpet", "--note", "rug"]
+    assert main([*_teach(tmp_path, CARPET), *extra]) == 0
+    (border,) = load_borders(layer_file)
+    assert (border.id, border.name, border.note) == ("c1", "Carpet", "rug")

@@ -1,9 +1,11 @@
 """``vborders teach``: turn a recorded path and L* into a virtual border, offline.
 
 Reads a map_server map and a path CSV (``t,x,y,yaw``: seconds, metres, radians, map frame),
-makes the border (closed polygon or separating curve), applies it (to a new layer, or to the
-layer of ``--borders FILE``) and writes the posterior map, the Nav2 keep-out mask and the
-borders GeoJSON.
+makes the border (closed polygon or separating curve), applies it (to a new layer, or through
+the border store of ``--borders FILE``, see :mod:`virtual_borders.store`) and writes the
+posterior map and the Nav2 keep-out mask of the result to ``--out DIR`` in the layout of
+:mod:`virtual_borders.store.derived` (``DIR/map.yaml``, ``DIR/keepout.yaml``, stamped with the
+store revision), and without ``--borders`` the border to ``DIR/borders.geojson``.
 """
 
 from __future__ import annotations
@@ -11,18 +13,14 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from virtual_borders.borders import (
-    BorderConfig,
-    BorderLayer,
-    BorderResult,
-    export_layer,
-    load_borders,
-    load_path_csv,
-    make_border,
-)
+from virtual_borders.borders import BorderConfig, BorderResult, load_path_csv, make_border
 from virtual_borders.maps.io import load_map
+
+if TYPE_CHECKING:
+    from virtual_borders.borders.model import Border
+    from virtual_borders.maps.grid import OccupancyGrid
 
 __all__ = ["register", "run_teach"]
 
@@ -38,9 +36,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "Make a virtual border from a recorded path (the robot's poses while it followed "
             "the laser spot) and L*, the last spot, which marks the keep-off side. A path whose "
             "ends nearly meet becomes a closed polygon, any other a separating curve whose end "
-            "segments are extended to the next obstacle or the map edge. Writes DIR/map.yaml + "
-            "map.pgm (posterior), DIR/keepout.yaml + keepout.pgm (Nav2 keep-out mask: base 0, "
-            "multiplier 1) and DIR/borders.geojson (or --borders FILE)."
+            "segments are extended to the next obstacle or the map edge. Writes DIR/map.yaml "
+            "(posterior), DIR/keepout.yaml (Nav2 keep-out mask: base 0, multiplier 1), each "
+            "with its image, and DIR/borders.geojson (or adds to the store of --borders FILE)."
         ),
     )
     parser.add_argument("--map", required=True, type=Path, metavar="MAP.yaml", help="prior map")
@@ -64,9 +62,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "--borders",
         type=Path,
         metavar="FILE",
-        help="add to the border layer in this GeoJSON file (created if missing) and rewrite it",
+        help=(
+            "add the border to this map's store: F.geojson works through its store F.vbstore "
+            "(created, and F imported, on first use; F re-exported after the change)"
+        ),
+    )
+    parser.add_argument(
+        "--expect-revision",
+        type=int,
+        metavar="N",
+        help="with --borders: refuse unless the store is at revision N (default: as read now)",
     )
     parser.add_argument("--id", dest="border_id", metavar="ID", help="border id (default: random)")
+    parser.add_argument("--name", help="the border's name (default: its id)")
+    parser.add_argument("--note", help="a note kept with the border")
     parser.add_argument(
         "--close-distance-m",
         type=float,
@@ -89,7 +98,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.set_defaults(handler=run_teach)
 
 
-def _summary(result: BorderResult, layer: BorderLayer, files: dict[str, Path]) -> dict[str, Any]:
+def _summary(result: BorderResult, ids: tuple[str, ...], files: dict[str, str]) -> dict[str, Any]:
     border = result.border
     return {
         "id": border.id,
@@ -99,30 +108,68 @@ def _summary(result: BorderResult, layer: BorderLayer, files: dict[str, Path]) -
         "free_share": result.free_share,
         "keep_off": list(border.keep_off),
         "points": len(border.points),
-        "borders": list(layer.ids()),
-        "files": {key: str(path) for key, path in files.items()},
+        "borders": list(ids),
+        "files": files,
     }
+
+
+def _teach_alone(args: argparse.Namespace, border: Border, prior: OccupancyGrid) -> Any:
+    """No ``--borders``: a layer of this one border, written to DIR with DIR/borders.geojson."""
+    import secrets
+
+    from virtual_borders.store import StoreSnapshot
+
+    snap = StoreSnapshot(f"single-{secrets.token_hex(8)}", 0, (border,), prior, args.config)
+    snap.layer()  # refuse a border that cannot be applied before writing anything
+    return snap
+
+
+def _teach_into_store(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Any:
+    """``--borders F``: the border is added to F's store (see :mod:`virtual_borders.store`)."""
+    from virtual_borders.store import Author, open_geojson
+
+    with open_geojson(args.borders, prior, config=args.config) as store:
+        expected = store.revision if args.expect_revision is None else args.expect_revision
+        border = _make(args, poses, prior)
+        store.add(border, expected_revision=expected, author=Author.CLI)
+        return store.snapshot(), border
+
+
+def _make(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Border:
+    return make_border(
+        poses[:, 1:4],
+        args.keep_off,
+        prior.resolution,
+        args.config,
+        border_id=args.border_id,
+        name=args.name or "",
+        note=args.note or "",
+    )
 
 
 def run_teach(args: argparse.Namespace) -> int:
     """Handler of ``vborders teach``."""
-    config = BorderConfig(
+    from virtual_borders.store import write_derived
+
+    args.config = BorderConfig(
         close_distance_m=args.close_distance_m,
         min_polygon_length_m=args.min_polygon_length_m,
         simplify_tolerance_m=args.simplify_tolerance_m,
     )
     prior = load_map(args.map)
     poses = load_path_csv(args.path)
-    previous = []
-    if args.borders is not None and args.borders.exists():
-        previous = load_borders(args.borders, expect_map=prior)
-    layer = BorderLayer(prior, previous, config)
-    border = make_border(
-        poses[:, 1:4], args.keep_off, prior.resolution, config, border_id=args.border_id
-    )
-    result = layer.add(border)
-    files = export_layer(layer, args.out, borders_path=args.borders)
-    summary = _summary(result, layer, files)
+    if args.borders is None:
+        border = _make(args, poses, prior)
+        snap = _teach_alone(args, border, prior)
+    else:
+        snap, border = _teach_into_store(args, poses, prior)
+    derived = write_derived(snap, args.out, borders=args.borders is None)
+    files = {"map": str(derived.map), "keepout": str(derived.keepout)}
+    files["borders"] = str(derived.borders if derived.borders is not None else args.borders)
+    layer = snap.layer()
+    result = next(r for r in layer.results if r.border.id == border.id)
+    summary = _summary(result, snap.ids(), files)
+    summary["revision"] = snap.revision
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -131,6 +178,7 @@ def run_teach(args: argparse.Namespace) -> int:
         f"keep-off area {result.keep_off_area_m2:.2f} m² "
         f"({100 * result.free_share:.1f} % of the free space)"
     )
-    print(f"layer: {len(layer)} border(s): {', '.join(layer.ids())}")
-    print("wrote " + ", ".join(str(p) for p in files.values()))
+    at = f" at revision {snap.revision}" if args.borders is not None else ""
+    print(f"layer: {len(layer)} border(s){at}: {', '.join(layer.ids())}")
+    print("wrote " + ", ".join(files.values()))
     return 0

@@ -10,6 +10,15 @@ revision are written stamped with it (:func:`write_derived`). See :mod:`.store`,
 file layouts.
 """
 
+from virtual_borders.store.derived import (
+    BORDERS_NAME,
+    KEEPOUT_NAME,
+    MAP_NAME,
+    DerivedFiles,
+    Stamp,
+    read_stamp,
+    write_derived,
+)
 from virtual_borders.store.errors import (
     ChangeRefusedError,
     NothingToRedoError,
@@ -24,9 +33,18 @@ from virtual_borders.store.errors import (
 )
 from virtual_borders.store.mirror import STORE_SUFFIX, GeoJsonMirror, open_geojson, store_path_for
 from virtual_borders.store.model import Author, Change, ChangeKind, ChangeState, StoreSnapshot
-from virtual_borders.store.store import SCHEMA_VERSION, BorderStore, LockedStore
+from virtual_borders.store.store import (
+    SCHEMA_VERSION,
+    BorderStore,
+    LockedStore,
+    StoreContents,
+    read_store,
+)
 
 __all__ = [
+    "BORDERS_NAME",
+    "KEEPOUT_NAME",
+    "MAP_NAME",
     "SCHEMA_VERSION",
     "STORE_SUFFIX",
     "Author",
@@ -35,12 +53,15 @@ __all__ = [
     "ChangeKind",
     "ChangeRefusedError",
     "ChangeState",
+    "DerivedFiles",
     "GeoJsonMirror",
     "LockedStore",
     "NothingToRedoError",
     "NothingToUndoError",
     "StaleRevisionError",
+    "Stamp",
     "StoreConfigMismatchError",
+    "StoreContents",
     "StoreCorruptError",
     "StoreError",
     "StoreMapMismatchError",
@@ -48,5 +69,8 @@ __all__ = [
     "StoreSnapshot",
     "UnknownBorderError",
     "open_geojson",
+    "read_stamp",
+    "read_store",
     "store_path_for",
+    "write_derived",
 ]
