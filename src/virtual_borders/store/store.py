@@ -729,8 +729,12 @@ def _connect(file: Path, busy_timeout_s: float) -> sqlite3.Connection:
         )
     except sqlite3.Error as exc:
         raise StoreError(file, f"cannot open the store: {exc}") from None
-    conn.execute(f"PRAGMA busy_timeout = {int(busy_timeout_s * 1000)}")
-    conn.execute("PRAGMA synchronous = FULL")
+    try:
+        conn.execute(f"PRAGMA busy_timeout = {int(busy_timeout_s * 1000)}")
+        conn.execute("PRAGMA synchronous = FULL")
+    except sqlite3.DatabaseError as exc:
+        conn.close()
+        raise StoreCorruptError(file, f"not a border store ({exc})") from None
     return conn
 
 
