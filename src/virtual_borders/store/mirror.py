@@ -83,11 +83,13 @@ class GeoJsonMirror:
                 if doc is None or self._is_own(locked, doc) or _same(doc.borders, snap.borders):
                     return None
             try:
-                return store.replace_all(
+                change = store.replace_all(
                     doc.borders, expected_revision=snap.revision, author=Author.FILE, _hooks=False
                 )
             except StaleRevisionError:
                 continue  # another writer changed the store meanwhile: look again
+            self.export(store)
+            return change
         return None
 
     def export(self, store: BorderStore) -> None:
