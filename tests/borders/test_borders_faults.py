@@ -40,9 +40,7 @@ def _feature(doc: dict[str, object]) -> dict[str, object]:
         (lambda f: f["properties"].__setitem__("name", 3), "'name' and 'note'"),
     ],
 )
-def test_bad_values_give_one_borders_file_error(
-    tmp_path: Path, edit: object, match: str
-) -> None:
+def test_bad_values_give_one_borders_file_error(tmp_path: Path, edit: object, match: str) -> None:
     doc = _doc(tmp_path)
     edit(_feature(doc))  # type: ignore[operator]
     path = tmp_path / "bad.geojson"
@@ -84,7 +82,13 @@ def test_name_and_note_round_trip_and_old_files_load(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize(
     ("border_id", "match"),
-    [("a/b", "'/'"), ("a\\b", "'/'"), ("x" * 129, "at most 128"), ("a b", "whitespace"), ("", "non-empty")],
+    [
+        ("a/b", "'/'"),
+        ("a\\b", "'/'"),
+        ("x" * 129, "at most 128"),
+        ("a b", "whitespace"),
+        ("", "non-empty"),
+    ],
 )
 def test_bad_ids_are_refused_at_creation(border_id: str, match: str) -> None:
     with pytest.raises(BorderError, match=match):

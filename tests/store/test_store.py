@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from tests.store.conftest import square
-from virtual_borders.borders import BorderLayer
+from virtual_borders.borders import BorderConfig, BorderLayer
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.store import (
     Author,
@@ -27,7 +27,6 @@ from virtual_borders.store import (
     UnknownBorderError,
     read_store,
 )
-from virtual_borders.borders import BorderConfig
 
 A, B, C = square("a", 1.0, 2.0), square("b", 2.0, 2.0), square("c", 3.0, 2.0)
 
@@ -132,7 +131,9 @@ def test_refused_changes_leave_the_store(store_path: Path, prior: OccupancyGrid)
         with pytest.raises(ChangeRefusedError, match="does not fit"):
             store.add(inside_a, expected_revision=3, author=Author.CLI)
         with pytest.raises(ChangeRefusedError):
-            store.replace_points("a", [[1.0, 2.0], [1.4, 2.0]], expected_revision=3, author=Author.CLI)
+            store.replace_points(
+                "a", [[1.0, 2.0], [1.4, 2.0]], expected_revision=3, author=Author.CLI
+            )
         assert store.revision == 3 and len(store.history()) == 3
 
 
