@@ -126,13 +126,17 @@ def _teach_alone(args: argparse.Namespace, border: Border, prior: OccupancyGrid)
 
 def _teach_into_store(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Any:
     """``--borders F``: the border is added to F's store (see :mod:`virtual_borders.store`)."""
-    from virtual_borders.store import Author, open_geojson
+    from virtual_borders.store import Author, StoreSnapshot, open_geojson
 
     with open_geojson(args.borders, prior, config=args.config) as store:
         expected = store.revision if args.expect_revision is None else args.expect_revision
         border = _make(args, poses, prior)
-        store.add(border, expected_revision=expected, author=Author.CLI)
-        return store.snapshot(), border
+        change = store.add(border, expected_revision=expected, author=Author.CLI)
+        snap = store.snapshot()
+        if snap.get(border.id) is None:  # another writer removed it already: show its revision
+            borders = store.borders_at(change.revision)
+            snap = StoreSnapshot(store.store_id, change.revision, borders, prior, args.config)
+        return snap, border, change.revision
 
 
 def _make(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Border:
@@ -161,15 +165,16 @@ def run_teach(args: argparse.Namespace) -> int:
     if args.borders is None:
         border = _make(args, poses, prior)
         snap = _teach_alone(args, border, prior)
+        revision = 0
     else:
-        snap, border = _teach_into_store(args, poses, prior)
+        snap, border, revision = _teach_into_store(args, poses, prior)
     derived = write_derived(snap, args.out, borders=args.borders is None)
     files = {"map": str(derived.map), "keepout": str(derived.keepout)}
     files["borders"] = str(derived.borders if derived.borders is not None else args.borders)
     layer = snap.layer()
     result = next(r for r in layer.results if r.border.id == border.id)
     summary = _summary(result, snap.ids(), files)
-    summary["revision"] = snap.revision
+    summary["revision"] = revision  # the revision that added the border
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -178,7 +183,7 @@ def run_teach(args: argparse.Namespace) -> int:
         f"keep-off area {result.keep_off_area_m2:.2f} m² "
         f"({100 * result.free_share:.1f} % of the free space)"
     )
-    at = f" at revision {snap.revision}" if args.borders is not None else ""
+    at = f" at revision {revision}" if args.borders is not None else ""
     print(f"layer: {len(layer)} border(s){at}: {', '.join(layer.ids())}")
     print("wrote " + ", ".join(files.values()))
     return 0
