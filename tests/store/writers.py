@@ -10,6 +10,7 @@ the store API like the node and the web page. ``loop`` runs the CLI's handlers i
 
 from __future__ import annotations
 
+import itertools
 import json
 import os
 import random
@@ -34,7 +35,7 @@ def square_path_csv(path: Path, x: float, y: float) -> tuple[float, float]:
     corners = [(x, y), (x + SIZE_M, y), (x + SIZE_M, y + SIZE_M), (x, y + SIZE_M), (x, y)]
     rows = ["t,x,y,yaw"]
     t = 0.0
-    for (x0, y0), (x1, y1) in zip(corners[:-1], corners[1:], strict=True):
+    for (x0, y0), (x1, y1) in itertools.pairwise(corners):
         for s in np.linspace(0.0, 1.0, 8, endpoint=False):
             rows.append(f"{t:.2f},{x0 + s * (x1 - x0):.4f},{y0 + s * (y1 - y0):.4f},0")
             t += 0.1
