@@ -138,3 +138,16 @@ def test_derived_older_revision_never_replaces_newer(tmp_path: Path, prior: Occu
     mask = load_map(out / "keepout.yaml")
     want = BorderLayer(prior, [A, B]).keepout_grid()
     assert np.array_equal(mask.cells, want.cells)
+
+
+def test_derived_geojson_left_behind_is_rewritten(tmp_path: Path, prior: OccupancyGrid) -> None:
+    out = tmp_path / "out"
+    with open_geojson(tmp_path / "b.geojson", prior) as store:
+        store.add(A, expected_revision=0, author=Author.CLI)
+        write_derived(store.snapshot(), out)
+        old = (out / "borders.geojson").read_bytes()
+        store.add(B, expected_revision=1, author=Author.CLI)
+        write_derived(store.snapshot(), out)
+        (out / "borders.geojson").write_bytes(old)  # as if killed before the GeoJSON was written
+        assert write_derived(store.snapshot(), out).written
+    assert [b.id for b in load_borders(out / "borders.geojson")] == ["a", "b"]

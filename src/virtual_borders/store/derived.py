@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import contextlib
 import fcntl
+import json
 import re
 from collections.abc import Iterator
 from dataclasses import dataclass
@@ -135,7 +136,21 @@ def _up_to_date(out: Path, stamp: Stamp, want_borders: bool) -> bool:
         found = read_stamp(out / name)
         if found is None or found.store_id != stamp.store_id or found.revision < stamp.revision:
             return False
-    return not want_borders or (out / BORDERS_NAME).exists()
+    if not want_borders:
+        return True
+    found = _geojson_stamp(out / BORDERS_NAME)
+    return (
+        found is not None and found.store_id == stamp.store_id and found.revision >= stamp.revision
+    )
+
+
+def _geojson_stamp(path: Path) -> Stamp | None:
+    try:
+        marker = json.loads(path.read_text(encoding="utf-8")).get("virtual_borders", {})
+        store = marker.get("store") or {}
+        return Stamp(str(store["id"]), int(store["revision"]))
+    except (OSError, ValueError, KeyError, TypeError, AttributeError, RecursionError):
+        return None
 
 
 def write_derived(
@@ -149,8 +164,11 @@ def write_derived(
     stamp = Stamp(snapshot.store_id, snapshot.revision)
     paths = (out / MAP_NAME, out / KEEPOUT_NAME, out / BORDERS_NAME if borders else None)
     with _folder_lock(out):
-        if _up_to_date(out, stamp, borders):
-            current = read_stamp(out / KEEPOUT_NAME)
+        current = read_stamp(out / KEEPOUT_NAME)
+        newer = current is not None and current.store_id == stamp.store_id
+        if (newer and current is not None and current.revision > stamp.revision) or _up_to_date(
+            out, stamp, borders
+        ):
             return DerivedFiles(*paths, stamp=current or stamp, written=False)
         layer = snapshot.layer()
         posterior = layer.posterior
