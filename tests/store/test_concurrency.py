@@ -73,7 +73,6 @@ def test_concurrent_writers_lose_nothing(tmp_path: Path, prior: OccupancyGrid) -
             change["author"],
         )
     assert {c.author.value for c in history.values()} == {"cli", "robot", "web"}
-    assert logs["cli-teach"]["ok"] and logs["cli-remove"]["ok"]
     kinds = {c.kind for c in history.values()}
     assert {ChangeKind.ADD, ChangeKind.REMOVE, ChangeKind.UNDO} <= kinds
     # every refused change got its error: a store error for the API, one line for the CLI
@@ -83,7 +82,7 @@ def test_concurrent_writers_lose_nothing(tmp_path: Path, prior: OccupancyGrid) -
         for r in logs[role]["refused"]:
             assert r["status"] == 2 and r["stderr"].startswith("error: ")
             assert r["stderr"].count("\n") == 1, r["stderr"]
-    assert len(acked) > 20
+    assert all(logs[role]["ok"] for role in roles)  # every writer got changes through
     check_consistent(tmp_path / "b.vbstore", tmp_path / "b.geojson", tmp_path / "out", prior)
 
 

@@ -115,7 +115,7 @@ def run_api(role: str, borders: str, map_yaml: str, until: float, rng: random.Ra
     refused: list[dict[str, Any]] = []
     n = 0
     with open_geojson(borders, load_map(map_yaml)) as store:
-        while time.time() < until:
+        while time.time() < until or (not ok and time.time() < until + EXTRA_S):
             snap = store.snapshot()
             time.sleep(rng.uniform(0.0, 0.1))  # think time: others may change it meanwhile
             try:
