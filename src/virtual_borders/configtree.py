@@ -19,7 +19,14 @@ Supported leaves (``S`` is one of bool, int, float, str) and their flat values:
 - ``tuple[tuple[S, S], ...]``, a tuple of fixed-length tuples of S: one flat list, the groups
   one after another (``((0, 8), (168, 179))`` is ``[0, 8, 168, 179]``). Read back, it is
   regrouped; a length that is not a multiple of the inner length is an error.
+- ``typing.Literal`` of strings (or of one other scalar type): the value, one of
+  ``ParamSpec.choices``.
 - ``X | None`` with X any of the above: None means unset (``ParamSpec.optional``).
+
+A leaf's description is its entry in the owning dataclass's ``Attributes:`` docstring section
+(:func:`field_docs`), or names the dataclass and field when there is none; :func:`unit_of`
+reads the unit from the name's suffix. The CLI builds its options from these
+(:mod:`virtual_borders.cli.options`), the ROS node its parameter descriptors.
 
 Fields with ``init=False`` or a name starting with ``_``, and leaves of any other type, keep
 their default and are not exposed. A config is rebuilt bottom-up with ``dataclasses.replace``,
@@ -35,6 +42,8 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import functools
+import re
 import types
 import typing
 from collections.abc import Iterable, Iterator, Mapping
@@ -42,7 +51,14 @@ from typing import Any, TypeVar
 
 from virtual_borders.errors import ConfigError
 
-__all__ = ["ParamSpec", "find_leaf", "flatten_config", "rebuild_config"]
+__all__ = [
+    "ParamSpec",
+    "field_docs",
+    "find_leaf",
+    "flatten_config",
+    "rebuild_config",
+    "unit_of",
+]
 
 C = TypeVar("C")
 
@@ -63,6 +79,7 @@ class ParamSpec:
         group: a tuple of fixed-length tuples: the inner length (1 for a flat tuple).
         length: a fixed-length tuple's number of items (of groups, when ``group`` > 1);
             None for ``tuple[X, ...]``.
+        choices: the allowed values of a ``Literal`` leaf (None for other kinds).
     """
 
     name: str
@@ -73,6 +90,7 @@ class ParamSpec:
     description: str = ""
     group: int = 1
     length: int | None = None
+    choices: tuple[Any, ...] | None = None
 
     def parse(self, raw: Any) -> Any:
         """The field value for the flat value ``raw``; ConfigError naming the parameter if
@@ -88,7 +106,10 @@ class ParamSpec:
                 return self._regroup([_scalar(self.item, v) for v in items])
             if isinstance(self.kind, type) and issubclass(self.kind, enum.Enum):
                 return self.kind(raw)
-            return _scalar(self.kind, raw)
+            value = _scalar(self.kind, raw)
+            if self.choices is not None and value not in self.choices:
+                raise ValueError(f"not one of {', '.join(map(str, self.choices))}")
+            return value
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"parameter {self.name} = {shown!r}: {exc}") from exc
 
@@ -172,9 +193,85 @@ def _tuple_shape(hint: Any) -> tuple[type, int, int | None] | None:
     return None
 
 
-def _leaf_spec(name: str, hint: Any, value: Any, owner: str) -> ParamSpec | None:
+_UNITS: tuple[tuple[str, str], ...] = (
+    ("_mps2", "m/s^2"),
+    ("_radps", "rad/s"),
+    ("_mps", "m/s"),
+    ("_rad", "rad"),
+    ("_deg", "deg"),
+    ("_mm", "mm"),
+    ("_m2", "m^2"),
+    ("_m", "m"),
+    ("_ms", "ms"),
+    ("_hz", "Hz"),
+    ("_s", "s"),
+    ("_px", "px"),
+)
+
+
+def unit_of(name: str) -> str | None:
+    """The unit a (dotted) field name states by its suffix (``max_linear_mps``: ``m/s``), or
+    None when it states none (the unit is then in the dataclass's docstring)."""
+    leaf = name.rsplit(".", 1)[-1]
+    for suffix, unit in _UNITS:
+        if leaf.endswith(suffix):
+            return unit
+    return None
+
+
+_ATTRIBUTE = re.compile(r"^(\s*)(\w+)(?: \([^)]*\))?:\s+(.*)$")
+
+
+@functools.cache
+def field_docs(cls: type) -> dict[str, str]:
+    """Field name -> its description in ``cls``'s Google-style ``Attributes:`` docstring
+    section, continuation lines joined into one line (empty when there is no section)."""
+    docs: dict[str, str] = {}
+    lines = (cls.__doc__ or "").expandtabs().splitlines()
+    try:
+        start = next(i for i, line in enumerate(lines) if line.strip() == "Attributes:")
+    except StopIteration:
+        return docs
+    indent: int | None = None
+    current: str | None = None
+    for line in lines[start + 1 :]:
+        if not line.strip():
+            continue
+        match = _ATTRIBUTE.match(line)
+        depth = len(line) - len(line.lstrip())
+        if indent is None and match:
+            indent = depth
+        if indent is None or depth < indent:
+            break
+        if match and depth == indent:
+            current = match.group(2)
+            docs[current] = match.group(3).strip()
+        elif current is not None:
+            docs[current] += " " + line.strip()
+    return docs
+
+
+def _literal_choices(kind: Any) -> tuple[type, tuple[Any, ...]] | None:
+    """(scalar type, choices) of a ``Literal`` of one scalar type, else None."""
+    if typing.get_origin(kind) is not typing.Literal:
+        return None
+    choices = typing.get_args(kind)
+    scalar = _same_scalars(tuple(type(c) for c in choices))
+    return None if scalar is None else (scalar, choices)
+
+
+def _leaf_spec(name: str, hint: Any, value: Any, owner: type) -> ParamSpec | None:
     kind, optional = _unwrap_optional(hint)
-    doc = f"{owner}.{name.rsplit('.', 1)[-1]} (units: see the field name / {owner} docstring)"
+    field_name = name.rsplit(".", 1)[-1]
+    doc = field_docs(owner).get(field_name) or (
+        f"{owner.__name__}.{field_name} (units: see the field name / {owner.__name__} docstring)"
+    )
+    literal = _literal_choices(kind)
+    if literal is not None:
+        flat = None if value is None else literal[0](value)
+        return ParamSpec(
+            name, flat, literal[0], optional=optional, description=doc, choices=literal[1]
+        )
     if isinstance(kind, type) and issubclass(kind, enum.Enum):
         flat = None if value is None else value.value
         return ParamSpec(name, flat, kind, optional=optional, description=doc)
@@ -199,7 +296,7 @@ def _children(config: object, prefix: str) -> Iterator[tuple[str, Any, ParamSpec
     """(field name, value, spec) of ``config``'s exposed fields, in field order; the spec is
     None for a nested config. Leaves of unsupported types are left out."""
     hints = typing.get_type_hints(type(config))
-    owner = type(config).__name__
+    owner = type(config)
     for f in dataclasses.fields(config):  # type: ignore[arg-type]
         if not f.init or f.name.startswith("_"):
             continue

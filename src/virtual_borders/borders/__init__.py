@@ -7,22 +7,27 @@ removable :class:`BorderLayer` over a prior map, saved as GeoJSON and exported a
 map and a Nav2 keep-out mask.
 """
 
-from virtual_borders.borders.apply import BorderResult, apply_border
-from virtual_borders.borders.export import export_layer, keepout_from_grid, save_keepout_mask
-from virtual_borders.borders.geojson import load_borders, save_borders
-from virtual_borders.borders.layer import BorderLayer
-from virtual_borders.borders.model import (
-    DEFAULT_CONFIG,
-    Border,
-    BorderConfig,
-    BorderKind,
-    chain_length_m,
-    classify_chain,
-    make_border,
-    new_border_id,
-    polygonal_chain,
-)
-from virtual_borders.borders.pathfile import PathFileError, load_path_csv, save_path_csv
+from typing import TYPE_CHECKING
+
+from virtual_borders._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from virtual_borders.borders.apply import BorderResult, apply_border
+    from virtual_borders.borders.export import export_layer, keepout_from_grid, save_keepout_mask
+    from virtual_borders.borders.geojson import load_borders, save_borders
+    from virtual_borders.borders.layer import BorderLayer
+    from virtual_borders.borders.model import (
+        DEFAULT_CONFIG,
+        Border,
+        BorderConfig,
+        BorderKind,
+        chain_length_m,
+        classify_chain,
+        make_border,
+        new_border_id,
+        polygonal_chain,
+    )
+    from virtual_borders.borders.pathfile import PathFileError, load_path_csv, save_path_csv
 
 __all__ = [
     "DEFAULT_CONFIG",
@@ -46,3 +51,39 @@ __all__ = [
     "save_keepout_mask",
     "save_path_csv",
 ]
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "apply": (
+        "BorderResult",
+        "apply_border",
+    ),
+    "export": (
+        "export_layer",
+        "keepout_from_grid",
+        "save_keepout_mask",
+    ),
+    "geojson": (
+        "load_borders",
+        "save_borders",
+    ),
+    "layer": ("BorderLayer",),
+    "model": (
+        "DEFAULT_CONFIG",
+        "Border",
+        "BorderConfig",
+        "BorderKind",
+        "chain_length_m",
+        "classify_chain",
+        "make_border",
+        "new_border_id",
+        "polygonal_chain",
+    ),
+    "pathfile": (
+        "PathFileError",
+        "load_path_csv",
+        "save_path_csv",
+    ),
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,9 +1,14 @@
 """The ``vborders`` entry point: one parser, one sub-command module per part of the system.
 
-Each module in :data:`COMMAND_MODULES` defines ``register(subparsers)``, which adds its
-sub-commands and sets ``handler`` (``argparse.Namespace -> int``) on them. Domain errors
+Each module in :data:`COMMANDS` defines ``register(subparsers)``, which adds its sub-command
+and sets ``handler`` (``argparse.Namespace -> int``) on it. Domain errors
 (:class:`~virtual_borders.errors.VirtualBordersError`) become one ``error:`` line and exit
 status 2; bad arguments do the same.
+
+Start-up: only the module of the command on the command line is imported (its one-line help
+for ``vborders --help`` is kept in :data:`COMMANDS`), and each module imports its heavy
+libraries (numpy, matplotlib, SciPy, numba kernels, ...) inside its handler, so that
+``vborders --help``, ``vborders X --help`` and argument errors need no more than argparse.
 """
 
 from __future__ import annotations
@@ -12,27 +17,54 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from dataclasses import dataclass
 from typing import NoReturn
 
 from virtual_borders.errors import VirtualBordersError
 
-__all__ = ["COMMAND_MODULES", "ArgumentParser", "main"]
+__all__ = ["COMMANDS", "COMMAND_MODULES", "ArgumentParser", "Command", "build_parser", "main"]
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
 
-COMMAND_MODULES: tuple[str, ...] = (
-    "demo_cmd",
-    "teach_cmd",
-    "borders_cmd",
-    "map_cmd",
-    "detect_cmd",
-    "plan_cmd",
-    "sim_cmd",
-    "evaluate_cmd",
-    "serve_cmd",
-    "ros_cmd",
+
+@dataclass(frozen=True)
+class Command:
+    """One top-level sub-command: its name, its module in ``virtual_borders.cli`` and the
+    one-line help that ``vborders --help`` shows (the same text the module registers)."""
+
+    name: str
+    module: str
+    help: str
+
+
+COMMANDS: tuple[Command, ...] = (
+    Command(
+        "demo", "demo_cmd", "a simulated person teaches borders with a laser pointer (no hardware)"
+    ),
+    Command(
+        "teach",
+        "teach_cmd",
+        "make a virtual border from a recorded path and the last laser spot L*",
+    ),
+    Command(
+        "borders", "borders_cmd", "list, remove or undo taught borders in a borders GeoJSON file"
+    ),
+    Command("map", "map_cmd", "inspect and convert ROS map_server maps"),
+    Command(
+        "detect", "detect_cmd", "find the laser spot in images (and its 3-D position with depth)"
+    ),
+    Command("plan", "plan_cmd", "plan a path on a map's costmap, with and without virtual borders"),
+    Command("sim", "sim_cmd", "the built-in simulator: scenarios and rendered frames"),
+    Command("evaluate", "evaluate_cmd", "reproduce the paper's experiments in simulation"),
+    Command(
+        "serve", "serve_cmd", "serve a web page to see and remove the virtual borders of a map"
+    ),
+    Command("ros", "ros_cmd", "run the ROS 2 teaching node or the simulator as a ROS 2 graph"),
+    Command("warm-up", "warmup_cmd", "compile the numba kernels once (cached on disk)"),
 )
+
+COMMAND_MODULES: tuple[str, ...] = tuple(c.module for c in COMMANDS)
 
 
 class ArgumentParser(argparse.ArgumentParser):
@@ -42,8 +74,20 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"error: {message} (see '{self.prog} --help')\n")
 
 
-def build_parser() -> ArgumentParser:
-    """The full ``vborders`` parser with every sub-command registered."""
+def _register(
+    subparsers: argparse._SubParsersAction[argparse.ArgumentParser], command: Command
+) -> None:
+    module = importlib.import_module(f"virtual_borders.cli.{command.module}")
+    module.register(subparsers)
+
+
+def build_parser(only: str | None = "") -> ArgumentParser:
+    """The ``vborders`` parser.
+
+    ``only=""`` (the default) registers every sub-command in full. ``only=None`` registers
+    none: each is a placeholder with its one-line help (enough for ``vborders --help`` and
+    for an unknown command). ``only=NAME`` registers that command in full and the others as
+    placeholders, importing only NAME's module."""
     parser = ArgumentParser(
         prog="vborders",
         description=(
@@ -54,16 +98,31 @@ def build_parser() -> ArgumentParser:
     subparsers = parser.add_subparsers(
         title="commands", metavar="COMMAND", parser_class=ArgumentParser
     )
-    for name in COMMAND_MODULES:
-        module = importlib.import_module(f"virtual_borders.cli.{name}")
-        module.register(subparsers)
+    for command in COMMANDS:
+        if only in ("", command.name):
+            _register(subparsers, command)
+        else:
+            subparsers.add_parser(command.name, help=command.help)
     return parser
+
+
+def command_in(argv: Sequence[str]) -> str | None:
+    """The sub-command named on the command line ``argv`` (its first word that is not an
+    option), or None."""
+    names = {c.name for c in COMMANDS}
+    for word in argv:
+        if word == "--":
+            return None
+        if not word.startswith("-"):
+            return word if word in names else None
+    return None
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``vborders`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
-    parser = build_parser()
-    args = parser.parse_args(argv)
+    words = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser(only=command_in(words))
+    args = parser.parse_args(words)
     handler = getattr(args, "handler", None)
     if handler is None:
         parser.print_help()

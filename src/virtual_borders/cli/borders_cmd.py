@@ -11,10 +11,10 @@ import argparse
 import datetime as dt
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from virtual_borders.borders import Border, BorderLayer, export_layer, load_borders
-from virtual_borders.maps.io import load_map
+if TYPE_CHECKING:
+    from virtual_borders.borders import Border
 
 __all__ = ["register"]
 
@@ -88,6 +88,8 @@ def _describe(border: Border) -> dict[str, Any]:
 
 def run_list(args: argparse.Namespace) -> int:
     """Handler of ``vborders borders list``."""
+    from virtual_borders.borders import load_borders
+
     borders = load_borders(args.file)
     rows = [_describe(b) for b in borders]
     if args.json:
@@ -104,6 +106,9 @@ def run_list(args: argparse.Namespace) -> int:
 
 
 def _edit(args: argparse.Namespace, border_id: str | None) -> int:
+    from virtual_borders.borders import BorderLayer, export_layer, load_borders
+    from virtual_borders.maps.io import load_map
+
     prior = load_map(args.map)
     layer = BorderLayer(prior, load_borders(args.file, expect_map=prior))
     removed = layer.remove(border_id) if border_id is not None else layer.undo()

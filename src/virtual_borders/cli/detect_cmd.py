@@ -16,7 +16,6 @@ from virtual_borders.detection import (
     COLOUR_HUES,
     CameraInfo,
     DetectorConfig,
-    LaserSpotDetector,
     SpotDetection,
     debug_panel,
     kinect_camera_info,
@@ -177,6 +176,8 @@ def _line(record: dict[str, Any]) -> str:
 
 def run_detect(args: argparse.Namespace) -> int:
     """Handler of ``vborders detect``."""
+    from virtual_borders.detection.detector import LaserSpotDetector
+
     given = load_camera_info(args.camera_info) if args.camera_info else None
     depth_paths = _depth_paths(args)
     detector = LaserSpotDetector(DetectorConfig.for_colour(args.colour))

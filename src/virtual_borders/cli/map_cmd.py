@@ -10,16 +10,13 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from virtual_borders.maps.grid import OccupancyGrid
-from virtual_borders.maps.image import MAP_MODES, parse_map_mode
-from virtual_borders.maps.io import (
-    IMAGE_FORMATS,
-    MapMetadata,
-    load_map_with_metadata,
-    save_map,
-)
+from virtual_borders.maps.formats import IMAGE_FORMATS, MAP_MODES
+
+if TYPE_CHECKING:
+    from virtual_borders.maps.grid import OccupancyGrid
+    from virtual_borders.maps.io import MapMetadata
 
 __all__ = ["map_info", "register"]
 
@@ -65,6 +62,8 @@ def _info_text(info: dict[str, Any]) -> str:
 
 
 def _run_info(args: argparse.Namespace) -> int:
+    from virtual_borders.maps.io import load_map_with_metadata
+
     grid, meta = load_map_with_metadata(Path(args.map))
     info = map_info(grid, meta)
     print(json.dumps(info) if args.json else _info_text(info))
@@ -72,6 +71,9 @@ def _run_info(args: argparse.Namespace) -> int:
 
 
 def _run_convert(args: argparse.Namespace) -> int:
+    from virtual_borders.maps.image import parse_map_mode
+    from virtual_borders.maps.io import load_map_with_metadata, save_map
+
     grid, meta = load_map_with_metadata(Path(args.input))
     mode = parse_map_mode(args.mode) if args.mode is not None else meta.mode
     image_format = args.image_format or ("png" if mode == "scale" else "pgm")

@@ -11,26 +11,32 @@ import argparse
 import json
 import math
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-from virtual_borders.atomic import write_text_atomic
-from virtual_borders.borders import Border, BorderKind, BorderLayer, load_borders
-from virtual_borders.maps.io import load_map
-from virtual_borders.navigation import (
-    Costmap,
-    CostmapConfig,
-    Outline,
-    PlannerConfig,
-    PlanPanel,
-    PlanResult,
-    build_costmap,
-    plan_path,
-    save_plan_figure,
-)
+from virtual_borders.cli.options import add_config_options, config_from_args
+from virtual_borders.navigation.costmap import CostmapConfig
+from virtual_borders.navigation.planner import PlannerConfig
+
+if TYPE_CHECKING:
+    from virtual_borders.borders import Border
+    from virtual_borders.navigation import Costmap, Outline, PlanPanel, PlanResult
 
 __all__ = ["register", "run_plan"]
 
 EXIT_OK = 0
 EXIT_NO_PATH = 1
+
+#: The config values ``plan`` takes as options (flags, defaults, units and help from the
+#: dataclasses; the older flags --robot-radius, --inflation-radius, --cost-scaling and
+#: --unknown keep working).
+_COSTMAP_OPTIONS = (
+    "robot_radius_m",
+    "inflation_radius_m",
+    "cost_scaling_factor",
+    "unknown_is",
+    "lethal_threshold",
+)
+_PLANNER_OPTIONS = ("cost_weight", "allow_unknown", "coarse_factor", "corridor_margin_m")
 
 _DESCRIPTION = """\
 Plan the cheapest path from --from to --to on MAP's Nav2-style inflated costmap (lethal 254
@@ -84,59 +90,32 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--out", type=Path, metavar="DIR", help="write path.csv and plan.png here")
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
-    costs = CostmapConfig()
-    parser.add_argument(
-        "--robot-radius",
-        type=float,
-        default=costs.robot_radius_m,
-        metavar="M",
-        help="inscribed robot radius in metres (default %(default)s)",
+    add_config_options(
+        parser,
+        "costmap",
+        CostmapConfig(),
+        _COSTMAP_OPTIONS,
+        aliases={
+            "robot_radius_m": ["--robot-radius"],
+            "inflation_radius_m": ["--inflation-radius"],
+            "cost_scaling_factor": ["--cost-scaling"],
+            "unknown_is": ["--unknown"],
+        },
     )
-    parser.add_argument(
-        "--inflation-radius",
-        type=float,
-        default=costs.inflation_radius_m,
-        metavar="M",
-        help="inflation radius in metres (default %(default)s)",
-    )
-    parser.add_argument(
-        "--cost-scaling",
-        type=float,
-        default=costs.cost_scaling_factor,
-        metavar="K",
-        help="cost_scaling_factor in 1/m (default %(default)s)",
-    )
-    parser.add_argument(
-        "--unknown",
-        choices=("lethal", "free", "no_information"),
-        default=costs.unknown_is,
-        help="how unknown cells count (default %(default)s)",
-    )
-    parser.add_argument(
-        "--allow-unknown", action="store_true", help="let the path cross unknown (255) cells"
-    )
-    parser.add_argument(
-        "--cost-weight",
-        type=float,
-        default=PlannerConfig().cost_weight,
-        metavar="W",
-        help="weight of inflated costs against length (default %(default)s)",
-    )
+    add_config_options(parser, "planner", PlannerConfig(), _PLANNER_OPTIONS)
     parser.set_defaults(handler=run_plan)
 
 
 def _configs(args: argparse.Namespace) -> tuple[CostmapConfig, PlannerConfig]:
     """The costmap and planner configurations the options ask for (ConfigError if bad)."""
-    costmap = CostmapConfig(
-        robot_radius_m=args.robot_radius,
-        inflation_radius_m=args.inflation_radius,
-        cost_scaling_factor=args.cost_scaling,
-        unknown_is=args.unknown,
-    )
-    return costmap, PlannerConfig(cost_weight=args.cost_weight, allow_unknown=args.allow_unknown)
+    costmap = config_from_args(args, "costmap", CostmapConfig())
+    return costmap, config_from_args(args, "planner", PlannerConfig())
 
 
 def _outline(border: Border) -> Outline:
+    from virtual_borders.borders import BorderKind
+    from virtual_borders.navigation import Outline
+
     return Outline(border.points, closed=border.kind is BorderKind.POLYGON)
 
 
@@ -165,6 +144,11 @@ def _path_csv(result: PlanResult) -> str:
 
 def run_plan(args: argparse.Namespace) -> int:
     """Handler of ``vborders plan``."""
+    from virtual_borders.atomic import write_text_atomic
+    from virtual_borders.borders import BorderLayer, load_borders
+    from virtual_borders.maps.io import load_map
+    from virtual_borders.navigation import PlanPanel, build_costmap, plan_path, save_plan_figure
+
     cost_config, plan_config = _configs(args)
     prior = load_map(args.map)
     start, goal = tuple(args.start), tuple(args.goal)

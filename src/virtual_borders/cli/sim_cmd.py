@@ -3,15 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import math
 from pathlib import Path
 
-from virtual_borders.atomic import write_bytes_atomic
-from virtual_borders.control.command import STOP
 from virtual_borders.errors import ConfigError
-from virtual_borders.sim.person import PersonProfile
-from virtual_borders.sim.scenario import load_scenario, scenario_names
-from virtual_borders.sim.simulation import Simulation
-from virtual_borders.sim.topview import depth_false_color, encode_png, top_view
 
 __all__ = ["register"]
 
@@ -65,6 +60,8 @@ def _help(parser: argparse.ArgumentParser) -> int:
 
 
 def _scenarios(args: argparse.Namespace) -> int:
+    from virtual_borders.sim.scenario import load_scenario, scenario_names
+
     for name in scenario_names():
         if not args.verbose:
             print(name)
@@ -78,8 +75,15 @@ def _scenarios(args: argparse.Namespace) -> int:
 
 
 def _render(args: argparse.Namespace) -> int:
-    if args.time < 0 or args.time > 600:
+    if not (math.isfinite(args.time) and 0 <= args.time <= 600):
         raise ConfigError(f"--time must lie in 0..600 s, got {args.time}")
+    from virtual_borders.atomic import write_bytes_atomic
+    from virtual_borders.control.command import STOP
+    from virtual_borders.sim.person import PersonProfile
+    from virtual_borders.sim.scenario import load_scenario
+    from virtual_borders.sim.simulation import Simulation
+    from virtual_borders.sim.topview import depth_false_color, encode_png, top_view
+
     scenario = load_scenario(args.scenario)
     profile = PersonProfile.novice() if args.novice else PersonProfile.expert()
     sim = Simulation(scenario, profile, seed=args.seed, start_index=args.start)

@@ -14,7 +14,6 @@ from pathlib import Path
 from typing import Any
 
 from virtual_borders.borders import (
-    BorderConfig,
     BorderLayer,
     BorderResult,
     export_layer,
@@ -22,11 +21,20 @@ from virtual_borders.borders import (
     load_path_csv,
     make_border,
 )
+from virtual_borders.borders.model import BorderConfig
+from virtual_borders.cli.options import add_config_options, config_from_args
 from virtual_borders.maps.io import load_map
 
 __all__ = ["register", "run_teach"]
 
-_DEFAULTS = BorderConfig()
+#: The BorderConfig values ``teach`` takes as options (flags, defaults and help from it).
+_BORDER_OPTIONS = (
+    "close_distance_m",
+    "min_polygon_length_m",
+    "simplify_tolerance_m",
+    "end_fit_length_m",
+    "max_extension_m",
+)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -67,24 +75,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="add to the border layer in this GeoJSON file (created if missing) and rewrite it",
     )
     parser.add_argument("--id", dest="border_id", metavar="ID", help="border id (default: random)")
-    parser.add_argument(
-        "--close-distance-m",
-        type=float,
-        default=_DEFAULTS.close_distance_m,
-        help="closed when the first-to-last gap is below this (default: %(default)s m)",
-    )
-    parser.add_argument(
-        "--min-polygon-length-m",
-        type=float,
-        default=_DEFAULTS.min_polygon_length_m,
-        help="... and the path at least this long (default: %(default)s m)",
-    )
-    parser.add_argument(
-        "--simplify-tolerance-m",
-        type=float,
-        default=_DEFAULTS.simplify_tolerance_m,
-        help="Douglas-Peucker tolerance of the chain (default: %(default)s m; 0: off)",
-    )
+    add_config_options(parser, "border", BorderConfig(), _BORDER_OPTIONS)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run_teach)
 
@@ -106,11 +97,7 @@ def _summary(result: BorderResult, layer: BorderLayer, files: dict[str, Path]) -
 
 def run_teach(args: argparse.Namespace) -> int:
     """Handler of ``vborders teach``."""
-    config = BorderConfig(
-        close_distance_m=args.close_distance_m,
-        min_polygon_length_m=args.min_polygon_length_m,
-        simplify_tolerance_m=args.simplify_tolerance_m,
-    )
+    config = config_from_args(args, "border", BorderConfig())
     prior = load_map(args.map)
     poses = load_path_csv(args.path)
     previous = []

@@ -7,20 +7,25 @@ floor-height check with the camera mount and a search window around the last spo
 pinhole back-projection into the optical, ``base_link`` and ``map`` frames.
 """
 
-from virtual_borders.detection.camera import (
-    CameraInfo,
-    CameraMount,
-    camera_info_to_yaml,
-    kinect_camera_info,
-    load_camera_info,
-    save_camera_info,
-    undistort_points,
-)
-from virtual_borders.detection.config import COLOUR_HUES, DetectorConfig, SpotDetection
-from virtual_borders.detection.debug import debug_panel
-from virtual_borders.detection.depth import SpotLocation, locate_spot, spot_depth_m
-from virtual_borders.detection.detector import LaserSpotDetector
-from virtual_borders.detection.reference import ReferenceDetector
+from typing import TYPE_CHECKING
+
+from virtual_borders._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from virtual_borders.detection.camera import (
+        CameraInfo,
+        CameraMount,
+        camera_info_to_yaml,
+        kinect_camera_info,
+        load_camera_info,
+        save_camera_info,
+        undistort_points,
+    )
+    from virtual_borders.detection.config import COLOUR_HUES, DetectorConfig, SpotDetection
+    from virtual_borders.detection.debug import debug_panel
+    from virtual_borders.detection.depth import SpotLocation, locate_spot, spot_depth_m
+    from virtual_borders.detection.detector import LaserSpotDetector
+    from virtual_borders.detection.reference import ReferenceDetector
 
 __all__ = [
     "COLOUR_HUES",
@@ -40,3 +45,31 @@ __all__ = [
     "spot_depth_m",
     "undistort_points",
 ]
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "camera": (
+        "CameraInfo",
+        "CameraMount",
+        "camera_info_to_yaml",
+        "kinect_camera_info",
+        "load_camera_info",
+        "save_camera_info",
+        "undistort_points",
+    ),
+    "config": (
+        "COLOUR_HUES",
+        "DetectorConfig",
+        "SpotDetection",
+    ),
+    "debug": ("debug_panel",),
+    "depth": (
+        "SpotLocation",
+        "locate_spot",
+        "spot_depth_m",
+    ),
+    "detector": ("LaserSpotDetector",),
+    "reference": ("ReferenceDetector",),
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -1,33 +1,36 @@
 """Occupancy grid maps: the value type, transforms, and ROS map_server YAML + image I/O."""
 
-from virtual_borders.maps.grid import (
-    FREE,
-    OCCUPIED,
-    OCCUPIED_THRESHOLD,
-    UNKNOWN,
-    CellCounts,
-    OccupancyGrid,
-)
-from virtual_borders.maps.image import (
-    MAP_MODES,
-    EncodedImage,
-    MapMode,
-    Pixels,
-    cells_from_pixels,
-    parse_map_mode,
-    pixels_from_cells,
-    trinary_classes,
-)
-from virtual_borders.maps.io import (
-    IMAGE_FORMATS,
-    MapMetadata,
-    MapSaveError,
-    load_map,
-    load_map_metadata,
-    load_map_with_metadata,
-    read_pixels,
-    save_map,
-)
+from typing import TYPE_CHECKING
+
+from virtual_borders._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from virtual_borders.maps.formats import IMAGE_FORMATS, MAP_MODES, MapMode
+    from virtual_borders.maps.grid import (
+        FREE,
+        OCCUPIED,
+        OCCUPIED_THRESHOLD,
+        UNKNOWN,
+        CellCounts,
+        OccupancyGrid,
+    )
+    from virtual_borders.maps.image import (
+        EncodedImage,
+        Pixels,
+        cells_from_pixels,
+        parse_map_mode,
+        pixels_from_cells,
+        trinary_classes,
+    )
+    from virtual_borders.maps.io import (
+        MapMetadata,
+        MapSaveError,
+        load_map,
+        load_map_metadata,
+        load_map_with_metadata,
+        read_pixels,
+        save_map,
+    )
 
 __all__ = [
     "FREE",
@@ -53,3 +56,35 @@ __all__ = [
     "save_map",
     "trinary_classes",
 ]
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "grid": (
+        "FREE",
+        "OCCUPIED",
+        "OCCUPIED_THRESHOLD",
+        "UNKNOWN",
+        "CellCounts",
+        "OccupancyGrid",
+    ),
+    "formats": ("IMAGE_FORMATS", "MAP_MODES", "MapMode"),
+    "image": (
+        "EncodedImage",
+        "Pixels",
+        "cells_from_pixels",
+        "parse_map_mode",
+        "pixels_from_cells",
+        "trinary_classes",
+    ),
+    "io": (
+        "MapMetadata",
+        "MapSaveError",
+        "load_map",
+        "load_map_metadata",
+        "load_map_with_metadata",
+        "read_pixels",
+        "save_map",
+    ),
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -22,12 +22,13 @@ from them only where they would not (documented in :func:`pixels_from_cells`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Final, Literal, get_args
+from typing import Final
 
 import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.errors import MapError
+from virtual_borders.maps.formats import MAP_MODES, MapMode
 
 __all__ = [
     "MAP_MODES",
@@ -44,9 +45,6 @@ __all__ = [
     "trinary_classes",
 ]
 
-MapMode = Literal["trinary", "scale", "raw"]
-#: The three interpretations of map_server (``mode:`` in the YAML), default first.
-MAP_MODES: Final[tuple[MapMode, ...]] = get_args(MapMode)
 
 #: Grey levels map_saver writes in trinary mode (before ``negate``).
 NAV2_FREE_GREY: Final = 254

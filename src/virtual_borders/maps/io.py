@@ -30,6 +30,7 @@ from PIL import Image
 from virtual_borders.atomic import write_bytes_atomic, write_text_atomic
 from virtual_borders.errors import MapError, MapLoadError
 from virtual_borders.frames import Pose2D
+from virtual_borders.maps.formats import IMAGE_FORMATS
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.maps.image import (
     EncodedImage,
@@ -51,8 +52,6 @@ __all__ = [
     "save_map",
 ]
 
-#: Image formats :func:`save_map` writes (map_saver's "blessed" formats).
-IMAGE_FORMATS: Final[tuple[str, ...]] = ("pgm", "png", "bmp")
 _PIL_FORMATS: Final = {"pgm": "PPM", "png": "PNG", "bmp": "BMP"}
 _REQUIRED_KEYS: Final = (
     "image",

@@ -19,12 +19,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.errors import ConfigError, PlanningError
-from virtual_borders.navigation import search
 from virtual_borders.navigation.costmap import (
     INSCRIBED_INFLATED_OBSTACLE,
     LETHAL_OBSTACLE,
@@ -32,6 +32,9 @@ from virtual_borders.navigation.costmap import (
     NO_INFORMATION,
     Costmap,
 )
+
+if TYPE_CHECKING:  # the search (SciPy, scikit-image) is imported when a plan is made
+    from virtual_borders.navigation import search
 
 __all__ = ["PlanResult", "PlannerConfig", "plan_path"]
 
@@ -158,6 +161,8 @@ def _search(
     costmap: Costmap, start: search.Cell, goal: search.Cell, config: PlannerConfig
 ) -> tuple[search.Path | None, str]:
     """The main search from a passable start; the path (row, col) and the method's name."""
+    from virtual_borders.navigation import search
+
     table = _weight_table(config, math.inf)
     factor = _coarse_factor(costmap, config)
     if factor == 1:
@@ -181,6 +186,8 @@ def plan_path(
     for a goal in a keep-off area, an obstacle, the inscribed zone or (unless allowed) unknown
     space. A goal that cannot be reached gives ``found=False`` with a reason.
     """
+    from virtual_borders.navigation import search
+
     start = _cell_of(costmap, start_xy, "start")
     goal = _cell_of(costmap, goal_xy, "goal")
     _check_goal(costmap, goal, config.allow_unknown, _fmt(goal_xy))

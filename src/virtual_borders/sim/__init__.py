@@ -5,22 +5,27 @@ that renders the floor, walls and the laser spot, and a person with a laser poin
 see :mod:`virtual_borders.sim.simulation`.
 """
 
-from virtual_borders.sim.person import PersonAction, PersonProfile, SimulatedPerson
-from virtual_borders.sim.renderer import CameraConfig, RgbdRenderer, default_mount
-from virtual_borders.sim.robot import DiffDriveRobot, RobotConfig
-from virtual_borders.sim.scenario import (
-    Distractor,
-    FloorRegion,
-    GroundTruthBorder,
-    Lighting,
-    Scenario,
-    SunPatch,
-    load_scenario,
-    scenario_names,
-)
-from virtual_borders.sim.simulation import Simulation
-from virtual_borders.sim.topview import depth_false_color, top_view
-from virtual_borders.sim.world import World, WorldConfig
+from typing import TYPE_CHECKING
+
+from virtual_borders._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from virtual_borders.sim.person import PersonAction, PersonProfile, SimulatedPerson
+    from virtual_borders.sim.renderer import CameraConfig, RgbdRenderer, default_mount
+    from virtual_borders.sim.robot import DiffDriveRobot, RobotConfig
+    from virtual_borders.sim.scenario import (
+        Distractor,
+        FloorRegion,
+        GroundTruthBorder,
+        Lighting,
+        Scenario,
+        SunPatch,
+        load_scenario,
+        scenario_names,
+    )
+    from virtual_borders.sim.simulation import Simulation
+    from virtual_borders.sim.topview import depth_false_color, top_view
+    from virtual_borders.sim.world import World, WorldConfig
 
 __all__ = [
     "CameraConfig",
@@ -45,3 +50,42 @@ __all__ = [
     "scenario_names",
     "top_view",
 ]
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "person": (
+        "PersonAction",
+        "PersonProfile",
+        "SimulatedPerson",
+    ),
+    "renderer": (
+        "CameraConfig",
+        "RgbdRenderer",
+        "default_mount",
+    ),
+    "robot": (
+        "DiffDriveRobot",
+        "RobotConfig",
+    ),
+    "scenario": (
+        "Distractor",
+        "FloorRegion",
+        "GroundTruthBorder",
+        "Lighting",
+        "Scenario",
+        "SunPatch",
+        "load_scenario",
+        "scenario_names",
+    ),
+    "simulation": ("Simulation",),
+    "topview": (
+        "depth_false_color",
+        "top_view",
+    ),
+    "world": (
+        "World",
+        "WorldConfig",
+    ),
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

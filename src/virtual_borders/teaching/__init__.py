@@ -1,13 +1,18 @@
 """The teaching run: detection, following, the state machine and the border layer as one."""
 
-from virtual_borders.teaching.protocols import Robot, SensorFrame
-from virtual_borders.teaching.run import FeedbackTee, TeachingLog, run_teaching
-from virtual_borders.teaching.session import (
-    CommittedBorder,
-    SpotObservation,
-    TeachingConfig,
-    TeachingSession,
-)
+from typing import TYPE_CHECKING
+
+from virtual_borders._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from virtual_borders.teaching.protocols import Robot, SensorFrame
+    from virtual_borders.teaching.run import FeedbackTee, TeachingLog, run_teaching
+    from virtual_borders.teaching.session import (
+        CommittedBorder,
+        SpotObservation,
+        TeachingConfig,
+        TeachingSession,
+    )
 
 __all__ = [
     "CommittedBorder",
@@ -20,3 +25,24 @@ __all__ = [
     "TeachingSession",
     "run_teaching",
 ]
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "protocols": (
+        "Robot",
+        "SensorFrame",
+    ),
+    "run": (
+        "FeedbackTee",
+        "TeachingLog",
+        "run_teaching",
+    ),
+    "session": (
+        "CommittedBorder",
+        "SpotObservation",
+        "TeachingConfig",
+        "TeachingSession",
+    ),
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)

@@ -7,7 +7,23 @@ the room and know of the robot's view), :mod:`.watch` (what they make of the rob
 (showing the side to keep off) and :mod:`.person` (the whole plan).
 """
 
-from virtual_borders.sim.person.person import PersonAction, SimulatedPerson
-from virtual_borders.sim.person.profile import PersonProfile
+from typing import TYPE_CHECKING
+
+from virtual_borders._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from virtual_borders.sim.person.person import PersonAction, SimulatedPerson
+    from virtual_borders.sim.person.profile import PersonProfile
 
 __all__ = ["PersonAction", "PersonProfile", "SimulatedPerson"]
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "person": (
+        "PersonAction",
+        "SimulatedPerson",
+    ),
+    "profile": ("PersonProfile",),
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
