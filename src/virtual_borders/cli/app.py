@@ -22,7 +22,15 @@ from typing import NoReturn
 
 from virtual_borders.errors import VirtualBordersError
 
-__all__ = ["COMMANDS", "COMMAND_MODULES", "ArgumentParser", "Command", "build_parser", "main"]
+__all__ = [
+    "COMMANDS",
+    "COMMAND_MODULES",
+    "ArgumentParser",
+    "Command",
+    "build_parser",
+    "main",
+    "one_line",
+]
 
 EXIT_OK = 0
 EXIT_BAD_INPUT = 2
@@ -74,9 +82,7 @@ class ArgumentParser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"error: {message} (see '{self.prog} --help')\n")
 
 
-def _register(
-    subparsers: argparse._SubParsersAction[argparse.ArgumentParser], command: Command
-) -> None:
+def _register(subparsers: argparse._SubParsersAction[ArgumentParser], command: Command) -> None:
     module = importlib.import_module(f"virtual_borders.cli.{command.module}")
     module.register(subparsers)
 
@@ -118,6 +124,32 @@ def command_in(argv: Sequence[str]) -> str | None:
     return None
 
 
+def _causes(exc: BaseException) -> list[BaseException]:
+    """``exc`` and the exceptions it was raised from or while handling (nearest first)."""
+    chain: list[BaseException] = []
+    current: BaseException | None = exc
+    while current is not None and current not in chain and len(chain) < 8:
+        chain.append(current)
+        current = current.__cause__ or current.__context__
+    return chain
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line: a YAML parser's multi-line report (with the
+    offending line and a caret) becomes "PROBLEM at line L, column C"; other line breaks
+    become spaces."""
+    text = str(exc)
+    if "\n" not in text:
+        return text
+    for cause in _causes(exc)[1:]:
+        mark = getattr(cause, "problem_mark", None)
+        problem = getattr(cause, "problem", None)
+        if mark is not None and problem and str(cause) in text:
+            where = f"{problem} at line {mark.line + 1}, column {mark.column + 1}"
+            text = text.replace(str(cause), where)
+    return " ".join(line.strip() for line in text.splitlines() if line.strip())
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Run ``vborders`` with ``argv`` (default: ``sys.argv[1:]``); return the exit status."""
     words = list(sys.argv[1:] if argv is None else argv)
@@ -130,7 +162,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         status: int = handler(args)
     except VirtualBordersError as exc:
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except KeyboardInterrupt:
         print("error: interrupted", file=sys.stderr)

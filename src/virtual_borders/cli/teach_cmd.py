@@ -11,19 +11,13 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from virtual_borders.borders import (
-    BorderLayer,
-    BorderResult,
-    export_layer,
-    load_borders,
-    load_path_csv,
-    make_border,
-)
 from virtual_borders.borders.model import BorderConfig
 from virtual_borders.cli.options import add_config_options, config_from_args
-from virtual_borders.maps.io import load_map
+
+if TYPE_CHECKING:
+    from virtual_borders.borders import BorderLayer, BorderResult
 
 __all__ = ["register", "run_teach"]
 
@@ -97,6 +91,15 @@ def _summary(result: BorderResult, layer: BorderLayer, files: dict[str, Path]) -
 
 def run_teach(args: argparse.Namespace) -> int:
     """Handler of ``vborders teach``."""
+    from virtual_borders.borders import (
+        BorderLayer,
+        export_layer,
+        load_borders,
+        load_path_csv,
+        make_border,
+    )
+    from virtual_borders.maps.io import load_map
+
     config = config_from_args(args, "border", BorderConfig())
     prior = load_map(args.map)
     poses = load_path_csv(args.path)

@@ -64,20 +64,46 @@ def parse_map_mode(name: object) -> MapMode:
     raise MapError(f"unknown map mode {name!r}: expected one of {', '.join(MAP_MODES)}")
 
 
+#: Integer samples: uint16 for 8-bit images (a sum of three samples is at most 765), uint32
+#: for 16-bit ones (at most 196605).
+Samples = npt.NDArray[np.uint16] | npt.NDArray[np.uint32]
+
+
+def _samples(values: npt.ArrayLike, what: str) -> Samples:
+    """``values`` as the smallest unsigned integer array that holds them (no float copy)."""
+    array = np.asarray(values)
+    if array.dtype.kind == "f":
+        if not np.all(np.isfinite(array)) or not np.all(array == np.round(array)):
+            raise MapError(f"{what} samples must be whole numbers")
+    elif array.dtype.kind not in "iub":
+        raise MapError(f"{what} samples must be numbers, got {array.dtype}")
+    if array.size and (array.min() < 0 or array.max() > 3 * 65535):
+        raise MapError(f"{what} samples must lie in 0..{3 * 65535}")
+    small = array.size == 0 or array.max() <= np.iinfo(np.uint16).max
+    out: Samples = array.astype(np.uint16 if small else np.uint32, copy=False)
+    return out
+
+
 @dataclass(frozen=True, eq=False)
 class Pixels:
-    """Samples of a map image in image order (row 0 = top row).
+    """Samples of a map image in image order (row 0 = top row), as integers (no float copy
+    of the image is ever made: cells come from a table over the possible sample values).
 
     Attributes:
-        rgb_sum: (H, W) float64 sum of the red, green and blue samples (a grey sample counts
-            three times), in sample units 0..``max_value``.
-        alpha: (H, W) float64 alpha samples (``max_value`` = opaque), or None without alpha.
+        rgb_sum: (H, W) sum of the red, green and blue samples (a grey sample counts three
+            times), in sample units 0..3 ``max_value``; uint16 or uint32.
+        alpha: (H, W) alpha samples (``max_value`` = opaque), or None without alpha.
         max_value: largest sample value: 255 for 8-bit images, 65535 for 16-bit ones.
     """
 
-    rgb_sum: npt.NDArray[np.float64]
-    alpha: npt.NDArray[np.float64] | None = None
+    rgb_sum: Samples
+    alpha: Samples | None = None
     max_value: float = 255.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rgb_sum", _samples(self.rgb_sum, "colour"))
+        if self.alpha is not None:
+            object.__setattr__(self, "alpha", _samples(self.alpha, "alpha"))
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -89,18 +115,33 @@ class Pixels:
         cls, grey: npt.ArrayLike, alpha: npt.ArrayLike | None = None, max_value: float = 255.0
     ) -> Pixels:
         """Pixels of a grey image (``grey`` and optional ``alpha`` are (H, W) samples)."""
-        g = np.asarray(grey, dtype=np.float64)
-        a = None if alpha is None else np.asarray(alpha, dtype=np.float64)
-        return cls(3.0 * g, a, max_value)
+        g = _samples(grey, "grey")
+        if g.size and g.max() > max_value:
+            raise MapError(f"grey samples must lie in 0..{max_value:g}")
+        wide = np.uint16 if max_value <= 255 else np.uint32
+        a = None if alpha is None else _samples(alpha, "alpha")
+        return cls(g.astype(wide) * wide(3), a, max_value)
 
 
-def _shade(pixels: Pixels, mode: MapMode) -> npt.NDArray[np.float64]:
-    """Brightness in [0, 1] as map_server computes it (alpha averaged in for trinary)."""
-    if mode == "trinary" and pixels.alpha is not None:
-        mean = (pixels.rgb_sum + pixels.alpha) / 4.0
+def _cells_of_shade(
+    shade: npt.NDArray[np.float64],
+    mode: MapMode,
+    negate: bool,
+    occupied_thresh: float,
+    free_thresh: float,
+) -> npt.NDArray[np.int8]:
+    """map_server's occupancy value of each brightness in ``shade`` (a 1-D table)."""
+    if mode == "raw":
+        level = np.round(shade * 255.0)
+        cells = np.where((level >= 0) & (level <= 100), level, -1.0)
+        return cells.astype(np.int8)
+    occ = shade if negate else 1.0 - shade
+    if mode == "trinary":
+        in_between = np.full(occ.shape, -1.0)
     else:
-        mean = pixels.rgb_sum / 3.0
-    return np.asarray(mean / pixels.max_value, dtype=np.float64)
+        in_between = np.rint((occ - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
+    cells = np.where(occupied_thresh < occ, 100.0, np.where(occ < free_thresh, 0.0, in_between))
+    return cells.astype(np.int8)
 
 
 def cells_from_pixels(
@@ -113,22 +154,24 @@ def cells_from_pixels(
 ) -> npt.NDArray[np.int8]:
     """Occupancy values (int8, image order) of ``pixels`` by map_server's rules.
 
-    Thresholds are fractions of "occupiedness" in [0, 1]; see the module docstring.
+    Thresholds are fractions of "occupiedness" in [0, 1]; see the module docstring. The rules
+    are applied to a table of every possible sample sum (at most 4 x 65535 + 1 entries, the
+    same float arithmetic as map_server's per pixel), which the samples then index: memory is
+    the int8 result plus at most one integer array of the image's size.
     """
-    shade = _shade(pixels, mode)
-    if mode == "raw":
-        level = np.round(shade * 255.0)
-        cells = np.where((level >= 0) & (level <= 100), level, -1.0)
-        return cells.astype(np.int8)
-    occ = shade if negate else 1.0 - shade
-    if mode == "trinary":
-        in_between = np.full(occ.shape, -1.0)
+    if mode == "trinary" and pixels.alpha is not None:
+        key: Samples = np.add(pixels.rgb_sum, pixels.alpha, dtype=np.uint32)
+        divisor = 4.0
     else:
-        in_between = np.rint((occ - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
-    cells = np.where(occupied_thresh < occ, 100.0, np.where(occ < free_thresh, 0.0, in_between))
+        key, divisor = pixels.rgb_sum, 3.0
+    top = int(key.max()) if key.size else 0
+    shade = np.arange(top + 1, dtype=np.float64) / divisor / pixels.max_value
+    cells: npt.NDArray[np.int8] = _cells_of_shade(
+        shade, mode, negate, occupied_thresh, free_thresh
+    )[key]
     if mode == "scale" and pixels.alpha is not None:
-        cells = np.where(pixels.alpha != pixels.max_value, -1.0, cells)
-    return cells.astype(np.int8)
+        cells[pixels.alpha != pixels.max_value] = -1
+    return cells
 
 
 @dataclass(frozen=True, eq=False)

@@ -18,7 +18,9 @@ precision (map_saver rounds to 3 digits), so that save-then-load gives back the 
 from __future__ import annotations
 
 import io
+import logging
 import math
+import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Final
@@ -42,7 +44,9 @@ from virtual_borders.maps.image import (
 )
 
 __all__ = [
+    "DEFAULT_LIMITS",
     "IMAGE_FORMATS",
+    "MapLimits",
     "MapMetadata",
     "MapSaveError",
     "load_map",
@@ -51,6 +55,30 @@ __all__ = [
     "read_pixels",
     "save_map",
 ]
+
+_LOG = logging.getLogger(__name__)
+
+
+@dataclass(frozen=True)
+class MapLimits:
+    """What a map image may be before it is decoded (checked on the image header).
+
+    Attributes:
+        max_cells: the most cells (width x height pixels) a map image may have: 64 million,
+            e.g. 8000 x 8000 cells (400 m x 400 m at 5 cm). Loading takes about 4 bytes per
+            cell at its peak (the decoded image, its integer samples and the int8 grid), so
+            this bounds a load at about 0.3 GB; a larger image is refused with an error
+            naming this limit before any pixel is decoded.
+    """
+
+    max_cells: int = 64_000_000
+
+    def __post_init__(self) -> None:
+        if not (isinstance(self.max_cells, int) and self.max_cells >= 1):
+            raise MapError(f"max_cells must be a whole number >= 1, got {self.max_cells!r}")
+
+
+DEFAULT_LIMITS: Final = MapLimits()
 
 _PIL_FORMATS: Final = {"pgm": "PPM", "png": "PNG", "bmp": "BMP"}
 _REQUIRED_KEYS: Final = (
@@ -200,32 +228,48 @@ def load_map_metadata(yaml_path: Path | str) -> MapMetadata:
 
 # -- reading the image ----------------------------------------------------------------------
 def _to_pixels(img: Image.Image) -> Pixels:
-    """Pillow image -> samples map_server sees (palette and odd modes become RGB(A))."""
+    """Pillow image -> samples map_server sees (palette and odd modes become RGB(A)), as
+    integer arrays (uint16 sums of 8-bit samples, uint32 for 16-bit), never float64."""
     if img.mode in ("I;16", "I;16B", "I;16L", "I"):
-        grey = np.clip(np.asarray(img, dtype=np.float64), 0.0, 65535.0)
+        grey = np.clip(np.asarray(img), 0, 65535)
         return Pixels.from_grey(grey, max_value=65535.0)
     transparent = "transparency" in img.info
     if img.mode in ("1", "L") and not transparent:
         return Pixels.from_grey(np.asarray(img.convert("L")))
     if img.mode in ("L", "LA"):
-        grey_alpha = np.asarray(img.convert("LA"), dtype=np.float64)
+        grey_alpha = np.asarray(img.convert("LA"))
         return Pixels.from_grey(grey_alpha[..., 0], grey_alpha[..., 1])
     if img.mode == "RGB" and not transparent:
-        rgb = np.asarray(img, dtype=np.float64)
-        return Pixels(rgb.sum(axis=2))
+        return Pixels(np.asarray(img).sum(axis=2, dtype=np.uint16))
     if img.mode == "F":
         raise MapError("floating-point images are not map images")
     has_alpha = transparent or "A" in img.getbands() or img.mode == "PA"
     if has_alpha:
-        rgba = np.asarray(img.convert("RGBA"), dtype=np.float64)
-        return Pixels(rgba[..., :3].sum(axis=2), rgba[..., 3])
-    return Pixels(np.asarray(img.convert("RGB"), dtype=np.float64).sum(axis=2))
+        rgba = np.asarray(img.convert("RGBA"))
+        return Pixels(rgba[..., :3].sum(axis=2, dtype=np.uint16), rgba[..., 3].copy())
+    return Pixels(np.asarray(img.convert("RGB")).sum(axis=2, dtype=np.uint16))
 
 
-def read_pixels(image_path: Path | str, named_by: Path | str | None = None) -> Pixels:
+def _check_size(img: Image.Image, limits: MapLimits) -> None:
+    width, height = img.size
+    if width * height > limits.max_cells:
+        raise MapError(
+            f"{width} x {height} = {width * height:,} cells is more than the limit of "
+            f"{limits.max_cells:,} cells (MapLimits.max_cells)"
+        )
+
+
+def read_pixels(
+    image_path: Path | str,
+    named_by: Path | str | None = None,
+    limits: MapLimits = DEFAULT_LIMITS,
+) -> Pixels:
     """The samples of a map image (first frame), in image order; MapLoadError naming it.
 
-    ``named_by`` (the YAML file that names the image) only improves the error message.
+    ``named_by`` (the YAML file that names the image) only improves the error message. An
+    image of more than ``limits.max_cells`` pixels is refused from its header, before it is
+    decoded. Pillow's warnings (a truncated file, an odd chunk) are logged as one line each
+    (logger ``virtual_borders.maps.io``) instead of printed with a source line.
     """
     path = Path(image_path)
     by = f" named by {named_by}" if named_by is not None else ""
@@ -233,19 +277,28 @@ def read_pixels(image_path: Path | str, named_by: Path | str | None = None) -> P
         what = "is not a file" if path.exists() else "does not exist"
         raise MapLoadError(path, f"map image{by} {what}")
     try:
-        with Image.open(path) as img:
-            img.load()
-            return _to_pixels(img)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            with Image.open(path) as img:
+                _check_size(img, limits)
+                img.load()
+                pixels = _to_pixels(img)
     except MapError as exc:
         raise MapLoadError(path, f"cannot use map image{by}: {exc}") from None
     except (OSError, ValueError, SyntaxError, Image.DecompressionBombError) as exc:
         raise MapLoadError(path, f"cannot read map image{by}: {exc}") from None
+    for warning in caught:
+        _LOG.warning("%s: %s", path, " ".join(str(warning.message).split()))
+    return pixels
 
 
-def load_map_with_metadata(yaml_path: Path | str) -> tuple[OccupancyGrid, MapMetadata]:
-    """Load a map_server map: the grid (ROS row order) and the YAML's metadata."""
+def load_map_with_metadata(
+    yaml_path: Path | str, limits: MapLimits = DEFAULT_LIMITS
+) -> tuple[OccupancyGrid, MapMetadata]:
+    """Load a map_server map: the grid (ROS row order) and the YAML's metadata; an image of
+    more than ``limits.max_cells`` cells is refused before it is decoded."""
     meta = load_map_metadata(yaml_path)
-    pixels = read_pixels(meta.image, named_by=Path(yaml_path))
+    pixels = read_pixels(meta.image, named_by=Path(yaml_path), limits=limits)
     cells = cells_from_pixels(
         pixels,
         mode=meta.mode,
