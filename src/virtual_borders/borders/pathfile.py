@@ -71,10 +71,11 @@ def _parse_rows(path: Path, reader: _csv.Reader, order: list[int]) -> list[list[
 def load_path_csv(path: Path | str) -> npt.NDArray[np.float64]:
     """The poses (N, 4) ``t, x, y, yaw`` of a path CSV; :class:`PathFileError` for a missing
     file, a bad header, a malformed line (named by number), non-finite values, time going
-    backwards or no pose at all."""
+    backwards or no pose at all. A UTF-8 byte-order mark (as spreadsheet programs write)
+    is skipped."""
     file = Path(path)
     try:
-        text = file.read_text(encoding="utf-8")
+        text = file.read_text(encoding="utf-8-sig")
     except FileNotFoundError:
         raise PathFileError(file, "no such path file") from None
     except (OSError, UnicodeDecodeError) as exc:

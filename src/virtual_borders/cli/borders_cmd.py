@@ -13,6 +13,8 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from virtual_borders.cli.options import out_dir
+
 if TYPE_CHECKING:
     from virtual_borders.borders import Border
 
@@ -70,7 +72,7 @@ def _add_map_out(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--map", required=True, type=Path, metavar="MAP.yaml", help="the prior map (no borders)"
     )
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    parser.add_argument("--out", required=True, type=out_dir, metavar="DIR", help="output folder")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
 
 

@@ -5,7 +5,8 @@ from __future__ import annotations
 import argparse
 import json
 import sys
-from pathlib import Path
+
+from virtual_borders.cli.options import out_dir
 
 __all__ = ["register"]
 
@@ -33,7 +34,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     parser.add_argument("--seed", type=int, default=0, help="seed of the simulation (default 0)")
     parser.add_argument(
-        "--out", type=Path, default=Path("demo-output"), help="output folder (default demo-output)"
+        "--out", type=out_dir, default="demo-output", help="output folder (default demo-output)"
     )
     parser.add_argument("--json", action="store_true", help="print the summary as one JSON object")
     parser.set_defaults(handler=_demo)
@@ -43,8 +44,10 @@ def _demo(args: argparse.Namespace) -> int:
     from virtual_borders.evaluation.demo import run_demo
     from virtual_borders.sim import load_scenario
     from virtual_borders.teaching import TeachingLog
+    from virtual_borders.warmup import ensure_warm
 
     scenario = load_scenario(args.scenario)  # fail early, before any work, on a bad name
+    ensure_warm()  # a first compile of the kernels is announced, not a silent pause
     show = not args.json and sys.stderr.isatty()
     if show:
         from rich.progress import BarColumn, Progress, TextColumn

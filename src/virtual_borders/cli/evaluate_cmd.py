@@ -8,6 +8,7 @@ import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from virtual_borders.cli.options import out_dir
 from virtual_borders.errors import ConfigError
 
 if TYPE_CHECKING:
@@ -70,7 +71,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def _common(parser: argparse.ArgumentParser, default_out: str) -> None:
     parser.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
     parser.add_argument(
-        "--out", type=Path, default=Path(default_out), help=f"output folder (default {default_out})"
+        "--out", type=out_dir, default=default_out, help=f"output folder (default {default_out})"
     )
     parser.add_argument(
         "--jobs", type=int, default=1, help="parallel processes for the runs (default 1)"

@@ -16,11 +16,12 @@ import argparse
 import math
 import re
 from collections.abc import Mapping, Sequence
+from pathlib import Path
 from typing import Any, TypeVar
 
 from virtual_borders.configtree import ParamSpec, find_leaf, rebuild_config, unit_of
 
-__all__ = ["add_config_options", "config_from_args", "flag_of"]
+__all__ = ["add_config_options", "config_from_args", "flag_of", "out_dir"]
 
 C = TypeVar("C")
 
@@ -109,3 +110,16 @@ def config_from_args(args: argparse.Namespace, key: str, default: C) -> C:
         if dest.startswith(prefix) and value is not None
     }
     return rebuild_config(default, given, strict=True)
+
+
+def out_dir(text: str) -> Path:
+    """An argparse ``type`` for an output folder: refused when it, or a folder above it that
+    exists, is a file (checked while the arguments are parsed, before any long work)."""
+    path = Path(text).expanduser()
+    for place in (path, *path.parents):
+        if place.exists():
+            if not place.is_dir():
+                what = "is an existing file" if place == path else f"is inside {place}, a file"
+                raise argparse.ArgumentTypeError(f"{text}: {what}, not a folder")
+            break
+    return path

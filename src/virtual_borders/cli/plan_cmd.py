@@ -13,7 +13,7 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from virtual_borders.cli.options import add_config_options, config_from_args
+from virtual_borders.cli.options import add_config_options, config_from_args, out_dir
 from virtual_borders.navigation.costmap import CostmapConfig
 from virtual_borders.navigation.planner import PlannerConfig
 
@@ -88,7 +88,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="FILE",
         help="borders GeoJSON (vborders borders ...): plan on the posterior map",
     )
-    parser.add_argument("--out", type=Path, metavar="DIR", help="write path.csv and plan.png here")
+    parser.add_argument(
+        "--out", type=out_dir, metavar="DIR", help="write path.csv and plan.png here"
+    )
     parser.add_argument("--json", action="store_true", help="print one JSON object instead of text")
     add_config_options(
         parser,

@@ -6,6 +6,7 @@ import argparse
 import math
 from pathlib import Path
 
+from virtual_borders.cli.options import out_dir
 from virtual_borders.errors import ConfigError
 
 __all__ = ["register"]
@@ -39,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     render.add_argument(
         "--scenario", default="carpet", help="a shipped scenario name or a scenario YAML path"
     )
-    render.add_argument("--out", required=True, type=Path, help="directory to write PNGs into")
+    render.add_argument("--out", required=True, type=out_dir, help="directory to write PNGs into")
     render.add_argument("--seed", type=int, default=0, help="random seed (default 0)")
     render.add_argument("--start", type=int, default=0, help="index of the start pose (default 0)")
     render.add_argument(

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from virtual_borders.borders.model import BorderConfig
-from virtual_borders.cli.options import add_config_options, config_from_args
+from virtual_borders.cli.options import add_config_options, config_from_args, out_dir
 
 if TYPE_CHECKING:
     from virtual_borders.borders import BorderLayer, BorderResult
@@ -61,7 +61,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar=("X", "Y"),
         help="L*, the last laser spot, in metres (map frame): the side to keep off",
     )
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    parser.add_argument("--out", required=True, type=out_dir, metavar="DIR", help="output folder")
     parser.add_argument(
         "--borders",
         type=Path,
