@@ -19,10 +19,12 @@ $(BIN)/python:
 
 $(STAMP_BASE): pyproject.toml | $(BIN)/python
 	$(BIN)/pip install -e .
+	$(BIN)/vborders warm-up
 	touch $@
 
 $(STAMP_ALL): pyproject.toml | $(BIN)/python
-	$(BIN)/pip install -e '.[dev,web,ros]'
+	$(BIN)/pip install -e '.[dev,web,ros,cluster]'
+	$(BIN)/vborders warm-up
 	touch $(STAMP_BASE) $@
 
 # Debian's Chromium drives the browser test (Playwright's own browser download is not used).

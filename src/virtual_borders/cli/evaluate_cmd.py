@@ -12,6 +12,7 @@ from virtual_borders.cli.options import out_dir
 from virtual_borders.errors import ConfigError
 
 if TYPE_CHECKING:
+    from virtual_borders.evaluation.experiments import Progress
     from virtual_borders.evaluation.runs import RunResult, RunSpec
 
 __all__ = ["register"]
@@ -76,6 +77,12 @@ def _common(parser: argparse.ArgumentParser, default_out: str) -> None:
     parser.add_argument(
         "--jobs", type=int, default=1, help="parallel processes for the runs (default 1)"
     )
+    parser.add_argument(
+        "--cluster",
+        metavar="ADDRESS",
+        help="run the runs as tasks on the Dask distributed scheduler at ADDRESS "
+        "(tcp://host:8786; needs the 'cluster' extra here and this package on every worker)",
+    )
     parser.add_argument("--quiet", action="store_true", help="no progress display")
 
 
@@ -94,8 +101,14 @@ def _execute(
 
     if args.jobs < 1:
         raise ConfigError("--jobs must be at least 1")
+    if args.cluster is not None and args.jobs != 1:
+        raise ConfigError("--jobs and --cluster exclude each other (the cluster has its workers)")
+    if args.cluster is None:
+        from virtual_borders.warmup import ensure_warm
+
+        ensure_warm()  # once here, before the worker processes load the kernels from disk
     started = time.perf_counter()
-    results = _run_with_progress(specs, args.jobs, args.quiet, name)
+    results = _run_with_progress(specs, args, name)
     wall = time.perf_counter() - started
     summary = summarize(results)
     out: Path = args.out
@@ -104,6 +117,8 @@ def _execute(
     write_summary_json(out / "summary.json", name, summary, {"wall_time_s": wall, **(extra or {})})
     _plots(out, name, results, args)
     print(format_table([(name, summary)]))
+    for failed in (r for r in results if r.error):
+        print(f"failed: {failed.scenario} run {failed.run}: {failed.error}", file=sys.stderr)
     print(
         f"{summary.runs} runs ({summary.completed} completed); teaching time against border "
         f"length: {summary.slope_s_per_m:.1f} s/m, R² {summary.r2:.2f}; "
@@ -127,27 +142,63 @@ def _plots(out: Path, name: str, results: list[RunResult], args: argparse.Namesp
     plot_time_vs_length(out / "time_vs_length.png", results, name)
 
 
-def _run_with_progress(specs: list[RunSpec], jobs: int, quiet: bool, name: str) -> list[RunResult]:
-    """Run the specs; a progress bar on a terminal, one line per run otherwise."""
+def _run_with_progress(
+    specs: list[RunSpec], args: argparse.Namespace, name: str
+) -> list[RunResult]:
+    """Run the specs (local processes or the cluster): a rich progress bar on a terminal
+    (runs done, failed, time left), one line per run otherwise, nothing with --quiet."""
     from virtual_borders.evaluation.experiments import run_specs
 
-    if quiet:
-        return run_specs(specs, jobs)
+    def run(progress: Progress | None) -> list[RunResult]:
+        return run_specs(specs, args.jobs, progress, cluster=args.cluster)
+
+    if args.quiet:
+        return run(None)
+    failed = 0
     if not sys.stderr.isatty():
 
         def line(done: int, total: int, result: RunResult) -> None:
+            nonlocal failed
+            failed += bool(result.error)
+            what = (
+                f"FAILED ({result.error})"
+                if result.error
+                else f"Jaccard {result.jaccard:.3f}, {result.teaching_time_s:.0f} s in Record"
+            )
             print(
-                f"[{done}/{total}] {result.scenario} run {result.run}: "
-                f"Jaccard {result.jaccard:.3f}, {result.teaching_time_s:.0f} s in Record",
+                f"[{done}/{total}, {failed} failed] {result.scenario} run {result.run}: {what}",
                 file=sys.stderr,
             )
 
-        return run_specs(specs, jobs, line)
-    from rich.progress import Progress
+        return run(line)
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+    from rich.progress import Progress as Bar
 
-    with Progress(transient=True) as bar:
-        task = bar.add_task(f"{name}: teaching runs", total=len(specs))
-        return run_specs(specs, jobs, lambda done, _t, _r: bar.update(task, completed=done))
+    where = f"on {args.cluster}" if args.cluster else f"{args.jobs} process(es)"
+    columns = (
+        TextColumn(f"{name}: runs {where}"),
+        BarColumn(),
+        MofNCompleteColumn(),
+        TextColumn("{task.fields[failed]} failed"),
+        TimeElapsedColumn(),
+        TextColumn("left"),
+        TimeRemainingColumn(),
+    )
+    with Bar(*columns, transient=True) as bar:
+        task = bar.add_task(name, total=len(specs), failed=0)
+
+        def update(done: int, _total: int, result: RunResult) -> None:
+            nonlocal failed
+            failed += bool(result.error)
+            bar.update(task, completed=done, failed=failed)
+
+        return run(update)
 
 
 def _single_user(args: argparse.Namespace) -> int:

@@ -10,7 +10,6 @@ same seed gives the same numbers whatever ``jobs`` is.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -131,23 +130,18 @@ def sweep_specs(
 
 
 def run_specs(
-    specs: Sequence[RunSpec], jobs: int = 1, progress: Progress | None = None
+    specs: Sequence[RunSpec],
+    jobs: int = 1,
+    progress: Progress | None = None,
+    *,
+    cluster: str | None = None,
+    run: Callable[[RunSpec], RunResult] = run_once,
 ) -> list[RunResult]:
-    """Run every spec, in ``jobs`` processes; results in the order of ``specs``."""
-    if jobs < 1:
-        raise ConfigError("jobs must be at least 1")
-    results: list[RunResult | None] = [None] * len(specs)
-    if jobs == 1:
-        for i, spec in enumerate(specs):
-            results[i] = run_once(spec)
-            if progress:
-                progress(i + 1, len(specs), results[i])  # type: ignore[arg-type]
-    else:
-        with ProcessPoolExecutor(max_workers=jobs) as pool:
-            futures = {pool.submit(run_once, spec): i for i, spec in enumerate(specs)}
-            for done, future in enumerate(as_completed(futures), start=1):
-                i = futures[future]
-                results[i] = future.result()
-                if progress:
-                    progress(done, len(specs), results[i])  # type: ignore[arg-type]
-    return [r for r in results if r is not None]
+    """Run every spec, in ``jobs`` local processes or, with ``cluster`` (a Dask scheduler
+    address), as tasks on that cluster; results in the order of ``specs``. A run that fails
+    is tried once more and then recorded as failed (see :mod:`.cluster`)."""
+    from virtual_borders.evaluation.cluster import run_local, run_on_cluster
+
+    if cluster is not None:
+        return run_on_cluster(specs, cluster, progress, run)
+    return run_local(specs, jobs, progress, run)

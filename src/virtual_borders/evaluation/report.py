@@ -57,6 +57,7 @@ RUN_COLUMNS = (
     "borders_taught",
     "completed",
     "wall_time_s",
+    "error",
 )
 
 

@@ -66,7 +66,12 @@ class RunSpec:
 
 @dataclass(frozen=True)
 class RunResult:
-    """The score of one run: Jaccard index, lengths (m) and times (s)."""
+    """The score of one run: Jaccard index, lengths (m) and times (s).
+
+    ``error`` is empty for a run that ran; for a run that failed every attempt it holds the
+    error (that run is recorded with ``completed`` false and nothing taught, see
+    :func:`virtual_borders.evaluation.cluster.failed_result`).
+    """
 
     scenario: str
     run: int
@@ -82,6 +87,7 @@ class RunResult:
     completed: bool
     wall_time_s: float
     parameters: dict[str, Any] = field(default_factory=dict)
+    error: str = ""
 
 
 @dataclass(frozen=True, eq=False)
