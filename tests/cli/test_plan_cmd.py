@@ -157,3 +157,58 @@ def test_help_explains_outputs(capsys: pytest.CaptureFixture[str]) -> None:
     assert exc.value.code == 0
     out = capsys.readouterr().out
     assert "path.csv" in out and "plan.png" in out and "--borders" in out and "Exit status" in out
+
+
+@pytest.mark.parametrize(
+    "flags",
+    [
+        ["--robot-radius", "0.3", "--cost-scaling", "3", "--unknown", "free"],
+        ["--robot-radius-m", "0.3", "--cost-scaling-factor", "3", "--unknown-is", "free"],
+    ],
+    ids=["older flags", "generated flags"],
+)
+def test_config_options_old_and_generated_names_agree(flags: list[str]) -> None:
+    from virtual_borders.cli.app import build_parser
+    from virtual_borders.cli.plan_cmd import _configs
+    from virtual_borders.navigation import CostmapConfig, PlannerConfig
+
+    args = build_parser(only="plan").parse_args([*PLAN, *FROM_TO, *flags, "--cost-weight", "1"])
+    costmap, planner = _configs(args)
+    assert costmap == CostmapConfig(robot_radius_m=0.3, cost_scaling_factor=3.0, unknown_is="free")
+    assert planner == PlannerConfig(cost_weight=1.0)
+    defaults = build_parser(only="plan").parse_args([*PLAN, *FROM_TO])
+    assert _configs(defaults) == (CostmapConfig(), PlannerConfig())
+
+
+def test_config_options_help_shows_the_dataclass_defaults(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from virtual_borders.navigation import CostmapConfig, PlannerConfig
+
+    with pytest.raises(SystemExit):
+        main(["plan", "--help"])
+    text = " ".join(capsys.readouterr().out.split())
+    assert f"(default {CostmapConfig().robot_radius_m} m)" in text
+    assert f"(default {PlannerConfig().cost_weight})" in text
+    assert "--unknown-is {lethal,free,no_information}" in text
+    assert "inscribed radius of the robot in metres" in text
+
+
+@pytest.mark.parametrize(
+    ("flags", "message"),
+    [
+        (["--robot-radius-m", "-1"], "robot_radius_m must be a finite number >= 0"),
+        (["--robot-radius-m", "nan"], "not a number: 'nan'"),
+        (["--lethal-threshold", "0"], "lethal_threshold must be an integer in 1..100"),
+    ],
+)
+def test_bad_config_option_values_are_one_error_line(
+    capsys: pytest.CaptureFixture[str], flags: list[str], message: str
+) -> None:
+    try:
+        status = main([*PLAN, *FROM_TO, *flags])
+    except SystemExit as stop:
+        status = int(str(stop.code))
+    assert status == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and message in err

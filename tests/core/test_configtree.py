@@ -5,13 +5,21 @@ from __future__ import annotations
 import array
 import subprocess
 import sys
+import typing
 from dataclasses import dataclass, replace
 from typing import Any
 
 import pytest
 
 from tests.config_cases import Colour, Inner, Outer
-from virtual_borders.configtree import ParamSpec, find_leaf, flatten_config, rebuild_config
+from virtual_borders.configtree import (
+    ParamSpec,
+    field_docs,
+    find_leaf,
+    flatten_config,
+    rebuild_config,
+    unit_of,
+)
 from virtual_borders.control import FollowerConfig
 from virtual_borders.detection.camera import CameraMount
 from virtual_borders.detection.config import DetectorConfig
@@ -263,3 +271,51 @@ def test_the_walk_imports_no_ros() -> None:
         "assert not bad, bad\n"
     )
     subprocess.run([sys.executable, "-c", code], check=True, timeout=120)
+
+
+@dataclass(frozen=True)
+class Documented:
+    """A config with a documented field, a Literal leaf and an undocumented one.
+
+    Attributes:
+        reach_m: how far the arm reaches, in metres; a long description that
+            continues on a second line.
+        mode: how it moves.
+    """
+
+    reach_m: float = 0.5
+    mode: typing.Literal["slow", "fast"] = "slow"
+    count: int = 3
+
+
+def test_descriptions_come_from_the_attributes_docstring() -> None:
+    specs = {s.name: s for s in flatten_config(Documented())}
+    assert specs["reach_m"].description == (
+        "how far the arm reaches, in metres; a long description that continues on a second line."
+    )
+    assert specs["mode"].description == "how it moves."
+    assert "Documented.count" in specs["count"].description  # no entry: the generic text
+    assert field_docs(FollowerConfig)["max_linear_mps"]
+
+
+def test_literal_leaves_have_choices_and_refuse_others() -> None:
+    spec = find_leaf(Documented(), "mode")
+    assert (spec.kind, spec.value, spec.choices) == (str, "slow", ("slow", "fast"))
+    assert rebuild_config(Documented(), {"mode": "fast"}).mode == "fast"
+    with pytest.raises(ConfigError, match=r"parameter mode = 'medium': not one of slow, fast"):
+        rebuild_config(Documented(), {"mode": "medium"})
+
+
+@pytest.mark.parametrize(
+    ("name", "unit"),
+    [
+        ("follower.max_linear_mps", "m/s"),
+        ("reach_m", "m"),
+        ("timeout_s", "s"),
+        ("tremor_rad", "rad"),
+        ("window_px", "px"),
+        ("cost_scaling_factor", None),
+    ],
+)
+def test_unit_of_reads_the_suffix(name: str, unit: str | None) -> None:
+    assert unit_of(name) == unit

@@ -79,9 +79,9 @@ def _samples(values: npt.ArrayLike, what: str) -> Samples:
         raise MapError(f"{what} samples must be numbers, got {array.dtype}")
     if array.size and (array.min() < 0 or array.max() > 3 * 65535):
         raise MapError(f"{what} samples must lie in 0..{3 * 65535}")
-    small = array.size == 0 or array.max() <= np.iinfo(np.uint16).max
-    out: Samples = array.astype(np.uint16 if small else np.uint32, copy=False)
-    return out
+    if array.size == 0 or array.max() <= np.iinfo(np.uint16).max:
+        return array.astype(np.uint16, copy=False)
+    return array.astype(np.uint32, copy=False)
 
 
 @dataclass(frozen=True, eq=False)
@@ -118,9 +118,10 @@ class Pixels:
         g = _samples(grey, "grey")
         if g.size and g.max() > max_value:
             raise MapError(f"grey samples must lie in 0..{max_value:g}")
-        wide = np.uint16 if max_value <= 255 else np.uint32
         a = None if alpha is None else _samples(alpha, "alpha")
-        return cls(g.astype(wide) * wide(3), a, max_value)
+        if max_value <= 255:
+            return cls(g.astype(np.uint16) * np.uint16(3), a, max_value)
+        return cls(g.astype(np.uint32) * np.uint32(3), a, max_value)
 
 
 def _cells_of_shade(
