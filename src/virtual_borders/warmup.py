@@ -96,7 +96,7 @@ def _run_announced(warm_up: WarmUp, stream: TextIO) -> float:
     terminal); returns the seconds it took."""
     from rich.console import Console
 
-    console = Console(file=stream, highlight=False)
+    console = Console(file=stream, highlight=False, soft_wrap=True)
     console.print(
         f"compiling {warm_up.name} once (about {warm_up.compile_s:.0f} s; "
         "cached on disk afterwards; 'vborders warm-up' does it ahead)"

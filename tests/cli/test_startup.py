@@ -140,3 +140,30 @@ def test_warm_up_check_reports_a_cold_cache(tmp_path: Path) -> None:
     )
     assert done.returncode == 1
     assert "not compiled yet: the laser-spot detector's kernels" in done.stdout
+
+
+def test_ensure_warm_announces_a_cold_compile_on_one_line(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    import io
+
+    from virtual_borders import warmup
+
+    calls: list[str] = []
+    cold = warmup.WarmUp("the test kernels", ("no.such.module",), lambda: calls.append("run"), 2.0)
+    warm = warmup.WarmUp("warm kernels", (), lambda: calls.append("warm"), 1.0)
+    monkeypatch.setattr(warmup, "WARM_UPS", (cold, warm))
+    monkeypatch.setattr(warmup, "is_cold", lambda w: w is cold)
+    stream = io.StringIO()
+    assert warmup.ensure_warm(stream) == [cold]
+    lines = stream.getvalue().splitlines()
+    assert lines[0] == (
+        "compiling the test kernels once (about 2 s; cached on disk afterwards; "
+        "'vborders warm-up' does it ahead)"
+    )
+    assert lines[-1].startswith("compiled the test kernels in ")
+    assert calls == ["run"]  # a warm set is not run again
+    assert warmup.ensure_warm(io.StringIO()) == [cold]
+    monkeypatch.setattr(warmup, "is_cold", lambda w: False)
+    quiet = io.StringIO()
+    assert warmup.ensure_warm(quiet) == [] and quiet.getvalue() == ""
