@@ -69,6 +69,21 @@ def _seconds(src: Path, argv: list[str]) -> float:
     return seconds
 
 
+_RSS = (
+    "import resource, sys; from virtual_borders.cli.app import main; main(sys.argv[1:]); "
+    "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, file=sys.stderr)"
+)
+
+
+def _peak_rss_mb(src: Path, argv: list[str]) -> float:
+    """Peak resident memory (MB) of one process running ``vborders argv``."""
+    env = {**os.environ, "PYTHONPATH": str(src)}
+    done = subprocess.run(
+        [sys.executable, "-c", _RSS, *argv], env=env, capture_output=True, text=True, check=True
+    )
+    return int(done.stderr.strip().splitlines()[-1]) / 1024
+
+
 def _python_s() -> float:
     start = time.perf_counter()
     subprocess.run([sys.executable, "-c", "pass"], check=True)
@@ -107,6 +122,10 @@ def main() -> None:
                 f"vborders {' '.join(argv[:2])}: before {before:.3f} s, after {after:.3f} s "
                 f"(median of {args.repeats}), {before / after:.1f} x faster"
             )
+        for label, src in (("before", before_src), ("after", after_src)):
+            rss = _peak_rss_mb(src, ["map", "info", str(big)])
+            figures[f"map_info_1000x1700_peak_rss_{label}_mb"] = round(rss, 1)
+            print(f"vborders map info (1000 x 1700), peak memory {label}: {rss:.0f} MB")
         floor = statistics.median(_python_s() for _ in range(args.repeats))
         figures["python_pass_s"] = round(floor, 3)
         print(f"python -c pass (the interpreter alone): {floor:.3f} s")
