@@ -2,8 +2,8 @@
 
 numba compiles a kernel on its first call and caches the machine code on disk, so the first
 run after an install pays the compile (the detector's kernels take about 11 s) and every later
-run loads it in milliseconds. :data:`WARM_UPS` lists every set of kernels with the modules
-that hold them and a function that calls each of them once; ``vborders warm-up`` (run by
+run loads it in milliseconds. :data:`WARM_UPS` lists every set of kernels with the names of
+its entry kernels and a function that calls each of them once; ``vborders warm-up`` (run by
 ``make demo`` and ``make test`` after installing) fills the cache, and :func:`ensure_warm`,
 called by the commands that use kernels before their first frame, announces a compile with
 one line and a progress indication instead of a silent pause.
@@ -38,13 +38,15 @@ class WarmUp:
 
     Attributes:
         name: what the user reads ("the laser-spot detector's kernels").
-        modules: the modules whose numba dispatchers the set is (all of them are checked).
+        kernels: the dotted names (``module.function``) of the numba kernels that ``run``
+            compiles (the entry points; what they call is compiled and cached with them).
+            Only these are checked, so a kernel only tests call is no reason to compile.
         run: calls every kernel of the set once with each argument type used in practice.
         compile_s: about how long a cold compile takes on a 2-core machine, in seconds.
     """
 
     name: str
-    modules: tuple[str, ...]
+    kernels: tuple[str, ...]
     run: Callable[[], None]
     compile_s: float
 
@@ -53,9 +55,12 @@ WARM_UPS: tuple[WarmUp, ...] = (
     WarmUp(
         "the laser-spot detector's kernels",
         (
-            "virtual_borders.detection.kernels.blobs",
-            "virtual_borders.detection.kernels.depth",
-            "virtual_borders.detection.kernels.pixels",
+            "virtual_borders.detection.kernels.blobs.blob_rows",
+            "virtual_borders.detection.kernels.blobs.cell_groups",
+            "virtual_borders.detection.kernels.depth.metric_filter",
+            "virtual_borders.detection.kernels.depth.spot_depths",
+            "virtual_borders.detection.kernels.pixels.rect_stages",
+            "virtual_borders.detection.kernels.pixels.value_and_cells",
         ),
         _warm_detector,
         11.0,
@@ -65,14 +70,15 @@ WARM_UPS: tuple[WarmUp, ...] = (
 
 def is_cold(warm_up: WarmUp) -> bool:
     """True when any kernel of ``warm_up`` has nothing in numba's disk cache (its index file
-    is missing, stale or unreadable); imports the modules (and numba) but compiles nothing."""
+    is missing, stale or unreadable) or is not a numba kernel; imports the modules (and
+    numba) but compiles nothing."""
     from numba.core.dispatcher import Dispatcher
 
-    for name in warm_up.modules:
-        module = importlib.import_module(name)
-        for value in vars(module).values():
-            if isinstance(value, Dispatcher) and not _cached(value):
-                return True
+    for name in warm_up.kernels:
+        module_name, _, function = name.rpartition(".")
+        kernel = getattr(importlib.import_module(module_name), function, None)
+        if not isinstance(kernel, Dispatcher) or not _cached(kernel):
+            return True
     return False
 
 

@@ -94,7 +94,7 @@ import sys
 sys.path.insert(0, {folder!r})
 import tinykernel
 from virtual_borders.warmup import WarmUp, is_cold
-w = WarmUp("tiny", ("tinykernel",), lambda: tinykernel.add_one(1), 0.1)
+w = WarmUp("tiny", ("tinykernel.add_one",), lambda: tinykernel.add_one(1), 0.1)
 before = is_cold(w)
 w.run()
 print(before, is_cold(w))
@@ -150,7 +150,7 @@ def test_ensure_warm_announces_a_cold_compile_on_one_line(
     from virtual_borders import warmup
 
     calls: list[str] = []
-    cold = warmup.WarmUp("the test kernels", ("no.such.module",), lambda: calls.append("run"), 2.0)
+    cold = warmup.WarmUp("the test kernels", ("no.such.kernel",), lambda: calls.append("run"), 2.0)
     warm = warmup.WarmUp("warm kernels", (), lambda: calls.append("warm"), 1.0)
     monkeypatch.setattr(warmup, "WARM_UPS", (cold, warm))
     monkeypatch.setattr(warmup, "is_cold", lambda w: w is cold)
@@ -167,3 +167,14 @@ def test_ensure_warm_announces_a_cold_compile_on_one_line(
     monkeypatch.setattr(warmup, "is_cold", lambda w: False)
     quiet = io.StringIO()
     assert warmup.ensure_warm(quiet) == [] and quiet.getvalue() == ""
+
+
+def test_every_listed_warm_up_kernel_is_a_numba_kernel() -> None:
+    from numba.core.dispatcher import Dispatcher
+
+    from virtual_borders.warmup import WARM_UPS
+
+    for warm_up in WARM_UPS:
+        for name in warm_up.kernels:
+            module, _, function = name.rpartition(".")
+            assert isinstance(getattr(importlib.import_module(module), function), Dispatcher), name
