@@ -18,6 +18,8 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from virtual_borders.cli.options import out_dir
+
 if TYPE_CHECKING:
     from virtual_borders.borders.model import Border
     from virtual_borders.store import BorderStore, Change, StoreSnapshot
@@ -76,7 +78,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     )
     export.add_argument("--map", required=True, type=Path, metavar="MAP.yaml", help="prior map")
     export.add_argument("--borders", required=True, type=Path, metavar="FILE", help="borders")
-    export.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    export.add_argument("--out", required=True, type=out_dir, metavar="DIR", help="output folder")
     export.add_argument("--json", action="store_true", help="print one JSON object")
     export.set_defaults(handler=run_export)
     parser.set_defaults(handler=lambda _args: _print_help(parser))
@@ -96,7 +98,7 @@ def _add_change_options(parser: argparse.ArgumentParser) -> None:
         "--map", required=True, type=Path, metavar="MAP.yaml", help="the prior map (no borders)"
     )
     parser.add_argument(
-        "--out", type=Path, metavar="DIR", help="write map.yaml + keepout.yaml of the result here"
+        "--out", type=out_dir, metavar="DIR", help="write map.yaml + keepout.yaml of the result here"
     )
     parser.add_argument(
         "--expect-revision",

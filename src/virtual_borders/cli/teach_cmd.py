@@ -15,16 +15,24 @@ import json
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from virtual_borders.borders import BorderConfig, BorderResult, load_path_csv, make_border
-from virtual_borders.maps.io import load_map
+from virtual_borders.borders.model import BorderConfig
+from virtual_borders.cli.options import add_config_options, config_from_args, out_dir
 
 if TYPE_CHECKING:
+    from virtual_borders.borders import BorderResult
     from virtual_borders.borders.model import Border
     from virtual_borders.maps.grid import OccupancyGrid
 
 __all__ = ["register", "run_teach"]
 
-_DEFAULTS = BorderConfig()
+#: The BorderConfig values ``teach`` takes as options (flags, defaults and help from it).
+_BORDER_OPTIONS = (
+    "close_distance_m",
+    "min_polygon_length_m",
+    "simplify_tolerance_m",
+    "end_fit_length_m",
+    "max_extension_m",
+)
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -57,7 +65,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar=("X", "Y"),
         help="L*, the last laser spot, in metres (map frame): the side to keep off",
     )
-    parser.add_argument("--out", required=True, type=Path, metavar="DIR", help="output folder")
+    parser.add_argument("--out", required=True, type=out_dir, metavar="DIR", help="output folder")
     parser.add_argument(
         "--borders",
         type=Path,
@@ -76,24 +84,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument("--id", dest="border_id", metavar="ID", help="border id (default: random)")
     parser.add_argument("--name", help="the border's name (default: its id)")
     parser.add_argument("--note", help="a note kept with the border")
-    parser.add_argument(
-        "--close-distance-m",
-        type=float,
-        default=_DEFAULTS.close_distance_m,
-        help="closed when the first-to-last gap is below this (default: %(default)s m)",
-    )
-    parser.add_argument(
-        "--min-polygon-length-m",
-        type=float,
-        default=_DEFAULTS.min_polygon_length_m,
-        help="... and the path at least this long (default: %(default)s m)",
-    )
-    parser.add_argument(
-        "--simplify-tolerance-m",
-        type=float,
-        default=_DEFAULTS.simplify_tolerance_m,
-        help="Douglas-Peucker tolerance of the chain (default: %(default)s m; 0: off)",
-    )
+    add_config_options(parser, "border", BorderConfig(), _BORDER_OPTIONS)
     parser.add_argument("--json", action="store_true", help="print one JSON object")
     parser.set_defaults(handler=run_teach)
 
@@ -140,6 +131,8 @@ def _teach_into_store(args: argparse.Namespace, poses: Any, prior: OccupancyGrid
 
 
 def _make(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Border:
+    from virtual_borders.borders import make_border
+
     return make_border(
         poses[:, 1:4],
         args.keep_off,
@@ -153,13 +146,11 @@ def _make(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Border:
 
 def run_teach(args: argparse.Namespace) -> int:
     """Handler of ``vborders teach``."""
+    from virtual_borders.borders import load_path_csv
+    from virtual_borders.maps.io import load_map
     from virtual_borders.store import write_derived
 
-    args.config = BorderConfig(
-        close_distance_m=args.close_distance_m,
-        min_polygon_length_m=args.min_polygon_length_m,
-        simplify_tolerance_m=args.simplify_tolerance_m,
-    )
+    args.config = config_from_args(args, "border", BorderConfig())
     prior = load_map(args.map)
     poses = load_path_csv(args.path)
     if args.borders is None:

@@ -22,12 +22,13 @@ from them only where they would not (documented in :func:`pixels_from_cells`).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Final, Literal, get_args
+from typing import Final
 
 import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.errors import MapError
+from virtual_borders.maps.formats import MAP_MODES, MapMode
 
 __all__ = [
     "MAP_MODES",
@@ -44,9 +45,6 @@ __all__ = [
     "trinary_classes",
 ]
 
-MapMode = Literal["trinary", "scale", "raw"]
-#: The three interpretations of map_server (``mode:`` in the YAML), default first.
-MAP_MODES: Final[tuple[MapMode, ...]] = get_args(MapMode)
 
 #: Grey levels map_saver writes in trinary mode (before ``negate``).
 NAV2_FREE_GREY: Final = 254
@@ -66,20 +64,46 @@ def parse_map_mode(name: object) -> MapMode:
     raise MapError(f"unknown map mode {name!r}: expected one of {', '.join(MAP_MODES)}")
 
 
+#: Integer samples: uint16 for 8-bit images (a sum of three samples is at most 765), uint32
+#: for 16-bit ones (at most 196605).
+Samples = npt.NDArray[np.uint16] | npt.NDArray[np.uint32]
+
+
+def _samples(values: npt.ArrayLike, what: str) -> Samples:
+    """``values`` as the smallest unsigned integer array that holds them (no float copy)."""
+    array = np.asarray(values)
+    if array.dtype.kind == "f":
+        if not np.all(np.isfinite(array)) or not np.all(array == np.round(array)):
+            raise MapError(f"{what} samples must be whole numbers")
+    elif array.dtype.kind not in "iub":
+        raise MapError(f"{what} samples must be numbers, got {array.dtype}")
+    if array.size and (array.min() < 0 or array.max() > 3 * 65535):
+        raise MapError(f"{what} samples must lie in 0..{3 * 65535}")
+    if array.size == 0 or array.max() <= np.iinfo(np.uint16).max:
+        return array.astype(np.uint16, copy=False)
+    return array.astype(np.uint32, copy=False)
+
+
 @dataclass(frozen=True, eq=False)
 class Pixels:
-    """Samples of a map image in image order (row 0 = top row).
+    """Samples of a map image in image order (row 0 = top row), as integers (no float copy
+    of the image is ever made: cells come from a table over the possible sample values).
 
     Attributes:
-        rgb_sum: (H, W) float64 sum of the red, green and blue samples (a grey sample counts
-            three times), in sample units 0..``max_value``.
-        alpha: (H, W) float64 alpha samples (``max_value`` = opaque), or None without alpha.
+        rgb_sum: (H, W) sum of the red, green and blue samples (a grey sample counts three
+            times), in sample units 0..3 ``max_value``; uint16 or uint32.
+        alpha: (H, W) alpha samples (``max_value`` = opaque), or None without alpha.
         max_value: largest sample value: 255 for 8-bit images, 65535 for 16-bit ones.
     """
 
-    rgb_sum: npt.NDArray[np.float64]
-    alpha: npt.NDArray[np.float64] | None = None
+    rgb_sum: Samples
+    alpha: Samples | None = None
     max_value: float = 255.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "rgb_sum", _samples(self.rgb_sum, "colour"))
+        if self.alpha is not None:
+            object.__setattr__(self, "alpha", _samples(self.alpha, "alpha"))
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -91,18 +115,34 @@ class Pixels:
         cls, grey: npt.ArrayLike, alpha: npt.ArrayLike | None = None, max_value: float = 255.0
     ) -> Pixels:
         """Pixels of a grey image (``grey`` and optional ``alpha`` are (H, W) samples)."""
-        g = np.asarray(grey, dtype=np.float64)
-        a = None if alpha is None else np.asarray(alpha, dtype=np.float64)
-        return cls(3.0 * g, a, max_value)
+        g = _samples(grey, "grey")
+        if g.size and g.max() > max_value:
+            raise MapError(f"grey samples must lie in 0..{max_value:g}")
+        a = None if alpha is None else _samples(alpha, "alpha")
+        if max_value <= 255:
+            return cls(g.astype(np.uint16) * np.uint16(3), a, max_value)
+        return cls(g.astype(np.uint32) * np.uint32(3), a, max_value)
 
 
-def _shade(pixels: Pixels, mode: MapMode) -> npt.NDArray[np.float64]:
-    """Brightness in [0, 1] as map_server computes it (alpha averaged in for trinary)."""
-    if mode == "trinary" and pixels.alpha is not None:
-        mean = (pixels.rgb_sum + pixels.alpha) / 4.0
+def _cells_of_shade(
+    shade: npt.NDArray[np.float64],
+    mode: MapMode,
+    negate: bool,
+    occupied_thresh: float,
+    free_thresh: float,
+) -> npt.NDArray[np.int8]:
+    """map_server's occupancy value of each brightness in ``shade`` (a 1-D table)."""
+    if mode == "raw":
+        level = np.round(shade * 255.0)
+        cells = np.where((level >= 0) & (level <= 100), level, -1.0)
+        return cells.astype(np.int8)
+    occ = shade if negate else 1.0 - shade
+    if mode == "trinary":
+        in_between = np.full(occ.shape, -1.0)
     else:
-        mean = pixels.rgb_sum / 3.0
-    return np.asarray(mean / pixels.max_value, dtype=np.float64)
+        in_between = np.rint((occ - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
+    cells = np.where(occupied_thresh < occ, 100.0, np.where(occ < free_thresh, 0.0, in_between))
+    return cells.astype(np.int8)
 
 
 def cells_from_pixels(
@@ -115,22 +155,24 @@ def cells_from_pixels(
 ) -> npt.NDArray[np.int8]:
     """Occupancy values (int8, image order) of ``pixels`` by map_server's rules.
 
-    Thresholds are fractions of "occupiedness" in [0, 1]; see the module docstring.
+    Thresholds are fractions of "occupiedness" in [0, 1]; see the module docstring. The rules
+    are applied to a table of every possible sample sum (at most 4 x 65535 + 1 entries, the
+    same float arithmetic as map_server's per pixel), which the samples then index: memory is
+    the int8 result plus at most one integer array of the image's size.
     """
-    shade = _shade(pixels, mode)
-    if mode == "raw":
-        level = np.round(shade * 255.0)
-        cells = np.where((level >= 0) & (level <= 100), level, -1.0)
-        return cells.astype(np.int8)
-    occ = shade if negate else 1.0 - shade
-    if mode == "trinary":
-        in_between = np.full(occ.shape, -1.0)
+    if mode == "trinary" and pixels.alpha is not None:
+        key: Samples = np.add(pixels.rgb_sum, pixels.alpha, dtype=np.uint32)
+        divisor = 4.0
     else:
-        in_between = np.rint((occ - free_thresh) / (occupied_thresh - free_thresh) * 100.0)
-    cells = np.where(occupied_thresh < occ, 100.0, np.where(occ < free_thresh, 0.0, in_between))
+        key, divisor = pixels.rgb_sum, 3.0
+    top = int(key.max()) if key.size else 0
+    shade = np.arange(top + 1, dtype=np.float64) / divisor / pixels.max_value
+    cells: npt.NDArray[np.int8] = _cells_of_shade(
+        shade, mode, negate, occupied_thresh, free_thresh
+    )[key]
     if mode == "scale" and pixels.alpha is not None:
-        cells = np.where(pixels.alpha != pixels.max_value, -1.0, cells)
-    return cells.astype(np.int8)
+        cells[pixels.alpha != pixels.max_value] = -1
+    return cells
 
 
 @dataclass(frozen=True, eq=False)
