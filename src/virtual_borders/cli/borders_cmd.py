@@ -98,7 +98,10 @@ def _add_change_options(parser: argparse.ArgumentParser) -> None:
         "--map", required=True, type=Path, metavar="MAP.yaml", help="the prior map (no borders)"
     )
     parser.add_argument(
-        "--out", type=out_dir, metavar="DIR", help="write map.yaml + keepout.yaml of the result here"
+        "--out",
+        type=out_dir,
+        metavar="DIR",
+        help="write map.yaml + keepout.yaml of the result here",
     )
     parser.add_argument(
         "--expect-revision",
