@@ -121,6 +121,19 @@ class World:
             clearance - 1.5 * grid.resolution, 0.5 * grid.resolution
         ).ravel()
         self._padded_width = occupied.shape[1]
+        #: cells of obstacle framing the grid in :attr:`cast_tables`
+        self.pad = pad
+
+    @property
+    def cast_tables(self) -> tuple[npt.NDArray[np.bool_], FloatArray, int]:
+        """What :meth:`cast` marches over, for the compiled ray march: the padded grid's
+        obstacle cells (flat, row-major), each cell's safe step (m, flat) and the padded
+        grid's width (cells). Read-only views."""
+        occupied = self._occupied_flat.view()
+        safe = self._safe_flat.view()
+        occupied.flags.writeable = False
+        safe.flags.writeable = False
+        return occupied, safe, self._padded_width
 
     @cached_property
     def texture(self) -> npt.NDArray[np.uint8]:

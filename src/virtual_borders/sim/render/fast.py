@@ -1,0 +1,371 @@
+"""The fast RGB-D renderer: the reference's scene and look in compiled loops.
+
+:class:`RgbdRenderer` draws what :class:`~virtual_borders.sim.render.reference.ReferenceRenderer`
+draws (see that module for the scene model) with the same arithmetic, in numba kernels
+(:mod:`virtual_borders.sim.render.kernels`) instead of a dozen whole-image numpy and OpenCV
+passes:
+
+1. the walls: one ray per azimuth bin, marched through the grid (``cast_rays``), and the
+   shade of the face each one hits (``wall_bins``);
+2. the scene (``scene_pass``, one pass over the pixels): each pixel is floor, wall or nothing
+   from its bin's wall distance; walls are shaded, the floor texture is sampled bilinearly at
+   the pixel's floor point moved by the pose; out come the noise-free colours, the optical
+   depth and the pixel's class. Steps 1-2 depend on the pose only: when the robot has not
+   moved since the last frame they are not redone;
+3. the sensor (``finish_pass``, one pass): exposure, colour noise, and the depth image with
+   its noise, disparity steps and holes;
+4. the laser spot and standby LEDs are added in their small windows, whose depth holes are
+   then recomputed (``redepth``).
+
+Per-pose-independent tables (every pixel's ray, floor point in ``base_link``, azimuth bin;
+the noise banks; the texture) are computed once, by :class:`RendererBase`. The frames equal
+the reference's up to rounding in a few pixels (tests/sim/test_sim_render_fast.py states the
+tolerances). The kernels compile on first use and are cached on disk (:func:`warm_up`).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+import numpy.typing as npt
+
+from virtual_borders.frames import Pose2D
+from virtual_borders.sim.render.camera import (
+    BACKGROUND_BGR,
+    BANK_PAD,
+    HALO_SCALE,
+    WALL_BGR,
+    WHITE_RED_DN,
+    CameraConfig,
+    RendererBase,
+)
+from virtual_borders.sim.scenario import Scenario
+from virtual_borders.sim.world import World
+
+if TYPE_CHECKING:
+    from types import ModuleType
+
+__all__ = ["RgbdRenderer", "warm_up"]
+
+FloatArray = npt.NDArray[np.float64]
+_EPS_M = 1e-3  # finite-difference step of the spot's Jacobian (as the reference)
+_BORDER_DN = 40  # the floor outside the texture (the reference's remap borderValue)
+
+
+def _kernels() -> ModuleType:
+    from virtual_borders.sim.render import kernels
+
+    return kernels
+
+
+def _texel_pairs(texture: npt.NDArray[np.uint8], border: int) -> tuple[npt.NDArray[np.uint64], int]:
+    """The texture as ``scene_pass`` reads it: a 2-texel frame of ``border`` DN round it, one
+    texel per uint32 (B | G << 8 | R << 16), each with its right neighbour in the upper half
+    of a uint64 (one load gives both taps of a row); flattened, and its row length."""
+    t = texture.astype(np.uint64)
+    packed = t[..., 0] | (t[..., 1] << np.uint64(8)) | (t[..., 2] << np.uint64(16))
+    fill = border | (border << 8) | (border << 16)
+    framed = np.full((packed.shape[0] + 4, packed.shape[1] + 5), fill, dtype=np.uint64)
+    framed[2:-2, 2:-3] = packed
+    pairs = framed[:, :-1] | (framed[:, 1:] << np.uint64(32))
+    return np.ascontiguousarray(pairs).ravel(), int(pairs.shape[1])
+
+
+@dataclass(slots=True)
+class _Scene:
+    """The pose-dependent, noise-free part of a frame (reused while the robot stands)."""
+
+    key: tuple[float, float, float]
+    base: npt.NDArray[np.uint8]
+    z: npt.NDArray[np.float32]
+    flags: npt.NDArray[np.uint8]
+
+
+class RgbdRenderer(RendererBase):
+    """Renders what the robot's RGB-D camera sees, fast (see the module docstring);
+    ``render`` as :class:`RendererBase` describes."""
+
+    def __init__(self, world: World | Scenario, config: CameraConfig | None = None) -> None:
+        super().__init__(world, config)
+        self._k = _kernels()
+        cfg, rays, info = self.config, self._rays, self.info
+        self._bins = np.ascontiguousarray(rays.bin_index, dtype=np.int32)
+        self._floor_x = np.ascontiguousarray(rays.floor_xy[..., 0])
+        self._floor_y = np.ascontiguousarray(rays.floor_xy[..., 1])
+        self._pairs, self._pairs_width = _texel_pairs(self.world.texture, _BORDER_DN)
+        self._occupied, self._safe, self._padded_width = self.world.cast_tables
+        grid = self.world.scenario.prior
+        o = grid.origin
+        self._origin = np.array([o.x, o.y, math.cos(o.yaw), math.sin(o.yaw)])
+        gains = (WALL_BGR * self._ambient).astype(np.float32)
+        self._consts = np.array(
+            [self.mount.z_m, self._wall_height, 0.25 / self._wall_height, 0.8, 0.07, 0.45]
+            + [float(g) for g in gains]
+            + [float(c) for c in BACKGROUND_BGR],
+            dtype=np.float32,
+        )
+        k = info.fx * cfg.depth_baseline_m / max(cfg.depth_disparity_step_px, 1e-300)
+        self._dconsts = np.array(
+            [
+                cfg.depth_noise_per_m,
+                k if cfg.depth_disparity_step_px > 0 else 0.0,
+                cfg.depth_min_m,
+                cfg.depth_max_m,
+                1e-3,
+                1.0,
+                1000.0,
+                0.5,
+            ],
+            dtype=np.float32,
+        )
+        self._iconsts = np.array(
+            [cfg.saturation_hole_dn, cfg.dark_hole_dn, int(cfg.depth_hole_fraction > 0)],
+            dtype=np.int32,
+        )
+        self._spot_params = np.array(
+            [
+                cfg.spot_glow,
+                cfg.spot_crosstalk[0],
+                cfg.spot_crosstalk[1],
+                cfg.spot_bloom_dn,
+                WHITE_RED_DN,
+                0.25,
+                1.2,
+            ]
+        )
+        self._rot = [[float(x) for x in row] for row in self.mount.rotation_optical_to_base]
+        self._trans = (self.mount.x_m, self.mount.y_m, self.mount.z_m)
+        self._scene: _Scene | None = None
+
+    # -- geometry ------------------------------------------------------------------------
+    def _project(
+        self, pose: Pose2D, x: float, y: float, z_m: float = 0.0
+    ) -> tuple[float, float, float] | None:
+        """:meth:`project_floor_point` in scalar arithmetic (no arrays)."""
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        dx, dy = x - pose.x, y - pose.y
+        p = (c * dx + s * dy - self._trans[0], -s * dx + c * dy - self._trans[1])
+        pz = z_m - self._trans[2]
+        r = self._rot
+        ox = p[0] * r[0][0] + p[1] * r[1][0] + pz * r[2][0]
+        oy = p[0] * r[0][1] + p[1] * r[1][1] + pz * r[2][1]
+        oz = p[0] * r[0][2] + p[1] * r[1][2] + pz * r[2][2]
+        if oz <= 1e-6:
+            return None
+        return self.info.fx * ox / oz + self.info.cx, self.info.fy * oy / oz + self.info.cy, oz
+
+    def cast(self, origin_xy: tuple[float, float], angles_rad: FloatArray) -> FloatArray:
+        """:meth:`World.cast` (default range) by the compiled ray march."""
+        grid = self.world.scenario.prior
+        o = grid.origin
+        lx, ly = o.inverse_transform_points([origin_xy])[0] / grid.resolution + self.world.pad
+        ang = np.asarray(angles_rad, dtype=np.float64) - o.yaw
+        out = np.empty(ang.shape, dtype=np.float64)
+        self._k.cast_rays(
+            float(lx),
+            float(ly),
+            np.cos(ang),
+            np.sin(ang),
+            1.0 / grid.resolution,
+            self.world.config.max_range_m,
+            self._occupied,
+            self._safe,
+            self._padded_width,
+            out,
+        )
+        return out
+
+    def _scene_for(self, pose: Pose2D) -> _Scene:
+        key = (pose.x, pose.y, pose.yaw)
+        if self._scene is not None and self._scene.key == key:
+            return self._scene
+        rays, k = self._rays, self._k
+        cam = self._camera_xy(pose)
+        angles = pose.yaw + rays.bin_azimuth
+        dist = self.cast(cam, angles)
+        n = dist.shape[0]
+        wall_dist = np.empty(n, dtype=np.float32)
+        wall_shade = np.empty(n, dtype=np.float32)
+        res = self.world.scenario.prior.resolution
+        k.wall_bins(
+            cam[0], cam[1], dist, np.cos(angles), np.sin(angles), self._origin, res, wall_dist,
+            wall_shade,
+        )
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        to_map = np.array([[c, -s, pose.x], [s, c, pose.y], [0.0, 0.0, 1.0]])
+        affine = (self._tex_affine @ to_map).astype(np.float32).ravel()
+        scene = self._scene
+        if scene is None:
+            h, w = self.info.height, self.info.width
+            scene = _Scene(
+                key,
+                np.empty((h, w, 3), np.uint8),
+                np.empty((h, w), np.float32),
+                np.empty((h, w), np.uint8),
+            )
+        scene.key = key
+        k.scene_pass(
+            self._bins,
+            self._floor_x,
+            self._floor_y,
+            rays.floor_dist,
+            rays.floor_depth,
+            rays.inv_horiz,
+            rays.slope,
+            wall_dist,
+            wall_shade,
+            self._pairs,
+            self._pairs_width,
+            affine,
+            self._consts,
+            scene.base,
+            scene.z,
+            scene.flags,
+        )
+        self._scene = scene
+        return scene
+
+    # -- light sources ---------------------------------------------------------------------
+    def _window(self, u0: float, v0: float, half: int) -> npt.NDArray[np.int32] | None:
+        u_lo, u_hi = max(round(u0) - half, 0), min(round(u0) + half + 1, self.info.width)
+        v_lo, v_hi = max(round(v0) - half, 0), min(round(v0) + half + 1, self.info.height)
+        if u_lo >= u_hi or v_lo >= v_hi:
+            return None
+        return np.array([v_lo, v_hi, u_lo, u_hi], dtype=np.int32)
+
+    def _spot(
+        self, img: npt.NDArray[np.uint8], pose: Pose2D, xy: tuple[float, float], scene: _Scene
+    ) -> npt.NDArray[np.int32] | None:
+        """Add the laser spot (as the reference's ``_spot``); its window, or None."""
+        cfg = self.config
+        centre = self._project(pose, xy[0], xy[1])
+        if centre is None:
+            return None
+        u0, v0, _ = centre
+        if not (0 <= u0 < self.info.width - 0.5 and 0 <= v0 < self.info.height - 0.5):
+            return None
+        if scene.flags[round(v0), round(u0)] != self._k.FLOOR:
+            return None  # hidden behind a wall
+        pu = self._project(pose, xy[0] + _EPS_M, xy[1])
+        pv = self._project(pose, xy[0], xy[1] + _EPS_M)
+        if pu is None or pv is None:
+            return None
+        j00, j10 = (pu[0] - u0) / _EPS_M, (pu[1] - v0) / _EPS_M
+        j01, j11 = (pv[0] - u0) / _EPS_M, (pv[1] - v0) / _EPS_M
+        var_f = (cfg.spot_diameter_m / 2.3548) ** 2
+        s00 = var_f * (j00 * j00 + j01 * j01)
+        s01 = var_f * (j00 * j10 + j01 * j11)
+        s11 = var_f * (j10 * j10 + j11 * j11)
+        psf2 = cfg.psf_px**2
+        c00, c11 = s00 + psf2, s11 + psf2
+        det_spot, det = s00 * s11 - s01 * s01, c00 * c11 - s01 * s01
+        peak = cfg.spot_radiance_dn * math.sqrt(max(det_spot, 0.0) / det)
+        h2 = HALO_SCALE**2
+        half = math.ceil(4.0 * math.sqrt(max(c00 * h2, c11 * h2))) + 1
+        window = self._window(u0, v0, half)
+        if window is None:
+            return None
+        inv = np.array([c11, -s01, -s01, c00]) / det
+        inv_halo = inv / h2
+        self._k.laser_light(img, window, u0, v0, inv, inv_halo, peak, self._spot_params)
+        return window
+
+    def _standby_leds(
+        self, img: npt.NDArray[np.uint8], pose: Pose2D
+    ) -> list[npt.NDArray[np.int32]]:
+        cam = self._camera_xy(pose)
+        windows = []
+        var = self.config.psf_px**2 + 0.3
+        inv = np.array([1.0 / var, 0.0, 0.0, 1.0 / var])
+        gain = np.array([0.03, 0.12, 1.0])
+        for led in self._leds:
+            p = self._project(pose, led.xy[0], led.xy[1], led.height_m)
+            if p is None or not (0 <= p[0] < self.info.width and 0 <= p[1] < self.info.height):
+                continue
+            angle = math.atan2(led.xy[1] - cam[1], led.xy[0] - cam[0])
+            reach = math.hypot(led.xy[0] - cam[0], led.xy[1] - cam[1])
+            if float(self.cast(cam, np.array([angle]))[0]) < reach - 0.05:
+                continue
+            window = self._window(p[0], p[1], math.ceil(4.0 * math.sqrt(var)) + 1)
+            if window is not None:
+                self._k.splat(img, window, p[0], p[1], inv, 900.0, gain)
+                windows.append(window)
+        return windows
+
+    # -- the frame -----------------------------------------------------------------------
+    def render(
+        self,
+        true_pose: Pose2D,
+        spot_xy: tuple[float, float] | None,
+        rng: np.random.Generator,
+    ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint16]]:
+        """BGR uint8 (H, W, 3) and depth uint16 mm (H, W) seen from the robot at ``true_pose``
+        (map frame) with the laser spot at ``spot_xy`` (map metres) or none."""
+        cfg, k = self.config, self._k
+        scene = self._scene_for(true_pose)
+        oy, ox = int(rng.integers(0, BANK_PAD)), int(rng.integers(0, BANK_PAD))
+        gain = cfg.exposure * (1.0 + cfg.exposure_jitter * float(rng.standard_normal()))
+        h, w = self.info.height, self.info.width
+        img = np.empty((h, w, 3), np.uint8)
+        depth = np.empty((h, w), np.uint16)
+        use_gain = cfg.exposure_jitter > 0 or cfg.exposure != 1.0
+        k.finish_pass(
+            scene.base,
+            scene.z,
+            scene.flags,
+            np.float32(gain if use_gain else 0.0),
+            self._color_bank,
+            self._depth_bank,
+            self._hole_bank,
+            oy,
+            ox,
+            self._dconsts,
+            self._iconsts,
+            img,
+            depth,
+        )
+        windows = self._standby_leds(img, true_pose) if self._leds else []
+        if spot_xy is not None:
+            window = self._spot(img, true_pose, spot_xy, scene)
+            if window is not None:
+                windows.append(window)
+        for window in windows:
+            k.redepth(
+                img,
+                scene.z,
+                scene.flags,
+                self._depth_bank,
+                self._hole_bank,
+                oy,
+                ox,
+                self._dconsts,
+                self._iconsts,
+                window,
+                depth,
+            )
+        return img, depth
+
+
+def warm_up() -> None:
+    """Compile the fast renderer's kernels now rather than on the first frame (numba compiles
+    them on first use, then loads them from its disk cache): one small frame of a 2 m room
+    with a standby LED and the laser spot in view."""
+    from virtual_borders.detection.camera import kinect_camera_info
+    from virtual_borders.maps.grid import OccupancyGrid
+    from virtual_borders.sim.scenario import Distractor
+
+    cells = np.full((44, 44), 100, dtype=np.int8)
+    cells[2:-2, 2:-2] = 0
+    grid = OccupancyGrid(cells, 0.05, Pose2D(-0.1, -0.1, 0.0))
+    scene = Scenario(
+        "warm-up",
+        "compiles the renderer's kernels",
+        grid,
+        distractors=(Distractor("standby_led", (1.2, 1.0), 0.01, 0.1),),
+        start_poses=(Pose2D(0.3, 1.0, 0.0),),
+    )
+    renderer = RgbdRenderer(scene, CameraConfig(info=kinect_camera_info(64, 48)))
+    renderer.render(Pose2D(0.3, 1.0, 0.0), (1.3, 1.0), np.random.default_rng(0))
