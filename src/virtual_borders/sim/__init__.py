@@ -6,7 +6,13 @@ see :mod:`virtual_borders.sim.simulation`.
 """
 
 from virtual_borders.sim.person import PersonAction, PersonProfile, SimulatedPerson
-from virtual_borders.sim.renderer import CameraConfig, RgbdRenderer, default_mount
+from virtual_borders.sim.render import (
+    CameraConfig,
+    ReferenceRenderer,
+    RgbdRenderer,
+    default_mount,
+    warm_up_renderer,
+)
 from virtual_borders.sim.robot import DiffDriveRobot, RobotConfig
 from virtual_borders.sim.scenario import (
     Distractor,
@@ -31,6 +37,7 @@ __all__ = [
     "Lighting",
     "PersonAction",
     "PersonProfile",
+    "ReferenceRenderer",
     "RgbdRenderer",
     "RobotConfig",
     "Scenario",
@@ -44,4 +51,5 @@ __all__ = [
     "load_scenario",
     "scenario_names",
     "top_view",
+    "warm_up_renderer",
 ]

@@ -6,7 +6,7 @@ from virtual_borders.sim.render import (
     RendererBase,
     RgbdRenderer,
     default_mount,
-    warm_up,
+    warm_up_renderer,
 )
 
 __all__ = [
@@ -15,5 +15,5 @@ __all__ = [
     "RendererBase",
     "RgbdRenderer",
     "default_mount",
-    "warm_up",
+    "warm_up_renderer",
 ]

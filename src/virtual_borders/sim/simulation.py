@@ -22,12 +22,13 @@ import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.control.command import VelocityCommand
+from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.errors import ConfigError
 from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import Beep, LedColor, TeachingState
 from virtual_borders.sim.person import PersonProfile, SimulatedPerson
-from virtual_borders.sim.renderer import CameraConfig, RgbdRenderer
+from virtual_borders.sim.render import CameraConfig, RgbdRenderer
 from virtual_borders.sim.robot import DiffDriveRobot, RobotConfig
 from virtual_borders.sim.scenario import Scenario
 from virtual_borders.sim.world import World
@@ -127,6 +128,16 @@ class Simulation:
     def estimated_path(self) -> npt.NDArray[np.float64]:
         """(N, 3) rows (t s, x m, y m) of the robot's estimated positions (what it records)."""
         return np.array(self._estimated, dtype=np.float64).reshape(-1, 3)
+
+    @property
+    def mount(self) -> CameraMount:
+        """Where the camera sits on the robot (what a teach node needs to locate the spot)."""
+        return self.renderer.mount
+
+    @property
+    def camera_info(self) -> CameraInfo:
+        """The camera's intrinsics (the frames' ``camera_info``)."""
+        return self.renderer.info
 
     @property
     def spot(self) -> tuple[float, float] | None:

@@ -20,7 +20,8 @@ passes:
 Per-pose-independent tables (every pixel's ray, floor point in ``base_link``, azimuth bin;
 the noise banks; the texture) are computed once, by :class:`RendererBase`. The frames equal
 the reference's up to rounding in a few pixels (tests/sim/test_sim_render_fast.py states the
-tolerances). The kernels compile on first use and are cached on disk (:func:`warm_up`).
+tolerances). The kernels compile on first use and are cached on disk
+(:func:`warm_up_renderer` compiles them ahead of time).
 """
 
 from __future__ import annotations
@@ -48,7 +49,7 @@ from virtual_borders.sim.world import World
 if TYPE_CHECKING:
     from types import ModuleType
 
-__all__ = ["RgbdRenderer", "warm_up"]
+__all__ = ["RgbdRenderer", "warm_up_renderer"]
 
 FloatArray = npt.NDArray[np.float64]
 _EPS_M = 1e-3  # finite-difference step of the spot's Jacobian (as the reference)
@@ -349,7 +350,7 @@ class RgbdRenderer(RendererBase):
         return img, depth
 
 
-def warm_up() -> None:
+def warm_up_renderer() -> None:
     """Compile the fast renderer's kernels now rather than on the first frame (numba compiles
     them on first use, then loads them from its disk cache): one small frame of a 2 m room
     with a standby LED and the laser spot in view."""
