@@ -171,6 +171,70 @@ def _rint_u8(x: np.float32) -> np.float32:  # pragma: no cover - compiled
 
 
 @compiled
+def _row_gather(
+    brow: I32, wall_dist: F32, wall_shade: F32, wdr: F32, shr: F32
+) -> None:  # pragma: no cover - compiled
+    """One row: the wall distance and face shade of each pixel's azimuth bin."""
+    for u in range(brow.shape[0]):
+        b = brow[u]
+        wdr[u] = wall_dist[b]
+        shr[u] = wall_shade[b]
+
+
+@compiled
+def _row_z(
+    wdr: F32,
+    fdist: F32,
+    srow: F32,
+    ihor: F32,
+    fdepth: F32,
+    cam_z: np.float32,
+    wall_h: np.float32,
+    zrow: F32,
+) -> None:  # pragma: no cover - compiled
+    """One row: the optical depth (m) of the wall or the floor."""
+    for u in range(wdr.shape[0]):
+        wd = wdr[u]
+        wall = (wd < fdist[u]) & (cam_z + wd * srow[u] <= wall_h)
+        zrow[u] = wd * ihor[u] if wall else fdepth[u]
+
+
+@compiled
+def _row_class(
+    wdr: F32, fdist: F32, srow: F32, cam_z: np.float32, wall_h: np.float32, sel: I32
+) -> int:  # pragma: no cover - compiled
+    """One row: each pixel's class; the number of floor pixels."""
+    n_floor = 0
+    for u in range(wdr.shape[0]):
+        wd = wdr[u]
+        front = wd < fdist[u]
+        wall = front & (cam_z + wd * srow[u] <= wall_h)
+        s = np.int32(WALL) if wall else np.int32(NOTHING)
+        s = s if front else np.int32(FLOOR)
+        sel[u] = s
+        n_floor += s == FLOOR
+    return n_floor
+
+
+@compiled
+def _row_level(
+    wdr: F32, shr: F32, srow: F32, consts: F32, level: F32
+) -> None:  # pragma: no cover - compiled
+    """One row: the wall's brightness (the reference's ``_shade_walls`` before the gains)."""
+    cam_z, coef, bright, low_h, low_level = consts[0], consts[2], consts[3], consts[4], consts[5]
+    for u in range(wdr.shape[0]):
+        height = cam_z + wdr[u] * srow[u]
+        lv = shr[u] * (bright + coef * height)
+        level[u] = low_level if height < low_h else lv
+
+
+@compiled
+def _row_flags(sel: I32, frow: U8) -> None:  # pragma: no cover - compiled
+    for u in range(sel.shape[0]):
+        frow[u] = np.uint8(sel[u])
+
+
+@compiled
 def _row_classify(
     brow: I32,
     fdist: F32,
@@ -184,32 +248,18 @@ def _row_classify(
     sel: I32,
     zrow: F32,
     frow: U8,
+    wdr: F32,
+    shr: F32,
 ) -> int:  # pragma: no cover - compiled
-    """One row: each pixel's class (``sel`` and ``frow``), optical depth and wall level (the
-    reference's ``_shade_walls`` before the colour gains); the number of floor pixels."""
-    cam_z, wall_h, coef, bright, low_h, low_level = (
-        consts[0],
-        consts[1],
-        consts[2],
-        consts[3],
-        consts[4],
-        consts[5],
-    )
-    n_floor = 0
-    for u in range(brow.shape[0]):
-        b = brow[u]
-        wd = wall_dist[b]
-        front = wd < fdist[u]
-        height = cam_z + wd * srow[u]
-        wall = front & (height <= wall_h)
-        lv = wall_shade[b] * (bright + coef * height)
-        level[u] = low_level if height < low_h else lv
-        zrow[u] = wd * ihor[u] if wall else fdepth[u]
-        s = np.int32(WALL) if wall else np.int32(NOTHING)
-        s = s if front else np.int32(FLOOR)
-        sel[u] = s
-        frow[u] = np.uint8(s)
-        n_floor += s == FLOOR
+    """One row: each pixel's class (``sel`` and ``frow``), optical depth and wall level; the
+    number of floor pixels. Separate loops, each over few arrays: a loop writing several
+    arrays needs more run-time overlap checks than LLVM makes, and would not vectorise."""
+    cam_z, wall_h = consts[0], consts[1]
+    _row_gather(brow, wall_dist, wall_shade, wdr, shr)
+    _row_z(wdr, fdist, srow, ihor, fdepth, cam_z, wall_h, zrow)
+    n_floor = _row_class(wdr, fdist, srow, cam_z, wall_h, sel)
+    _row_level(wdr, shr, srow, consts, level)
+    _row_flags(sel, frow)
     return n_floor
 
 
@@ -331,6 +381,8 @@ def scene_pass(
     base2 = base.reshape(h, w * 3)
     level = np.empty(w, np.float32)
     sel = np.empty(w, np.int32)
+    wdr = np.empty(w, np.float32)
+    shr = np.empty(w, np.float32)
     ax = np.zeros(w, np.float32)
     cy = np.zeros(w, np.float32)
     index = np.zeros(w, np.int32)
@@ -355,6 +407,8 @@ def scene_pass(
             sel,
             z[v],
             flags[v],
+            wdr,
+            shr,
         )
         if n_floor > 0:
             _row_coords(floor_x[v], floor_y[v], affine, pairs_width, thp, ax, cy, index)
