@@ -1,11 +1,21 @@
-"""Speed of the simulator: the RGB-D renderer at 640 x 480, and a whole simulated step.
+"""Speed of the simulator on one core: both RGB-D renderers at 640 x 480, a whole simulated
+step, and a whole simulated teaching run.
 
-A whole step is what a teaching run does per frame: render (``Simulation.sense``), detect
-the laser spot (``LaserSpotDetector``), locate it in 3-D (``locate_spot``), compute the
-follower's command (``SpotFollower``) and apply it (``Simulation.drive``, which also moves
-the person). Prints one line per figure; the last line is one JSON object.
+- ``render``: frames per second of the fast renderer (``RgbdRenderer``, the simulator's) and
+  of the reference (``ReferenceRenderer``, today's numpy/OpenCV one) on the same walk (the
+  robot turning 0.05 rad a frame, so every frame is a new view), measured in the same run,
+  blocks of frames alternating between the two; the ratio of their rates.
+- ``step``: render + detect + locate + follow + drive, steps per second.
+- ``teach``: a whole teaching run (``evaluation.runs.teach``: person, camera, detector,
+  follower, session, robot) in simulated seconds per wall second (the real-time factor),
+  and the share of its wall time spent rendering.
 
-Run: ``.venv/bin/python benchmarks/bench_sim.py [--frames N]``.
+Everything runs on one core: OpenCV with one thread, numba with one thread. The kernels are
+compiled (or loaded from numba's cache) before timing. Prints one line per figure; the last
+line is one JSON object. Absolute figures vary with the machine and its load; the ratios,
+measured within one run, less so.
+
+Run: ``.venv/bin/python benchmarks/bench_sim.py [--frames N] [--teach-s S]``.
 """
 
 from __future__ import annotations
@@ -15,28 +25,51 @@ import json
 import math
 import time
 
+import cv2
+import numba
 import numpy as np
 
 from virtual_borders.control import FollowMode, SpotFollower
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector, locate_spot
+from virtual_borders.evaluation.runs import RunSpec, teach
 from virtual_borders.frames import Pose2D
-from virtual_borders.sim import CameraConfig, RgbdRenderer, Simulation, load_scenario
+from virtual_borders.sim import (
+    CameraConfig,
+    ReferenceRenderer,
+    RgbdRenderer,
+    Simulation,
+    load_scenario,
+    warm_up_renderer,
+)
+from virtual_borders.sim.render import RendererBase
 
 
-def bench_render(name: str, frames: int) -> float:
-    """Frames per second of RgbdRenderer.render on a walk through ``name``."""
-    scenario = load_scenario(name)
-    renderer = RgbdRenderer(scenario, CameraConfig())
+def _rate(renderer: RendererBase, poses: list[Pose2D], spot: tuple[float, float]) -> float:
     rng = np.random.default_rng(0)
+    t0 = time.perf_counter()
+    for pose in poses:
+        renderer.render(pose, spot, rng)  # type: ignore[attr-defined]
+    return len(poses) / (time.perf_counter() - t0)
+
+
+def bench_render(name: str, frames: int, blocks: int = 4) -> tuple[float, float]:
+    """Frames per second of the fast and of the reference renderer on a walk through
+    ``name``, blocks of ``frames / blocks`` frames alternating (the best block of each)."""
+    scenario = load_scenario(name)
+    fast = RgbdRenderer(scenario, CameraConfig())
+    ref = ReferenceRenderer(fast.world, CameraConfig())
     start = scenario.start_poses[0]
     poses = [Pose2D(start.x, start.y, start.yaw + 0.05 * k) for k in range(frames)]
     spot = (start.x + math.cos(start.yaw), start.y + math.sin(start.yaw))
-    for pose in poses[:5]:
-        renderer.render(pose, spot, rng)
-    t0 = time.perf_counter()
-    for pose in poses:
-        renderer.render(pose, spot, rng)
-    return frames / (time.perf_counter() - t0)
+    for renderer in (fast, ref):
+        _rate(renderer, poses[:3], spot)
+    size = max(frames // blocks, 1)
+    fast_fps, ref_fps = 0.0, 0.0
+    for b in range(blocks):
+        block = poses[b * size : (b + 1) * size]
+        ref_fps = max(ref_fps, _rate(ref, block, spot))
+        fast_fps = max(fast_fps, _rate(fast, block, spot))
+    return fast_fps, ref_fps
 
 
 def bench_step(name: str, frames: int) -> tuple[float, float]:
@@ -66,20 +99,69 @@ def bench_step(name: str, frames: int) -> tuple[float, float]:
     return rate, seen / max(visible, 1)
 
 
+def bench_teach(name: str, duration_s: float) -> tuple[float, float, float]:
+    """A teaching run of ``name`` (at most ``duration_s`` simulated): simulated seconds, the
+    real-time factor (simulated s per wall s) and the share of wall time spent rendering."""
+    rendering = [0.0]
+    original = RgbdRenderer.render
+
+    def timed(
+        self: RgbdRenderer,
+        true_pose: Pose2D,
+        spot_xy: tuple[float, float] | None,
+        rng: np.random.Generator,
+    ) -> tuple[np.typing.NDArray[np.uint8], np.typing.NDArray[np.uint16]]:
+        t0 = time.perf_counter()
+        out = original(self, true_pose, spot_xy, rng)
+        rendering[0] += time.perf_counter() - t0
+        return out
+
+    teach(RunSpec(name, max_duration_s=1.0))  # load the scenario's caches and the kernels
+    RgbdRenderer.render = timed  # type: ignore[method-assign]
+    try:
+        t0 = time.perf_counter()
+        run = teach(RunSpec(name, max_duration_s=duration_s))
+        wall = time.perf_counter() - t0
+    finally:
+        RgbdRenderer.render = original  # type: ignore[method-assign]
+    simulated = run.result.total_time_s
+    return simulated, simulated / wall, rendering[0] / wall
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--frames", type=int, default=200, help="frames per figure")
+    parser.add_argument("--teach-s", type=float, default=120.0, help="simulated s of teaching")
     args = parser.parse_args()
+    cv2.setNumThreads(1)
+    numba.set_num_threads(1)
+    t0 = time.perf_counter()
+    warm_up_renderer()
+    print(f"renderer kernels compiled or loaded in {time.perf_counter() - t0:.1f} s")
+    LaserSpotDetector().warm_up()
     figures: dict[str, float] = {}
     for name in ("lab-01", "carpet", "house"):
-        fps = bench_render(name, args.frames)
-        figures[f"render_fps_{name}"] = round(fps, 1)
-        print(f"render 640x480 {name:8s}: {fps:6.1f} frames/s ({1000 / fps:5.2f} ms/frame)")
+        fast, ref = bench_render(name, args.frames)
+        figures[f"render_fps_{name}"] = round(fast, 1)
+        figures[f"reference_fps_{name}"] = round(ref, 1)
+        figures[f"render_speedup_{name}"] = round(fast / ref, 2)
+        print(
+            f"render 640x480 {name:8s}: fast {fast:6.1f} frames/s ({1000 / fast:5.2f} ms), "
+            f"reference {ref:6.1f} frames/s ({1000 / ref:5.2f} ms): {fast / ref:5.2f} x"
+        )
     step_fps, detected = bench_step("carpet", args.frames)
     figures["step_fps_carpet"] = round(step_fps, 1)
     figures["detected_fraction_carpet"] = round(detected, 3)
     print(f"whole step (render+detect+locate+follow+drive) carpet: {step_fps:6.1f} steps/s")
     print(f"  spot detected in {100 * detected:.1f}% of the frames with the spot in view")
+    simulated, factor, share = bench_teach("lab-01", args.teach_s)
+    figures["teach_simulated_s_lab-01"] = round(simulated, 1)
+    figures["teach_realtime_factor_lab-01"] = round(factor, 2)
+    figures["teach_render_share_lab-01"] = round(share, 3)
+    print(
+        f"teaching run lab-01: {simulated:.1f} s simulated at {factor:.2f} x real time "
+        f"(rendering {100 * share:.0f}% of the wall time)"
+    )
     print(json.dumps(figures))
 
 

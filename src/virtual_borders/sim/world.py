@@ -123,6 +123,8 @@ class World:
         self._padded_width = occupied.shape[1]
         #: cells of obstacle framing the grid in :attr:`cast_tables`
         self.pad = pad
+        o = grid.origin
+        self._origin = (o.x, o.y, math.cos(o.yaw), math.sin(o.yaw), grid.resolution)
 
     @property
     def cast_tables(self) -> tuple[npt.NDArray[np.bool_], FloatArray, int]:
@@ -275,11 +277,16 @@ class World:
 
     def clearance_at(self, x: float, y: float) -> float:
         """Metres from map point (x, y) to the nearest obstacle (0 inside one or off the map);
-        accurate to about half a cell."""
-        cell = self.scenario.prior.cell_at(x, y)
-        if cell is None:
+        accurate to about half a cell. Scalar arithmetic (the robot asks this several times
+        a step): the cell is ``OccupancyGrid.cell_at``'s, by the same operations."""
+        o = self._origin
+        dx, dy = x - o[0], y - o[1]
+        col = math.floor((o[2] * dx + o[3] * dy) / o[4])
+        row = math.floor((-o[3] * dx + o[2] * dy) / o[4])
+        rows, cols = self.clearance_m.shape
+        if not (0 <= col < cols and 0 <= row < rows):
             return 0.0
-        return max(float(self.clearance_m[cell[1], cell[0]]), 0.0)
+        return max(float(self.clearance_m[row, col]), 0.0)
 
     def camera_pose(self, robot: Pose2D, x_m: float, y_m: float) -> tuple[float, float]:
         """Map position of a point (x_m, y_m) of the robot's ``base_link``."""

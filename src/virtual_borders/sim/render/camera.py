@@ -10,7 +10,6 @@ and project the same way; see the reference module for the scene model.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -29,8 +28,8 @@ __all__ = [
     "WALL_BGR",
     "WHITE_RED_DN",
     "CameraConfig",
-    "RendererBase",
     "Rays",
+    "RendererBase",
     "default_mount",
     "make_rays",
 ]

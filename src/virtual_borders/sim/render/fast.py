@@ -192,7 +192,14 @@ class RgbdRenderer(RendererBase):
         wall_shade = np.empty(n, dtype=np.float32)
         res = self.world.scenario.prior.resolution
         k.wall_bins(
-            cam[0], cam[1], dist, np.cos(angles), np.sin(angles), self._origin, res, wall_dist,
+            cam[0],
+            cam[1],
+            dist,
+            np.cos(angles),
+            np.sin(angles),
+            self._origin,
+            res,
+            wall_dist,
             wall_shade,
         )
         c, s = math.cos(pose.yaw), math.sin(pose.yaw)

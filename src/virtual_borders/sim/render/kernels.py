@@ -22,35 +22,25 @@ Flags per pixel: ``FLOOR`` (0), ``WALL`` (1), ``NOTHING`` (2: above the walls or
 
 from __future__ import annotations
 
-import numpy as np
-import numpy.typing as npt
-
 from collections.abc import Callable
-from typing import TypeVar
+from typing import TypeVar, cast
 
 import numba
-
-F = TypeVar("F", bound=Callable[..., object])
-
-
-def compiled(fn: F) -> F:
-    """``fn`` compiled by numba on first use and cached on disk, as the detector's kernels
-    (``detection.kernels.jit.compiled``), with numpy's error model: a float division by zero
-    gives inf or nan instead of raising, so loops with a division have no branch and
-    vectorise (about ten times faster here)."""
-    out: F = numba.njit(cache=True, nogil=True, boundscheck=False, error_model="numpy")(fn)
-    return out
+import numpy as np
+import numpy.typing as npt
 
 __all__ = [
     "FLOOR",
     "NOTHING",
     "WALL",
     "cast_rays",
+    "compiled",
     "finish_pass",
     "laser_light",
     "redepth",
     "scene_pass",
     "splat",
+    "wall_bins",
 ]
 
 FLOOR = 0
@@ -66,6 +56,15 @@ U64 = npt.NDArray[np.uint64]
 I16 = npt.NDArray[np.int16]
 I32 = npt.NDArray[np.int32]
 Bools = npt.NDArray[np.bool_]
+F = TypeVar("F", bound=Callable[..., object])
+
+
+def compiled(fn: F) -> F:
+    """``fn`` compiled by numba on first use and cached on disk, as the detector's kernels
+    (``detection.kernels.jit.compiled``), with numpy's error model: a float division by zero
+    gives inf or nan instead of raising, so loops with a division have no branch and
+    vectorise (about ten times faster here)."""
+    return cast(F, numba.njit(cache=True, nogil=True, boundscheck=False, error_model="numpy")(fn))
 
 
 @compiled
@@ -573,8 +572,8 @@ def laser_light(
     mean = total / ((v_hi - v_lo) * (u_hi - u_lo))
     reflectance = min(max(mean / params[4], params[5]), params[6])
     glow, green, blue, bloom = params[0], params[1], params[2], params[3]
-    a0, a1, a2, a3 = inv_cov[0], inv_cov[1], inv_cov[2], inv_cov[3]
-    h0, h1, h2, h3 = inv_halo[0], inv_halo[1], inv_halo[2], inv_halo[3]
+    a0, a1, a3 = inv_cov[0], inv_cov[1], inv_cov[3]
+    h0, h1, h3 = inv_halo[0], inv_halo[1], inv_halo[3]
     for v in range(v_lo, v_hi):
         dv = v - v0
         for u in range(u_lo, u_hi):
@@ -592,7 +591,6 @@ def laser_light(
             img[v, u, 0] = np.uint8(min(max(wb, 0.0), 255.0))
             img[v, u, 1] = np.uint8(min(max(wg, 0.0), 255.0))
             img[v, u, 2] = np.uint8(min(max(wr, 0.0), 255.0))
-    _ = a2 + h2
 
 
 @compiled
