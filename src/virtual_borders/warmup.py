@@ -32,6 +32,12 @@ def _warm_detector() -> None:
     LaserSpotDetector().warm_up()
 
 
+def _warm_renderer() -> None:
+    from virtual_borders.sim.render.fast import warm_up_renderer
+
+    warm_up_renderer()
+
+
 @dataclass(frozen=True)
 class WarmUp:
     """One set of compiled kernels.
@@ -64,6 +70,20 @@ WARM_UPS: tuple[WarmUp, ...] = (
         ),
         _warm_detector,
         11.0,
+    ),
+    WarmUp(
+        "the simulator's renderer kernels",
+        (
+            "virtual_borders.sim.render.kernels.cast_rays",
+            "virtual_borders.sim.render.kernels.wall_bins",
+            "virtual_borders.sim.render.kernels.scene_pass",
+            "virtual_borders.sim.render.kernels.finish_pass",
+            "virtual_borders.sim.render.kernels.redepth",
+            "virtual_borders.sim.render.kernels.laser_light",
+            "virtual_borders.sim.render.kernels.splat",
+        ),
+        _warm_renderer,
+        21.0,
     ),
 )
 

@@ -11,7 +11,13 @@ from virtual_borders._lazy import lazy_exports
 
 if TYPE_CHECKING:
     from virtual_borders.sim.person import PersonAction, PersonProfile, SimulatedPerson
-    from virtual_borders.sim.renderer import CameraConfig, RgbdRenderer, default_mount
+    from virtual_borders.sim.render import (
+        CameraConfig,
+        ReferenceRenderer,
+        RgbdRenderer,
+        default_mount,
+        warm_up_renderer,
+    )
     from virtual_borders.sim.robot import DiffDriveRobot, RobotConfig
     from virtual_borders.sim.scenario import (
         Distractor,
@@ -36,6 +42,7 @@ __all__ = [
     "Lighting",
     "PersonAction",
     "PersonProfile",
+    "ReferenceRenderer",
     "RgbdRenderer",
     "RobotConfig",
     "Scenario",
@@ -49,6 +56,7 @@ __all__ = [
     "load_scenario",
     "scenario_names",
     "top_view",
+    "warm_up_renderer",
 ]
 
 _EXPORTS: dict[str, tuple[str, ...]] = {
@@ -57,10 +65,12 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
         "PersonProfile",
         "SimulatedPerson",
     ),
-    "renderer": (
+    "render": (
         "CameraConfig",
+        "ReferenceRenderer",
         "RgbdRenderer",
         "default_mount",
+        "warm_up_renderer",
     ),
     "robot": (
         "DiffDriveRobot",
