@@ -33,13 +33,9 @@ from virtual_borders.store.errors import (
 )
 from virtual_borders.store.mirror import STORE_SUFFIX, GeoJsonMirror, open_geojson, store_path_for
 from virtual_borders.store.model import Author, Change, ChangeKind, ChangeState, StoreSnapshot
-from virtual_borders.store.store import (
-    SCHEMA_VERSION,
-    BorderStore,
-    LockedStore,
-    StoreContents,
-    read_store,
-)
+from virtual_borders.store.reader import StoreContents, read_store
+from virtual_borders.store.schema import SCHEMA_VERSION
+from virtual_borders.store.store import BorderStore, LockedStore
 
 __all__ = [
     "BORDERS_NAME",

@@ -44,10 +44,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
-import hashlib
 import json
-import os
-import secrets
 import sqlite3
 import threading
 import time
@@ -58,126 +55,39 @@ from typing import Any
 
 import numpy as np
 
-from virtual_borders.atomic import TEMP_SUFFIX, clean_stale_temps
 from virtual_borders.borders.layer import BorderLayer
-from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig, BorderKind
+from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig
 from virtual_borders.errors import BorderError
 from virtual_borders.maps.grid import OccupancyGrid
+from virtual_borders.store.codec import (
+    Slots,
+    apply_delta,
+    border_from_json,
+    border_to_json,
+    dump_slots,
+    load_slots,
+)
 from virtual_borders.store.errors import (
     ChangeRefusedError,
     NothingToRedoError,
     NothingToUndoError,
     StaleRevisionError,
-    StoreConfigMismatchError,
     StoreCorruptError,
     StoreError,
-    StoreMapMismatchError,
     StoreNotFoundError,
     UnknownBorderError,
 )
 from virtual_borders.store.model import Author, Change, ChangeKind, ChangeState, StoreSnapshot
+from virtual_borders.store.schema import (
+    DEFAULT_BUSY_TIMEOUT_S,
+    change_from_row,
+    check_store,
+    connect,
+    create_store,
+    meta_int,
+)
 
-__all__ = [
-    "SCHEMA_VERSION",
-    "BorderStore",
-    "LockedStore",
-    "StoreContents",
-    "border_from_json",
-    "border_to_json",
-    "map_identity",
-    "read_store",
-]
-
-SCHEMA_VERSION = 1
-#: How long a writer waits for another one to finish its change, seconds.
-DEFAULT_BUSY_TIMEOUT_S = 30.0
-
-_SCHEMA = """
-CREATE TABLE meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
-CREATE TABLE borders (position INTEGER PRIMARY KEY, id TEXT NOT NULL UNIQUE, data TEXT NOT NULL);
-CREATE TABLE changes (
-    revision INTEGER PRIMARY KEY,
-    kind TEXT NOT NULL,
-    author TEXT NOT NULL,
-    time_s REAL NOT NULL,
-    border_ids TEXT NOT NULL,
-    target INTEGER,
-    state TEXT,
-    removed TEXT NOT NULL,
-    added TEXT NOT NULL
-);
-CREATE INDEX changes_state ON changes (state, revision);
-"""
-
-#: A delta: [(position, border), ...].
-Slots = list[tuple[int, Border]]
-
-
-# -- encoding --------------------------------------------------------------------------------
-def border_to_json(border: Border) -> dict[str, Any]:
-    """The store's JSON object of a border (exact: floats round-trip)."""
-    return {
-        "id": border.id,
-        "kind": border.kind.value,
-        "points": border.points.tolist(),
-        "keep_off": list(border.keep_off),
-        "created_s": border.created_s,
-        "name": border.name,
-        "note": border.note,
-    }
-
-
-def border_from_json(obj: dict[str, Any]) -> Border:
-    """The border of :func:`border_to_json`'s object."""
-    return Border(
-        id=obj["id"],
-        kind=BorderKind(obj["kind"]),
-        points=np.asarray(obj["points"], dtype=np.float64),
-        keep_off=(obj["keep_off"][0], obj["keep_off"][1]),
-        created_s=obj["created_s"],
-        name=obj.get("name", ""),
-        note=obj.get("note", ""),
-    )
-
-
-def map_identity(prior: OccupancyGrid) -> tuple[dict[str, Any], str]:
-    """The map geometry (width, height, resolution, origin) and the SHA-256 of its cells."""
-    o = prior.origin
-    geometry = {
-        "width": prior.width,
-        "height": prior.height,
-        "resolution": prior.resolution,
-        "origin": [o.x, o.y, o.yaw],
-    }
-    cells = np.ascontiguousarray(prior.cells, dtype=np.int8)
-    digest = hashlib.sha256(f"{cells.shape}".encode() + cells.tobytes()).hexdigest()
-    return geometry, digest
-
-
-def _config_json(config: BorderConfig) -> dict[str, float]:
-    return {"end_fit_length_m": config.end_fit_length_m, "max_extension_m": config.max_extension_m}
-
-
-def _dump_slots(slots: Slots) -> str:
-    return json.dumps([[pos, border_to_json(b)] for pos, b in slots])
-
-
-def _load_slots(text: str) -> Slots:
-    return [(int(pos), border_from_json(obj)) for pos, obj in json.loads(text)]
-
-
-def _apply_delta(borders: Sequence[Border], removed: Slots, added: Slots) -> list[Border]:
-    """``borders`` without ``removed`` (by id), then with ``added`` inserted at their positions
-    (ascending). Raises ValueError when the delta does not fit."""
-    gone = {b.id for _, b in removed}
-    if not gone <= {b.id for b in borders}:
-        raise ValueError(f"borders {sorted(gone)} are not all in the store")
-    result = [b for b in borders if b.id not in gone]
-    for pos, border in sorted(added, key=lambda s: s[0]):
-        if not 0 <= pos <= len(result):
-            raise ValueError(f"position {pos} outside 0..{len(result)}")
-        result.insert(pos, border)
-    return result
+__all__ = ["BorderStore", "LockedStore"]
 
 
 @dataclass(frozen=True)
@@ -239,10 +149,10 @@ class BorderStore:
         if not file.exists():
             if not create:
                 raise StoreNotFoundError(file, "no border store here")
-            _create(file, prior, config)
-        conn = _connect(file, busy_timeout_s)
+            create_store(file, prior, config)
+        conn = connect(file, busy_timeout_s)
         try:
-            store_id = _check(file, conn, prior, config)
+            store_id = check_store(file, conn, prior, config)
         except BaseException:
             conn.close()
             raise
@@ -284,7 +194,7 @@ class BorderStore:
     def revision(self) -> int:
         """The current revision (one small query; cheap enough to poll)."""
         with self._lock:
-            return _meta_int(self._conn, "revision")
+            return meta_int(self._conn, "revision")
 
     def snapshot(self) -> StoreSnapshot:
         """The current revision's borders (cached: the same object until the next change)."""
@@ -292,7 +202,7 @@ class BorderStore:
             return self._snapshot_in_txn()
 
     def _snapshot_in_txn(self) -> StoreSnapshot:
-        revision = _meta_int(self._conn, "revision")
+        revision = meta_int(self._conn, "revision")
         cached = self._cache
         if cached is not None and cached.revision == revision:
             return cached
@@ -311,7 +221,7 @@ class BorderStore:
                 rows = self._conn.execute(
                     sql + " ORDER BY revision DESC LIMIT ?", (max(0, limit),)
                 ).fetchall()[::-1]
-        return tuple(_change_from_row(row) for row in rows)
+        return tuple(change_from_row(row) for row in rows)
 
     def borders_at(self, revision: int) -> tuple[Border, ...]:
         """The borders of an earlier (or the current) ``revision``, rebuilt from the history.
@@ -322,7 +232,7 @@ class BorderStore:
             return self._borders_at_in_txn(revision)
 
     def _borders_at_in_txn(self, revision: int) -> tuple[Border, ...]:
-        current = _meta_int(self._conn, "revision")
+        current = meta_int(self._conn, "revision")
         if not 0 <= revision <= current:
             raise StoreError(self._path, f"no revision {revision} (store is at {current})")
         borders = self._current_borders()
@@ -331,7 +241,7 @@ class BorderStore:
             (revision,),
         ).fetchall()
         for removed, added in rows:
-            borders = _apply_delta(borders, _load_slots(added), _load_slots(removed))
+            borders = apply_delta(borders, load_slots(added), load_slots(removed))
         return tuple(borders)
 
     def can_undo(self) -> bool:
@@ -511,7 +421,7 @@ class BorderStore:
         if row is None:
             return None
         revision, ids, removed, added = row
-        return int(revision), tuple(json.loads(ids)), _load_slots(removed), _load_slots(added)
+        return int(revision), tuple(json.loads(ids)), load_slots(removed), load_slots(added)
 
     def _validated(self, borders: list[Border]) -> BorderLayer:
         try:
@@ -535,13 +445,13 @@ class BorderStore:
             if hooks and self.before_change is not None:
                 self.before_change(self)
             with self._write_transaction() as conn:
-                current = _meta_int(conn, "revision")
+                current = meta_int(conn, "revision")
                 if current != expected_revision:
                     raise StaleRevisionError(self._path, expected_revision, current)
                 borders = self._current_borders()
                 plan = make(borders)
                 try:
-                    new = _apply_delta(borders, plan.removed, plan.added)
+                    new = apply_delta(borders, plan.removed, plan.added)
                 except ValueError as exc:
                     raise StoreCorruptError(self._path, f"history does not fit: {exc}") from None
                 layer = self._validated(new)
@@ -589,8 +499,8 @@ class BorderStore:
                 json.dumps(list(plan.border_ids)),
                 plan.target,
                 ChangeState.DONE.value if editing else None,
-                _dump_slots(plan.removed),
-                _dump_slots(plan.added),
+                dump_slots(plan.removed),
+                dump_slots(plan.added),
             ),
         )
         conn.execute("UPDATE meta SET value = ? WHERE key = 'revision'", (str(revision),))
@@ -638,176 +548,3 @@ class LockedStore:
             "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
             (str(revision),),
         )
-
-
-@dataclass(frozen=True)
-class StoreContents:
-    """What :func:`read_store` read: a store's id, revision, borders, history and map."""
-
-    path: Path
-    store_id: str
-    revision: int
-    borders: tuple[Border, ...]
-    history: tuple[Change, ...]
-    map_geometry: dict[str, Any]
-    prior_sha256: str
-
-    def snapshot(
-        self, prior: OccupancyGrid, config: BorderConfig = DEFAULT_CONFIG
-    ) -> StoreSnapshot:
-        """The revision as a snapshot over ``prior``; :class:`StoreMapMismatchError` when the
-        store was made for another map."""
-        geometry, digest = map_identity(prior)
-        if json.loads(json.dumps(geometry)) != self.map_geometry or digest != self.prior_sha256:
-            raise StoreMapMismatchError(
-                self.path, f"made for another map ({self.map_geometry}), not this one ({geometry})"
-            )
-        return StoreSnapshot(self.store_id, self.revision, self.borders, prior, config)
-
-
-def read_store(path: Path | str) -> StoreContents:
-    """Read a store without a prior map and without writing anything (``list``, ``history``,
-    ``export``). Raises :class:`StoreNotFoundError` or :class:`StoreCorruptError`."""
-    file = Path(path)
-    if not file.is_file():
-        raise StoreNotFoundError(file, "no border store here")
-    try:
-        conn = sqlite3.connect(file.resolve().as_uri() + "?mode=ro", uri=True, isolation_level=None)
-    except sqlite3.Error as exc:
-        raise StoreError(file, f"cannot open the store: {exc}") from None
-    try:
-        conn.execute(f"PRAGMA busy_timeout = {int(DEFAULT_BUSY_TIMEOUT_S * 1000)}")
-        conn.execute("BEGIN")
-        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
-        if meta.get("schema_version") != str(SCHEMA_VERSION) or "store_id" not in meta:
-            raise StoreCorruptError(file, "not a border store of this version")
-        rows = conn.execute("SELECT data FROM borders ORDER BY position").fetchall()
-        changes = conn.execute(
-            "SELECT revision, kind, border_ids, author, time_s, target, state FROM changes "
-            "ORDER BY revision"
-        ).fetchall()
-        conn.execute("COMMIT")
-    except sqlite3.DatabaseError as exc:
-        raise StoreCorruptError(file, f"not a border store ({exc})") from None
-    finally:
-        conn.close()
-    return StoreContents(
-        file,
-        str(meta["store_id"]),
-        int(meta["revision"]),
-        tuple(border_from_json(json.loads(data)) for (data,) in rows),
-        tuple(_change_from_row(row) for row in changes),
-        json.loads(meta["map"]),
-        str(meta["prior_sha256"]),
-    )
-
-
-# -- module helpers --------------------------------------------------------------------------
-def _change_from_row(row: tuple[Any, ...]) -> Change:
-    revision, kind, ids, author, time_s, target, state = row
-    return Change(
-        int(revision),
-        ChangeKind(kind),
-        tuple(json.loads(ids)),
-        Author(author),
-        float(time_s),
-        None if target is None else int(target),
-        None if state is None else ChangeState(state),
-    )
-
-
-def _meta_int(conn: sqlite3.Connection, key: str) -> int:
-    row = conn.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
-    return int(row[0]) if row is not None else 0
-
-
-def _connect(file: Path, busy_timeout_s: float) -> sqlite3.Connection:
-    uri = file.resolve().as_uri() + "?mode=rw"
-    try:
-        conn = sqlite3.connect(
-            uri, uri=True, isolation_level=None, check_same_thread=False, timeout=busy_timeout_s
-        )
-    except sqlite3.Error as exc:
-        raise StoreError(file, f"cannot open the store: {exc}") from None
-    try:
-        conn.execute(f"PRAGMA busy_timeout = {int(busy_timeout_s * 1000)}")
-        conn.execute("PRAGMA synchronous = FULL")
-    except sqlite3.DatabaseError as exc:
-        conn.close()
-        raise StoreCorruptError(file, f"not a border store ({exc})") from None
-    return conn
-
-
-def _check(file: Path, conn: sqlite3.Connection, prior: OccupancyGrid, config: BorderConfig) -> str:
-    """The store id after checking (reading only) that ``file`` is a store for ``prior``."""
-    try:
-        meta = dict(conn.execute("SELECT key, value FROM meta").fetchall())
-        mode = conn.execute("PRAGMA journal_mode").fetchone()[0]
-    except sqlite3.DatabaseError as exc:
-        raise StoreCorruptError(file, f"not a border store ({exc})") from None
-    if "schema_version" not in meta or "store_id" not in meta:
-        raise StoreCorruptError(file, "an SQLite file, but not a border store")
-    if meta["schema_version"] != str(SCHEMA_VERSION):
-        raise StoreCorruptError(
-            file, f"store schema {meta['schema_version']}, this version reads {SCHEMA_VERSION}"
-        )
-    if str(mode).lower() != "wal":
-        raise StoreCorruptError(file, f"journal mode is {mode}, a border store uses wal")
-    geometry, digest = map_identity(prior)
-    recorded = json.loads(meta.get("map", "null"))
-    if recorded != json.loads(json.dumps(geometry)):
-        raise StoreMapMismatchError(
-            file, f"made for another map ({recorded}), not this one ({geometry})"
-        )
-    if meta.get("prior_sha256") != digest:
-        raise StoreMapMismatchError(
-            file,
-            "made for a map of the same size and origin but other cells "
-            f"(SHA-256 {str(meta.get('prior_sha256'))[:12]}..., this map {digest[:12]}...)",
-        )
-    recorded_config = json.loads(meta.get("config", "null"))
-    if recorded_config != _config_json(config):
-        raise StoreConfigMismatchError(
-            file, f"made with border settings {recorded_config}, not {_config_json(config)}"
-        )
-    return str(meta["store_id"])
-
-
-def _create(file: Path, prior: OccupancyGrid, config: BorderConfig) -> None:
-    """Make an empty store at ``file`` unless another process just made one."""
-    file.parent.mkdir(parents=True, exist_ok=True)
-    clean_stale_temps(file.parent, name=file.name)
-    tmp = file.parent / f".{file.name[:100]}.{os.getpid()}.{secrets.token_hex(8)}{TEMP_SUFFIX}"
-    geometry, digest = map_identity(prior)
-    meta = {
-        "schema_version": str(SCHEMA_VERSION),
-        "store_id": secrets.token_hex(16),
-        "map": json.dumps(geometry),
-        "prior_sha256": digest,
-        "config": json.dumps(_config_json(config)),
-        "revision": "0",
-        "created_s": repr(time.time()),
-    }
-    try:
-        conn = sqlite3.connect(tmp, isolation_level=None)
-        try:
-            conn.executescript(_SCHEMA)
-            conn.executemany("INSERT INTO meta (key, value) VALUES (?, ?)", meta.items())
-            conn.execute("PRAGMA journal_mode = WAL")
-        finally:
-            conn.close()
-        fd = os.open(tmp, os.O_RDONLY)
-        try:
-            os.fsync(fd)
-        finally:
-            os.close(fd)
-        with contextlib.suppress(FileExistsError):
-            os.link(tmp, file)
-    except sqlite3.Error as exc:
-        raise StoreError(file, f"cannot create the store: {exc}") from None
-    except OSError as exc:
-        raise StoreError(file, f"cannot create the store: {exc.strerror or exc}") from None
-    finally:
-        for leftover in (tmp, Path(f"{tmp}-wal"), Path(f"{tmp}-shm")):
-            with contextlib.suppress(FileNotFoundError):
-                leftover.unlink()
