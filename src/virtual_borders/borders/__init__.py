@@ -23,9 +23,12 @@ from virtual_borders.borders.model import (
     polygonal_chain,
 )
 from virtual_borders.borders.pathfile import PathFileError, load_path_csv, save_path_csv
+from virtual_borders.borders.warning import AreaWarning, AreaWarningConfig, area_warning
 
 __all__ = [
     "DEFAULT_CONFIG",
+    "AreaWarning",
+    "AreaWarningConfig",
     "Border",
     "BorderConfig",
     "BorderKind",
@@ -33,6 +36,7 @@ __all__ = [
     "BorderResult",
     "PathFileError",
     "apply_border",
+    "area_warning",
     "chain_length_m",
     "classify_chain",
     "export_layer",
