@@ -81,11 +81,11 @@ def test_a_line_wholly_behind_gives_nothing_and_a_ring_behind_is_empty() -> None
 
 
 def test_a_ring_in_front_keeps_its_corners_and_one_across_the_plane_is_clipped() -> None:
-    square = [_to_map(f, l) for f, l in [(1, -0.5), (2, -0.5), (2, 0.5), (1, 0.5), (1, -0.5)]]
+    square = [_to_map(f, s) for f, s in [(1, -0.5), (2, -0.5), (2, 0.5), (1, 0.5), (1, -0.5)]]
     ring = project_floor_ring(np.array(square), POSE, MOUNT, INFO)
     assert ring.shape == (4, 2)
     assert tuple(ring[1]) == pytest.approx(_pinhole(2.0, -0.5))
-    across = [_to_map(f, l) for f, l in [(-1, -0.5), (2, -0.5), (2, 0.5), (-1, 0.5)]]
+    across = [_to_map(f, s) for f, s in [(-1, -0.5), (2, -0.5), (2, 0.5), (-1, 0.5)]]
     clipped = project_floor_ring(np.array(across), POSE, MOUNT, INFO, near_m=0.2)
     assert clipped.shape == (4, 2)
     depths = map_to_optical(np.array(across), POSE, MOUNT)[:, 2]

@@ -43,8 +43,9 @@ def map_to_optical(points_map: npt.ArrayLike, pose: Pose2D, mount: CameraMount) 
 
 def _cut(a: FloatArray, b: FloatArray, near_m: float) -> FloatArray:
     """The point of segment a-b (optical frame) where z equals ``near_m``."""
-    t = (near_m - a[2]) / (b[2] - a[2])
-    return a + t * (b - a)
+    t = float((near_m - a[2]) / (b[2] - a[2]))
+    out: FloatArray = a + t * (b - a)
+    return out
 
 
 def project_floor_line(
