@@ -35,7 +35,14 @@ from virtual_borders.borders.model import Border, BorderKind
 from virtual_borders.errors import BorderError, BordersFileError
 from virtual_borders.maps.grid import OccupancyGrid
 
-__all__ = ["FORMAT_VERSION", "MARKER", "border_geometry", "load_borders", "save_borders"]
+__all__ = [
+    "FORMAT_VERSION",
+    "MARKER",
+    "border_feature",
+    "border_geometry",
+    "load_borders",
+    "save_borders",
+]
 
 #: The top-level key that marks a virtual-borders GeoJSON file.
 MARKER = "virtual_borders"
@@ -67,7 +74,9 @@ def border_geometry(border: Border) -> dict[str, Any]:
     return {"type": "LineString", "coordinates": coords}
 
 
-def _feature(border: Border) -> dict[str, Any]:
+def border_feature(border: Border) -> dict[str, Any]:
+    """The GeoJSON Feature of one border as the file stores it (the web page adds its display
+    properties to the same feature)."""
     geometry = border_geometry(border)
     return {
         "type": "Feature",
@@ -91,7 +100,7 @@ def borders_to_geojson(
     return {
         "type": "FeatureCollection",
         MARKER: {"version": FORMAT_VERSION, "frame": "map", "units": "m", "map": _map_info(prior)},
-        "features": [_feature(b) for b in borders],
+        "features": [border_feature(b) for b in borders],
     }
 
 

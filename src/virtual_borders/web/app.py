@@ -23,9 +23,11 @@ data and are served to anyone; the page sends the token it is given in the URL f
 from __future__ import annotations
 
 import hmac
+import json
 import ipaddress
 import logging
-from dataclasses import dataclass
+import urllib.parse
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -37,11 +39,24 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from virtual_borders.errors import BordersFileError, ConfigError, VirtualBordersError
+from virtual_borders.borders import AreaWarningConfig
+from virtual_borders.errors import BorderError, BordersFileError, ConfigError, VirtualBordersError
+from virtual_borders.web.drawn import (
+    MAX_NAME_CHARS,
+    MAX_NOTE_CHARS,
+    InvalidDrawingError,
+    parse_drawn,
+    parse_points,
+    preview,
+    text_field,
+)
+from virtual_borders.web.live import LiveConfig, LiveFeed
+from virtual_borders.web.live_routes import live_routes
 from virtual_borders.web.render import grid_png, known_view_box
 from virtual_borders.web.store import (
     BorderNotFoundError,
     BorderStore,
+    NothingToRedoError,
     NothingToUndoError,
     Snapshot,
     StaleEtagError,
@@ -76,12 +91,16 @@ class WebConfig:
         public_read: with a token, let GET/HEAD through without it.
         max_body_bytes: largest request body accepted, in bytes (larger: 413).
         poll_interval_s: how often the page asks for changes, in seconds.
+        warning: when a drawn border's preview warns of a large keep-off area.
+        live: the live teaching view's stream settings.
     """
 
     token: str | None = None
     public_read: bool = False
-    max_body_bytes: int = 4096
+    max_body_bytes: int = 32768
     poll_interval_s: float = 1.0
+    warning: AreaWarningConfig = field(default_factory=AreaWarningConfig)
+    live: LiveConfig = field(default_factory=LiveConfig)
 
     def __post_init__(self) -> None:
         if self.token is not None and (not self.token or not self.token.isprintable()):
@@ -129,10 +148,10 @@ class GuardMiddleware:
         await self.app(scope, receive, send)
 
     def _refusal(self, scope: Scope) -> Response | None:
-        headers = {k.decode("latin-1"): v.decode("latin-1") for k, v in scope["headers"]}
+        headers: dict[bytes, bytes] = {k.lower(): v for k, v in scope["headers"]}
         if self.config.token is None:
-            host = _host_name(headers.get("host", ""))
-            if host not in _LOOPBACK_NAMES and not is_loopback_host(host):
+            host = _host_name(headers.get(b"host", b"").decode("latin-1"))
+            if host is None or (host not in _LOOPBACK_NAMES and not is_loopback_host(host)):
                 return error_response(421, "bad_host", "this server answers only to localhost")
             return None
         path: str = scope["path"]
@@ -140,10 +159,13 @@ class GuardMiddleware:
             return None
         if self.config.public_read and scope["method"] in {"GET", "HEAD"}:
             return None
-        auth = headers.get("authorization", "")
-        scheme, _, given = auth.partition(" ")
-        if scheme.lower() != "bearer" or not hmac.compare_digest(
-            given.strip().encode("utf-8", "replace"), self.config.token.encode("utf-8")
+        # The header's bytes are compared with the token's UTF-8 bytes: a client sends a
+        # non-ASCII token as UTF-8 (browsers' fetch refuses non-Latin-1 header values, so the
+        # page sends such a token percent-encoded: see _token_bytes).
+        auth = headers.get(b"authorization", b"")
+        scheme, _, given = auth.partition(b" ")
+        if scheme.lower() != b"bearer" or not _token_matches(
+            given.strip(), self.config.token.encode("utf-8")
         ):
             return error_response(
                 401,
@@ -192,12 +214,30 @@ class GuardMiddleware:
         return replay, None
 
 
-def _host_name(host_header: str) -> str:
-    """The lower-case name of a ``Host`` header, without its port (``[::1]:80`` -> ``[::1]``)."""
+def _host_name(host_header: str) -> str | None:
+    """The lower-case name of a ``Host`` header without its port (``[::1]:80`` -> ``[::1]``);
+    None when the header is not ``name``, ``name:port``, ``[v6]`` or ``[v6]:port`` (such as
+    ``[::1]evil.com``, which a lax split would take for ``[::1]``)."""
     host = host_header.strip().lower()
     if host.startswith("["):
-        return host.split("]", 1)[0] + "]"
-    return host.rsplit(":", 1)[0] if host.count(":") == 1 else host
+        name, bracket, rest = host.partition("]")
+        if not bracket or (rest and not (rest.startswith(":") and rest[1:].isdigit())):
+            return None
+        return name + "]"
+    if host.count(":") == 1:
+        name, _, port = host.partition(":")
+        return name if port.isdigit() else None
+    return host
+
+
+def _token_matches(given: bytes, token: bytes) -> bool:
+    """The token a client sent is ``token``: as raw (UTF-8) bytes, or, as the page sends a
+    non-ASCII token, ``pct:<percent-encoded UTF-8>`` (fetch refuses non-Latin-1 headers)."""
+    raw = hmac.compare_digest(given, token)
+    decoded = given.startswith(b"pct:") and hmac.compare_digest(
+        urllib.parse.unquote_to_bytes(given[4:].decode("ascii", "replace")), token
+    )
+    return raw or decoded
 
 
 def _with_security_headers(send: Send) -> Send:
@@ -226,9 +266,13 @@ def _if_match(request: Request) -> str:
 
 
 def create_app(
-    store: BorderStore, config: WebConfig | None = None, map_name: str = ""
+    store: BorderStore,
+    config: WebConfig | None = None,
+    map_name: str = "",
+    live: LiveFeed | None = None,
 ) -> Starlette:
-    """The ASGI app serving ``store``'s prior map and borders file under ``config``."""
+    """The ASGI app serving ``store``'s prior map and borders under ``config``; ``live`` (a
+    :class:`~virtual_borders.web.live.LiveFeed`) adds the live teaching view."""
     cfg = config if config is not None else WebConfig()
     prior_png = grid_png(store.prior)
     grid = store.prior
@@ -248,6 +292,8 @@ def create_app(
                 "posterior_image": "/api/posterior.png",
                 "borders": "/api/borders",
                 "poll_interval_s": cfg.poll_interval_s,
+                "max_free_share": cfg.warning.max_free_share,
+                "live": live is not None,
                 "files": {k: p.name for k, p in output_paths(store.borders_path).items()},
             },
             headers=_NO_STORE,
@@ -271,17 +317,47 @@ def create_app(
         snap = store.snapshot()
         return JSONResponse(snap.geojson, headers={"ETag": snap.etag, **_NO_STORE})
 
-    def delete_border(request: Request) -> Response:
+    async def preview_border(request: Request) -> Response:
+        drawn = parse_drawn(await _json_body(request))
+        shown = preview(store.snapshot().layer, drawn, cfg.warning)
+        return JSONResponse(shown.to_json(store.snapshot().layer, cfg.warning), headers=_NO_STORE)
+
+    async def create_border(request: Request) -> Response:
+        if_match = _if_match(request)
+        drawn = parse_drawn(await _json_body(request))
+        snap = store.snapshot()
+        shown = preview(snap.layer, drawn, cfg.warning)  # 422 before the revision check
+        added, after = store.add(shown.border, drawn.name, if_match)
+        body = _edit_body("added", added.id, after)
+        body["preview"] = shown.to_json(snap.layer, cfg.warning)
+        return JSONResponse(body, status_code=201, headers={"ETag": after.etag, **_NO_STORE})
+
+    async def patch_border(request: Request) -> Response:
         border_id = request.path_params["border_id"]
         if_match = _if_match(request)
-        if not _plausible_id(border_id):
-            raise BorderNotFoundError(f"no border with id {border_id[:64]!r}")
-        removed, snap = store.remove(border_id, if_match)
-        return _edit_response(removed.id, snap)
+        body = await _json_body(request)
+        if not isinstance(body, dict):
+            raise InvalidDrawingError("the body must be a JSON object")
+        name = text_field(body, "name", MAX_NAME_CHARS)
+        note = text_field(body, "note", MAX_NOTE_CHARS)
+        points = parse_points(body["points"]) if "points" in body else None
+        if name is None and note is None and points is None:
+            raise InvalidDrawingError("send name, note or points")
+        changed, after = store.update(border_id, if_match, name=name, note=note, points=points)
+        return _edit_response("changed", changed.id, after)
+
+    def delete_border(request: Request) -> Response:
+        border_id = request.path_params["border_id"]
+        removed, snap = store.remove(border_id, _if_match(request))
+        return _edit_response("removed", removed.id, snap)
 
     def undo(request: Request) -> Response:
-        removed, snap = store.undo(_if_match(request))
-        return _edit_response(removed.id, snap)
+        what, snap = store.undo(_if_match(request))
+        return _edit_response("undone", what, snap)
+
+    def redo(request: Request) -> Response:
+        what, snap = store.redo(_if_match(request))
+        return _edit_response("redone", what, snap)
 
     def index(request: Request) -> Response:
         return FileResponse(STATIC_DIR / "index.html", headers=_NO_STORE)
@@ -291,9 +367,15 @@ def create_app(
         Route("/api/map", map_info, methods=["GET"]),
         Route("/api/map.png", map_png, methods=["GET"]),
         Route("/api/posterior.png", posterior_png, methods=["GET"]),
+        Route("/api/preview", preview_border, methods=["POST"]),
         Route("/api/borders", list_borders, methods=["GET"]),
+        Route("/api/borders", create_border, methods=["POST"]),
         Route("/api/borders/undo", undo, methods=["POST"]),
-        Route("/api/borders/{border_id}", delete_border, methods=["DELETE"]),
+        Route("/api/borders/redo", redo, methods=["POST"]),
+        # ``:path`` so that an id holding an encoded "/" still reaches the handler
+        Route("/api/borders/{border_id:path}", delete_border, methods=["DELETE"]),
+        Route("/api/borders/{border_id:path}", patch_border, methods=["PATCH"]),
+        *(live_routes(live, store, cfg.live) if live is not None else []),
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
     ]
     app = Starlette(routes=routes, exception_handlers=_EXCEPTION_HANDLERS)  # type: ignore[arg-type]
@@ -301,14 +383,22 @@ def create_app(
     return app
 
 
-def _plausible_id(border_id: str) -> bool:
-    return 0 < len(border_id) <= 128 and border_id.isprintable()
+async def _json_body(request: Request) -> object:
+    """The request's JSON body; 400 when it is not JSON (or nested absurdly deep)."""
+    raw = await request.body()
+    try:
+        body: object = json.loads(raw)
+    except (ValueError, RecursionError):
+        raise HTTPException(400, "the body must be JSON") from None
+    return body
 
 
-def _edit_response(removed_id: str, snap: Snapshot) -> Response:
-    removed = {"id": removed_id}
-    body = {"removed": removed, "etag": snap.etag, "borders": snap.geojson}
-    return JSONResponse(body, headers={"ETag": snap.etag, **_NO_STORE})
+def _edit_body(what: str, border_id: str | None, snap: Snapshot) -> dict[str, object]:
+    return {what: {"id": border_id}, "etag": snap.etag, "borders": snap.geojson}
+
+
+def _edit_response(what: str, border_id: str | None, snap: Snapshot) -> Response:
+    return JSONResponse(_edit_body(what, border_id, snap), headers={"ETag": snap.etag, **_NO_STORE})
 
 
 _REASONS = {
@@ -319,6 +409,7 @@ _REASONS = {
     405: "method_not_allowed",
     409: "conflict",
     412: "precondition_failed",
+    422: "invalid_border",
     413: "body_too_large",
     428: "precondition_required",
 }
@@ -332,12 +423,18 @@ async def _http_error(request: Request, exc: Exception) -> Response:
 
 
 async def _domain_error(request: Request, exc: Exception) -> Response:
+    if isinstance(exc, InvalidDrawingError):
+        return error_response(422, "invalid_border", str(exc))
     if isinstance(exc, StaleEtagError):
         return error_response(412, "precondition_failed", str(exc), ETag=exc.current)
     if isinstance(exc, BorderNotFoundError):
         return error_response(404, "not_found", str(exc))
     if isinstance(exc, NothingToUndoError):
         return error_response(409, "nothing_to_undo", str(exc))
+    if isinstance(exc, NothingToRedoError):
+        return error_response(409, "nothing_to_redo", str(exc))
+    if isinstance(exc, BorderError):
+        return error_response(422, "invalid_border", str(exc))
     if isinstance(exc, BordersFileError):
         return error_response(409, "borders_file", str(exc))
     return error_response(400, "bad_request", str(exc))

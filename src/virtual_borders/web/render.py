@@ -27,6 +27,7 @@ __all__ = [
     "FREE_GREY",
     "UNKNOWN_GREY",
     "grid_png",
+    "keep_off_polygons",
     "known_view_box",
     "label_point",
     "mask_outline",
@@ -79,20 +80,19 @@ def known_view_box(grid: OccupancyGrid, margin_frac: float = 0.05) -> tuple[int,
     return x0, y0, x1 - x0, y1 - y0
 
 
-def mask_outline(
+def keep_off_polygons(
     grid: OccupancyGrid, mask: npt.NDArray[np.bool_], simplify_cells: float = 0.1
-) -> dict[str, Any] | None:
-    """The outline of the ``True`` cells of ``mask`` as a GeoJSON (Multi)Polygon in metres.
+) -> list[Polygon]:
+    """The ``True`` cells of ``mask`` as polygons in map metres (holes included).
 
     The outline follows the cell edges (marching squares at level 0.5: a convex corner loses a
-    triangle of 1/8 cell), holes included, simplified by ``simplify_cells`` cells.
-    ``mask`` is (H, W) in ROS row order, like ``grid.cells`` (MapError otherwise). None for an
-    empty mask.
+    triangle of 1/8 cell), simplified by ``simplify_cells`` cells. ``mask`` is (H, W) in ROS
+    row order, like ``grid.cells`` (MapError otherwise). Empty for an empty mask.
     """
     if mask.shape != grid.cells.shape:
         raise MapError(f"mask shape {mask.shape} differs from map shape {grid.cells.shape}")
     if not mask.any():
-        return None
+        return []
     padded = np.pad(mask.astype(np.float64), 1)
     shape: shapely.Geometry | None = None
     for contour in _find_contours(padded, 0.5):
@@ -104,10 +104,17 @@ def mask_outline(
             ring = shapely.make_valid(ring)
         shape = ring if shape is None else shapely.symmetric_difference(shape, ring)
     if shape is None or shape.is_empty:
-        return None
+        return []
     shape = shape.simplify(simplify_cells, preserve_topology=True)
     in_metres = shapely.transform(shape, grid.grid_to_world)
-    polygons = [g for g in shapely.get_parts(in_metres) if isinstance(g, Polygon) and g.area > 0]
+    return [g for g in shapely.get_parts(in_metres) if isinstance(g, Polygon) and g.area > 0]
+
+
+def mask_outline(
+    grid: OccupancyGrid, mask: npt.NDArray[np.bool_], simplify_cells: float = 0.1
+) -> dict[str, Any] | None:
+    """:func:`keep_off_polygons` as one GeoJSON (Multi)Polygon in metres; None when empty."""
+    polygons = keep_off_polygons(grid, mask, simplify_cells)
     if not polygons:
         return None
     merged = polygons[0] if len(polygons) == 1 else shapely.MultiPolygon(polygons)

@@ -23,15 +23,20 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+import numpy.typing as npt
+
 from virtual_borders.borders import (
     Border,
+    BorderKind,
+    BorderResult,
     BorderConfig,
     BorderLayer,
     load_borders,
     save_borders,
     save_keepout_mask,
 )
-from virtual_borders.borders.geojson import border_geometry
+from virtual_borders.borders.geojson import border_feature as core_feature
 from virtual_borders.errors import BorderError, BordersFileError, VirtualBordersError
 from virtual_borders.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from virtual_borders.maps.io import save_map
@@ -40,6 +45,7 @@ from virtual_borders.web.render import grid_png, label_point, mask_outline
 __all__ = [
     "BorderNotFoundError",
     "BorderStore",
+    "NothingToRedoError",
     "NothingToUndoError",
     "Snapshot",
     "StaleEtagError",
@@ -47,6 +53,9 @@ __all__ = [
     "etag_of",
     "output_paths",
 ]
+
+#: A GeoJSON object as JSON-ready dicts and lists.
+Feature = dict[str, Any]
 
 #: How often a read retries when the file changes between hashing and parsing it.
 _READ_ATTEMPTS = 5
@@ -70,7 +79,11 @@ class BorderNotFoundError(WebError, BorderError):
 
 
 class NothingToUndoError(WebError, BorderError):
-    """Undo on an empty layer (HTTP 409)."""
+    """Undo with nothing to undo (HTTP 409)."""
+
+
+class NothingToRedoError(WebError, BorderError):
+    """Redo with nothing to redo (HTTP 409)."""
 
 
 def etag_of(content: bytes) -> str:
@@ -110,47 +123,41 @@ class Snapshot:
         return self._posterior_png[0]
 
 
-def _coords(points: Any) -> list[list[float]]:
+def _coords(points: npt.NDArray[np.float64]) -> list[list[float]]:
     return [[round(float(x), 4), round(float(y), 4)] for x, y in points]
 
 
-def border_feature(grid: OccupancyGrid, border: Border, index: int, result: Any) -> dict[str, Any]:
-    """The GeoJSON Feature of one border: its taught geometry and what it keeps off.
+def border_feature(grid: OccupancyGrid, border: Border, index: int, result: BorderResult) -> Feature:
+    """The GeoJSON Feature of one border: the core's feature (as the file stores it:
+    :func:`virtual_borders.borders.geojson.border_feature`) plus what the page shows.
 
-    ``geometry`` is the taught line (``LineString`` for a separating border, a closed
-    ``Polygon`` ring for a polygon border). ``properties.keep_off_area`` is the outline of the
-    cells ``result`` (the border's ``BorderResult``) made occupied, a GeoJSON (Multi)Polygon or
-    null; ``properties.drawn_line`` is the line as drawn into the map (a separating border's
-    ends extended to the nearest obstacle). All coordinates in map metres.
+    Display properties: ``index`` (place in the layer), ``keep_off_area_m2``,
+    ``keep_off_area`` (the outline of the cells ``result`` made occupied, a GeoJSON
+    (Multi)Polygon or null), ``label_at`` and ``drawn_line`` (the line as drawn into the map: a
+    separating border's ends extended to the nearest obstacle). All coordinates in map metres.
     """
-    kind = border.kind.value
-    geometry = border_geometry(border)
-    extended = getattr(result, "extended_points", None)
-    drawn = geometry
-    if kind != "polygon" and extended is not None and len(extended) >= 2:
+    feature = core_feature(border)
+    drawn = feature["geometry"]
+    extended = result.extended_points
+    if border.kind is BorderKind.SEPARATING and len(extended) >= 2:
         drawn = {"type": "LineString", "coordinates": _coords(extended)}
     keep_x, keep_y = border.keep_off
     outline = mask_outline(grid, result.keep_off_mask)
-    return {
-        "type": "Feature",
-        "id": border.id,
-        "geometry": geometry,
-        "properties": {
-            "id": border.id,
+    feature["properties"].update(
+        {
             "index": index,
-            "kind": kind,
             "length_m": round(float(border.length_m), 3),
             "keep_off_area_m2": round(float(result.keep_off_area_m2), 3),
-            "created_s": float(border.created_s),
             "keep_off": [round(float(keep_x), 4), round(float(keep_y), 4)],
             "keep_off_area": outline,
             "label_at": label_point(outline, (keep_x, keep_y)),
             "drawn_line": drawn,
-        },
-    }
+        }
+    )
+    return feature
 
 
-def layer_geojson(layer: BorderLayer) -> dict[str, Any]:
+def layer_geojson(layer: BorderLayer) -> Feature:
     """The FeatureCollection of every border of ``layer``, in the order they are applied."""
     features = [
         border_feature(layer.prior, border, i, result)
@@ -236,13 +243,54 @@ class BorderStore:
 
         return self._edit(if_match, change)
 
-    def undo(self, if_match: str | None) -> tuple[Border, Snapshot]:
+    def undo(self, if_match: str | None) -> tuple[str | None, Snapshot]:
         """Remove the most recently taught border if the file is still at ETag ``if_match``."""
 
         def change(layer: BorderLayer) -> Border:
             if not layer.borders:
                 raise NothingToUndoError("there is no border to undo")
             return layer.undo()
+
+        border, snap = self._edit(if_match, change)
+        return border.id, snap
+
+    def redo(self, if_match: str | None) -> tuple[str | None, Snapshot]:
+        raise NothingToRedoError("there is nothing to redo")
+
+    def add(self, border: Border, name: str, if_match: str | None) -> tuple[Border, Snapshot]:
+        """Append ``border`` if the file is still at ETag ``if_match``."""
+
+        def change(layer: BorderLayer) -> Border:
+            layer.add(border)
+            return border
+
+        return self._edit(if_match, change)
+
+    def update(
+        self,
+        border_id: str,
+        if_match: str | None,
+        *,
+        name: str | None = None,
+        note: str | None = None,
+        points: npt.NDArray[np.float64] | None = None,
+    ) -> tuple[Border, Snapshot]:
+        """Replace border ``border_id``'s points (same kind, keep-off point, id)."""
+
+        def change(layer: BorderLayer) -> Border:
+            if border_id not in {b.id for b in layer.borders}:
+                raise BorderNotFoundError(f"no border with id {border_id!r}")
+            borders = list(layer.borders)
+            index = [b.id for b in borders].index(border_id)
+            old = borders[index]
+            new_points = old.points if points is None else points
+            borders[index] = Border(old.id, old.kind, new_points, old.keep_off, old.created_s)
+            rebuilt = BorderLayer(layer.prior, borders, layer.config)
+            while len(layer):
+                layer.undo()
+            for border in rebuilt.borders:
+                layer.add(border)
+            return borders[index]
 
         return self._edit(if_match, change)
 
