@@ -20,7 +20,7 @@ from tests.web.testclient import TestClient
 from virtual_borders.borders import Border, BorderKind, save_borders
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.maps.io import load_map, save_map
-from virtual_borders.web import BorderStore, WebConfig, create_app
+from virtual_borders.web import WebConfig, WebStore, create_app
 
 ROOM_RESOLUTION_M = 0.1
 #: The clients' base URL: a loopback name, as the server without a token demands.
@@ -69,15 +69,15 @@ ClientFactory = Callable[..., TestClient]
 
 @pytest.fixture
 def make_client(world: World) -> ClientFactory:
-    """``make_client(token=None, public_read=False, max_body_bytes=4096, **client_kwargs)``."""
+    """``make_client(token=None, public_read=False, max_body_bytes=32768, **client_kwargs)``."""
 
     def make(
         token: str | None = None,
         public_read: bool = False,
-        max_body_bytes: int = 4096,
+        max_body_bytes: int = 32768,
         **client_kwargs: object,
     ) -> TestClient:
-        store = BorderStore(world.prior, world.borders)
+        store = WebStore.open(world.prior, world.borders)
         config = WebConfig(token=token, public_read=public_read, max_body_bytes=max_body_bytes)
         app = create_app(store, config, map_name="room")
         kwargs: dict[str, object] = {"base_url": LOCAL, **client_kwargs}

@@ -86,7 +86,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def serve(args: argparse.Namespace) -> int:
     """Check the arguments, load the map and borders, then serve until interrupted."""
     from virtual_borders.maps.io import load_map
-    from virtual_borders.web import BorderStore, WebConfig, create_app, is_loopback_host
+    from virtual_borders.web import WebConfig, WebStore, create_app, is_loopback_host
 
     token: str | None = args.token if args.token is not None else os.environ.get(TOKEN_ENV)
     token = token or None
@@ -103,8 +103,8 @@ def serve(args: argparse.Namespace) -> int:
     if args.borders.is_dir() or not args.borders.parent.is_dir():
         raise ServeError(f"--borders must name a file in an existing folder: {args.borders}")
     prior = load_map(args.map)
-    store = BorderStore(prior, args.borders)
-    snap = store.snapshot()  # fails now, with a clear error, on a corrupt or foreign file
+    store = WebStore.open(prior, args.borders)  # fails now on a corrupt or foreign file
+    snap = store.snapshot()
     app = create_app(
         store, WebConfig(token=token, public_read=args.public_read), map_name=args.map.stem
     )

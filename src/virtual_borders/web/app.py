@@ -23,13 +23,13 @@ data and are served to anyone; the page sends the token it is given in the URL f
 from __future__ import annotations
 
 import hmac
-import json
 import ipaddress
+import json
 import logging
 import urllib.parse
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from collections.abc import Awaitable, Callable
 
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
@@ -41,6 +41,14 @@ from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
 from virtual_borders.borders import AreaWarningConfig
 from virtual_borders.errors import BorderError, BordersFileError, ConfigError, VirtualBordersError
+from virtual_borders.store import (
+    ChangeRefusedError,
+    NothingToRedoError,
+    NothingToUndoError,
+    StaleRevisionError,
+    StoreError,
+    UnknownBorderError,
+)
 from virtual_borders.web.drawn import (
     MAX_NAME_CHARS,
     MAX_NOTE_CHARS,
@@ -53,15 +61,7 @@ from virtual_borders.web.drawn import (
 from virtual_borders.web.live import LiveConfig, LiveFeed
 from virtual_borders.web.live_routes import live_routes
 from virtual_borders.web.render import grid_png, known_view_box
-from virtual_borders.web.store import (
-    BorderNotFoundError,
-    BorderStore,
-    NothingToRedoError,
-    NothingToUndoError,
-    Snapshot,
-    StaleEtagError,
-    output_paths,
-)
+from virtual_borders.web.store import Snapshot, StaleEtagError, WebError, WebStore, output_paths
 
 __all__ = ["STATIC_DIR", "WebConfig", "create_app", "is_loopback_host"]
 
@@ -266,7 +266,7 @@ def _if_match(request: Request) -> str:
 
 
 def create_app(
-    store: BorderStore,
+    store: WebStore,
     config: WebConfig | None = None,
     map_name: str = "",
     live: LiveFeed | None = None,
@@ -326,9 +326,11 @@ def create_app(
         if_match = _if_match(request)
         drawn = parse_drawn(await _json_body(request))
         snap = store.snapshot()
-        shown = preview(snap.layer, drawn, cfg.warning)  # 422 before the revision check
+        if snap.etag != if_match:  # drawn on another version: 412 before judging it
+            raise StaleEtagError(if_match, snap.etag)
+        shown = preview(snap.layer, drawn, cfg.warning)
         added, after = store.add(shown.border, drawn.name, if_match)
-        body = _edit_body("added", added.id, after)
+        body = _edit_body("added", {"id": added.id, "name": added.name}, after)
         body["preview"] = shown.to_json(snap.layer, cfg.warning)
         return JSONResponse(body, status_code=201, headers={"ETag": after.etag, **_NO_STORE})
 
@@ -344,12 +346,12 @@ def create_app(
         if name is None and note is None and points is None:
             raise InvalidDrawingError("send name, note or points")
         changed, after = store.update(border_id, if_match, name=name, note=note, points=points)
-        return _edit_response("changed", changed.id, after)
+        return _edit_response("changed", {"id": changed.id, "name": changed.name}, after)
 
     def delete_border(request: Request) -> Response:
         border_id = request.path_params["border_id"]
         removed, snap = store.remove(border_id, _if_match(request))
-        return _edit_response("removed", removed.id, snap)
+        return _edit_response("removed", {"id": removed.id, "name": removed.name}, snap)
 
     def undo(request: Request) -> Response:
         what, snap = store.undo(_if_match(request))
@@ -378,7 +380,7 @@ def create_app(
         *(live_routes(live, store, cfg.live) if live is not None else []),
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
     ]
-    app = Starlette(routes=routes, exception_handlers=_EXCEPTION_HANDLERS)  # type: ignore[arg-type]
+    app = Starlette(routes=routes, exception_handlers=_EXCEPTION_HANDLERS)
     app.add_middleware(GuardMiddleware, config=cfg)
     return app
 
@@ -393,12 +395,13 @@ async def _json_body(request: Request) -> object:
     return body
 
 
-def _edit_body(what: str, border_id: str | None, snap: Snapshot) -> dict[str, object]:
-    return {what: {"id": border_id}, "etag": snap.etag, "borders": snap.geojson}
+def _edit_body(what: str, change: dict[str, object], snap: Snapshot) -> dict[str, object]:
+    """``{what: change, "etag": ..., "borders": <collection>}``: the answer to a change."""
+    return {what: change, "etag": snap.etag, "borders": snap.geojson}
 
 
-def _edit_response(what: str, border_id: str | None, snap: Snapshot) -> Response:
-    return JSONResponse(_edit_body(what, border_id, snap), headers={"ETag": snap.etag, **_NO_STORE})
+def _edit_response(what: str, change: dict[str, object], snap: Snapshot) -> Response:
+    return JSONResponse(_edit_body(what, change, snap), headers={"ETag": snap.etag, **_NO_STORE})
 
 
 _REASONS = {
@@ -422,22 +425,29 @@ async def _http_error(request: Request, exc: Exception) -> Response:
     return error_response(exc.status_code, code, str(exc.detail), **headers)
 
 
+#: The domain errors' answers, first match wins: (error type, HTTP status, error code).
+_DOMAIN_ERRORS: tuple[tuple[type[VirtualBordersError], int, str], ...] = (
+    (InvalidDrawingError, 422, "invalid_border"),
+    (StaleRevisionError, 412, "precondition_failed"),
+    (UnknownBorderError, 404, "not_found"),
+    (NothingToUndoError, 409, "nothing_to_undo"),
+    (NothingToRedoError, 409, "nothing_to_redo"),
+    (ChangeRefusedError, 409, "refused"),
+    (WebError, 422, "invalid_border"),
+    (BorderError, 422, "invalid_border"),
+    (BordersFileError, 409, "borders_file"),
+)
+
+
 async def _domain_error(request: Request, exc: Exception) -> Response:
-    if isinstance(exc, InvalidDrawingError):
-        return error_response(422, "invalid_border", str(exc))
     if isinstance(exc, StaleEtagError):
         return error_response(412, "precondition_failed", str(exc), ETag=exc.current)
-    if isinstance(exc, BorderNotFoundError):
-        return error_response(404, "not_found", str(exc))
-    if isinstance(exc, NothingToUndoError):
-        return error_response(409, "nothing_to_undo", str(exc))
-    if isinstance(exc, NothingToRedoError):
-        return error_response(409, "nothing_to_redo", str(exc))
-    if isinstance(exc, BorderError):
-        return error_response(422, "invalid_border", str(exc))
-    if isinstance(exc, BordersFileError):
-        return error_response(409, "borders_file", str(exc))
-    return error_response(400, "bad_request", str(exc))
+    # a store error's reason, without the store's path
+    detail = exc.reason if isinstance(exc, StoreError) else str(exc)
+    for kind, status, code in _DOMAIN_ERRORS:
+        if isinstance(exc, kind):
+            return error_response(status, code, detail)
+    return error_response(400, "bad_request", detail)
 
 
 async def _server_error(request: Request, exc: Exception) -> Response:
@@ -445,7 +455,9 @@ async def _server_error(request: Request, exc: Exception) -> Response:
     return error_response(500, "internal", "unexpected server error (see the server log)")
 
 
-_EXCEPTION_HANDLERS: dict[Any, Any] = {
+_EXCEPTION_HANDLERS: dict[
+    type[Exception] | int, Callable[[Request, Exception], Awaitable[Response]]
+] = {
     HTTPException: _http_error,
     VirtualBordersError: _domain_error,
     Exception: _server_error,

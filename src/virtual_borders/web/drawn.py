@@ -31,6 +31,7 @@ from virtual_borders.borders import (
     new_border_id,
     polygonal_chain,
 )
+from virtual_borders.borders.model import MAX_NAME_CHARS, MAX_NOTE_CHARS
 from virtual_borders.errors import BorderError
 from virtual_borders.web.render import mask_outline
 
@@ -48,9 +49,6 @@ __all__ = [
 
 #: Most points a drawn border may have (a drag is thinned by the page before it is sent).
 MAX_DRAWN_POINTS = 500
-#: Longest border name and note accepted, in characters.
-MAX_NAME_CHARS = 80
-MAX_NOTE_CHARS = 500
 
 _KINDS = {kind.value: kind for kind in BorderKind}
 
@@ -126,9 +124,9 @@ def make_drawn_border(
 ) -> Border:
     """The :class:`Border` of ``drawn`` (half-cell merge of its points; kind as drawn)."""
     chain = polygonal_chain(drawn.points, resolution_m)
-    if drawn.kind is BorderKind.POLYGON and len(chain) > 3:
-        if np.hypot(*(chain[-1] - chain[0])) < resolution_m / 2:
-            chain = chain[:-1]
+    closes = len(chain) > 3 and np.hypot(*(chain[-1] - chain[0])) < resolution_m / 2
+    if drawn.kind is BorderKind.POLYGON and closes:
+        chain = chain[:-1]
     need = 3 if drawn.kind is BorderKind.POLYGON else 2
     if len(chain) < need:
         raise InvalidDrawingError(
@@ -180,11 +178,11 @@ def preview(
     """Apply ``drawn`` to ``layer``'s posterior (nothing is saved). A border that cannot be
     made raises :class:`InvalidDrawingError` with the reason (keep-off point on the line, on
     a wall or an earlier border, outside the map; too few points)."""
+    border = make_drawn_border(drawn, layer.prior.resolution, border_id)
     try:
-        border = make_drawn_border(drawn, layer.prior.resolution, border_id)
         result = apply_border(layer.posterior, border, layer.config)
-    except InvalidDrawingError:
-        raise
     except BorderError as exc:
-        raise InvalidDrawingError(str(exc)) from None
+        # the id is new to the person, L* is the paper's name: say it in the page's words
+        reason = str(exc).replace(f"border {border.id}: ", "").replace("L* ", "the keep-off point ")
+        raise InvalidDrawingError(reason) from None
     return Preview(border, result, area_warning(result, config))

@@ -28,7 +28,16 @@ __all__ = ["PALETTE_BGR", "EyesStyle", "draw_borders", "eyes_jpeg"]
 #: The page's border colours (app.js PALETTE), as OpenCV BGR.
 PALETTE_BGR: tuple[tuple[int, int, int], ...] = tuple(
     (int(h[5:7], 16), int(h[3:5], 16), int(h[1:3], 16))
-    for h in ("#d62728", "#1f6fd1", "#e67e00", "#8e44ad", "#138a36", "#a0522d", "#c2185b", "#00838f")
+    for h in (
+        "#d62728",
+        "#1f6fd1",
+        "#e67e00",
+        "#8e44ad",
+        "#138a36",
+        "#a0522d",
+        "#c2185b",
+        "#00838f",
+    )
 )
 
 _SUBPIXEL_BITS = 4
@@ -77,7 +86,7 @@ def draw_borders(
             if len(pixels) >= 3:
                 cv2.fillPoly(shade, [_fixed(pixels)], colour, cv2.LINE_8, _SUBPIXEL_BITS)
     alpha = style.area_opacity
-    image = cv2.addWeighted(shade, alpha, image, 1.0 - alpha, 0.0)
+    image = np.asarray(cv2.addWeighted(shade, alpha, image, 1.0 - alpha, 0.0), dtype=np.uint8)
     for index, result in enumerate(layer.results):
         colour = PALETTE_BGR[index % len(PALETTE_BGR)]
         border = result.border
@@ -96,7 +105,9 @@ def eyes_jpeg(
     view: CameraView, layer: BorderLayer, quality: int = 80, style: EyesStyle = EyesStyle()
 ) -> bytes:
     """JPEG bytes of :func:`draw_borders`."""
-    ok, data = cv2.imencode(".jpg", draw_borders(view, layer, style), [cv2.IMWRITE_JPEG_QUALITY, quality])
+    ok, data = cv2.imencode(
+        ".jpg", draw_borders(view, layer, style), [cv2.IMWRITE_JPEG_QUALITY, quality]
+    )
     if not ok:
         raise ConfigError("the camera frame cannot be encoded as JPEG")
     return bytes(data.tobytes())

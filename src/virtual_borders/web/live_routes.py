@@ -22,14 +22,14 @@ from starlette.routing import Route
 
 from virtual_borders.web.eyes import eyes_jpeg
 from virtual_borders.web.live import LiveConfig, LiveFeed, update_json
-from virtual_borders.web.store import BorderStore
+from virtual_borders.web.store import WebStore
 
 __all__ = ["live_routes"]
 
 _NO_STORE = {"Cache-Control": "no-cache"}
 
 
-def live_routes(feed: LiveFeed, store: BorderStore, config: LiveConfig) -> list[Route]:
+def live_routes(feed: LiveFeed, store: WebStore, config: LiveConfig) -> list[Route]:
     """The two routes of the live view over ``feed``."""
 
     async def events(request: Request) -> AsyncIterator[str]:

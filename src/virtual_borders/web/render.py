@@ -10,7 +10,6 @@ from __future__ import annotations
 
 import io
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
@@ -112,7 +111,7 @@ def keep_off_polygons(
 
 def mask_outline(
     grid: OccupancyGrid, mask: npt.NDArray[np.bool_], simplify_cells: float = 0.1
-) -> dict[str, Any] | None:
+) -> dict[str, object] | None:
     """:func:`keep_off_polygons` as one GeoJSON (Multi)Polygon in metres; None when empty."""
     polygons = keep_off_polygons(grid, mask, simplify_cells)
     if not polygons:
@@ -121,10 +120,10 @@ def mask_outline(
     return _rounded(dict(mapping(merged)))
 
 
-def _rounded(geojson: dict[str, Any], digits: int = 4) -> dict[str, Any]:
+def _rounded(geojson: dict[str, object], digits: int = 4) -> dict[str, object]:
     """The same GeoJSON geometry with coordinates rounded to ``digits`` decimals (0.1 mm)."""
 
-    def walk(value: Any) -> Any:
+    def walk(value: object) -> object:
         if isinstance(value, (list, tuple)):
             return [walk(v) for v in value]
         if isinstance(value, float):
@@ -134,7 +133,7 @@ def _rounded(geojson: dict[str, Any], digits: int = 4) -> dict[str, Any]:
     return {"type": geojson["type"], "coordinates": walk(geojson["coordinates"])}
 
 
-def label_point(outline: dict[str, Any] | None, fallback_xy: tuple[float, float]) -> list[float]:
+def label_point(outline: dict[str, object] | None, fallback_xy: tuple[float, float]) -> list[float]:
     """Where to put a border's label (map metres): the pole of inaccessibility of the largest
     part of its keep-off ``outline`` (a GeoJSON geometry), well inside it; ``fallback_xy``
     (e.g. L*) when there is no outline."""

@@ -1,72 +1,75 @@
-"""The borders file behind the web page: read, version (ETag), edit, save, export.
+"""The border store behind the web page: versions (ETag = store revision), edits, derived maps.
 
-The borders GeoJSON file is the one source of truth: the CLI, the robot and this server may all
-change it. Every read hashes the file's bytes, so the ETag changes whenever the file does,
-whoever wrote it. Every edit, under one lock, re-reads the file, checks the caller's ETag,
-applies the change through :class:`~virtual_borders.borders.BorderLayer`, saves the borders
-atomically and then recomputes, next to the borders file ``<dir>/<stem>.geojson``:
+The page edits the map's :class:`virtual_borders.store.BorderStore` (opened from the borders
+path with :func:`~virtual_borders.store.open_geojson`: ``F.geojson`` keeps its store
+``F.vbstore`` beside it, and is re-exported after every change), so the CLI, the robot and any
+number of servers share one history and never lose an edit:
 
-* ``<stem>.posterior.yaml`` + ``.pgm``: the posterior map (prior + borders), map_server format;
-* ``<stem>.keepout.yaml`` + ``.pgm``: the Nav2 keep-out mask (keep-off cells 100, others 0).
-
-Each file is written atomically, the borders file last (as ``export_layer`` does): once the
-ETag changes, the two maps already match it, and a failed write leaves the borders file as it
-was. The posterior is written in ``trinary`` mode, or ``raw`` when the prior holds grey levels
-of a ``scale`` map (so none is lost); the keep-out mask by ``save_keepout_mask``.
+* the ETag is the store's id and revision, ``"<store id>-r<revision>"``; every change sends it
+  in ``If-Match`` and is made with ``expected_revision`` (compare-and-swap in the store, across
+  processes): a stale one is refused (HTTP 412) and changes nothing;
+* changes are recorded with the author ``WEB``; undo/redo walk the store's one history (a
+  removal made anywhere comes back);
+* an edit of ``F`` made outside the store (by hand, ``git pull``) is imported when the server
+  next reads (it looks at the file's size and time, cheaply, on every read);
+* after each change, the server writes, next to ``F`` (``<dir>/<stem>.geojson``),
+  ``<stem>.posterior.yaml`` + ``.pgm`` (the posterior, map_server format: ``trinary``, or
+  ``raw`` when the prior holds grey levels of a ``scale`` map) and ``<stem>.keepout.yaml`` +
+  ``.pgm`` (the Nav2 keep-out mask), each written atomically.
 """
 
 from __future__ import annotations
 
-import hashlib
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.borders import (
     Border,
-    BorderKind,
-    BorderResult,
     BorderConfig,
+    BorderKind,
     BorderLayer,
-    load_borders,
-    save_borders,
+    BorderResult,
     save_keepout_mask,
 )
 from virtual_borders.borders.geojson import border_feature as core_feature
-from virtual_borders.errors import BorderError, BordersFileError, VirtualBordersError
+from virtual_borders.errors import BorderError, VirtualBordersError
 from virtual_borders.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
 from virtual_borders.maps.io import save_map
+from virtual_borders.store import (
+    Author,
+    BorderStore,
+    Change,
+    ChangeKind,
+    GeoJsonMirror,
+    StoreSnapshot,
+    open_geojson,
+    store_path_for,
+)
 from virtual_borders.web.render import grid_png, label_point, mask_outline
 
 __all__ = [
-    "BorderNotFoundError",
-    "BorderStore",
-    "NothingToRedoError",
-    "NothingToUndoError",
     "Snapshot",
     "StaleEtagError",
     "WebError",
+    "WebStore",
     "etag_of",
     "output_paths",
 ]
 
-#: A GeoJSON object as JSON-ready dicts and lists.
-Feature = dict[str, Any]
-
-#: How often a read retries when the file changes between hashing and parsing it.
-_READ_ATTEMPTS = 5
+#: A JSON object (GeoJSON features and collections, as the core's builder makes them).
+Json = dict[str, object]
 
 
 class WebError(VirtualBordersError):
-    """A web request cannot be served (stale version, unknown border...)."""
+    """A web request cannot be served."""
 
 
 class StaleEtagError(WebError):
-    """The caller's ``If-Match`` ETag is not the file's current one (HTTP 412)."""
+    """The caller's ``If-Match`` does not name the store's current revision (HTTP 412)."""
 
     def __init__(self, given: str | None, current: str) -> None:
         self.given = given
@@ -74,25 +77,13 @@ class StaleEtagError(WebError):
         super().__init__(f"the borders changed meanwhile (you sent {given}, current is {current})")
 
 
-class BorderNotFoundError(WebError, BorderError):
-    """No border has the requested id (HTTP 404)."""
-
-
-class NothingToUndoError(WebError, BorderError):
-    """Undo with nothing to undo (HTTP 409)."""
-
-
-class NothingToRedoError(WebError, BorderError):
-    """Redo with nothing to redo (HTTP 409)."""
-
-
-def etag_of(content: bytes) -> str:
-    """The strong ETag (quoted, as sent in HTTP) of a borders file's bytes: SHA-256, 32 hex."""
-    return '"' + hashlib.sha256(content).hexdigest()[:32] + '"'
+def etag_of(store_id: str, revision: int) -> str:
+    """The strong ETag (quoted, as sent in HTTP) of one store revision."""
+    return f'"{store_id[:12]}-r{revision}"'
 
 
 def output_paths(borders_path: Path) -> dict[str, Path]:
-    """The files an edit writes: ``borders``, ``posterior`` (yaml) and ``keepout`` (yaml)."""
+    """The files a change writes: ``borders`` (yaml), ``posterior`` and ``keepout`` (yaml)."""
     stem = borders_path.stem
     return {
         "borders": borders_path,
@@ -101,33 +92,11 @@ def output_paths(borders_path: Path) -> dict[str, Path]:
     }
 
 
-@dataclass(frozen=True, eq=False)
-class Snapshot:
-    """One version of the borders file, with its layer and its JSON for the page.
-
-    Attributes:
-        etag: :func:`etag_of` the file's bytes (of ``b""`` when the file does not exist).
-        layer: the border layer built from the prior and the file's borders (do not mutate).
-        geojson: the FeatureCollection served by ``GET /api/borders`` (map metres).
-    """
-
-    etag: str
-    layer: BorderLayer
-    geojson: dict[str, Any]
-    _posterior_png: list[bytes] = field(default_factory=list, repr=False)
-
-    def posterior_png(self) -> bytes:
-        """PNG of the posterior map (computed once per snapshot)."""
-        if not self._posterior_png:
-            self._posterior_png.append(grid_png(self.layer.posterior))
-        return self._posterior_png[0]
-
-
 def _coords(points: npt.NDArray[np.float64]) -> list[list[float]]:
     return [[round(float(x), 4), round(float(y), 4)] for x, y in points]
 
 
-def border_feature(grid: OccupancyGrid, border: Border, index: int, result: BorderResult) -> Feature:
+def border_feature(grid: OccupancyGrid, border: Border, index: int, result: BorderResult) -> Json:
     """The GeoJSON Feature of one border: the core's feature (as the file stores it:
     :func:`virtual_borders.borders.geojson.border_feature`) plus what the page shows.
 
@@ -157,114 +126,181 @@ def border_feature(grid: OccupancyGrid, border: Border, index: int, result: Bord
     return feature
 
 
-def layer_geojson(layer: BorderLayer) -> Feature:
-    """The FeatureCollection of every border of ``layer``, in the order they are applied."""
+def layer_geojson(layer: BorderLayer, **properties: object) -> Json:
+    """The FeatureCollection of every border of ``layer``, in the order they are applied;
+    ``properties`` are added to the collection's."""
     features = [
         border_feature(layer.prior, border, i, result)
         for i, (border, result) in enumerate(zip(layer.borders, layer.results, strict=True))
     ]
-    total = sum(f["properties"]["keep_off_area_m2"] for f in features)
+    total = sum(result.keep_off_area_m2 for result in layer.results)
     return {
         "type": "FeatureCollection",
         "features": features,
-        "properties": {"count": len(features), "keep_off_area_m2": round(total, 3)},
+        "properties": {
+            "count": len(features),
+            "keep_off_area_m2": round(total, 3),
+            **properties,
+        },
     }
 
 
-class BorderStore:
-    """The borders file of one prior map, shared by all requests of a server.
+@dataclass(frozen=True, eq=False)
+class Snapshot:
+    """One store revision, with its layer and its JSON for the page.
 
-    Reads are cached per ETag; edits are serialised by one lock, so two requests never
-    interleave their read-check-write. ``config`` is the border layer's configuration.
+    Attributes:
+        etag: :func:`etag_of` the revision.
+        revision: the store revision.
+        layer: the border layer of the revision (do not mutate).
+        geojson: the FeatureCollection served by ``GET /api/borders`` (map metres); its
+            ``properties`` hold ``revision``, ``can_undo`` and ``can_redo``.
     """
 
-    def __init__(
-        self,
-        prior: OccupancyGrid,
-        borders_path: Path | str,
-        config: BorderConfig | None = None,
-    ) -> None:
-        self.prior = prior
-        self.borders_path = Path(borders_path)
-        self.config = config if config is not None else BorderConfig()
+    etag: str
+    revision: int
+    layer: BorderLayer
+    geojson: Json
+    _posterior_png: list[bytes] = field(default_factory=list, repr=False)
+
+    def posterior_png(self) -> bytes:
+        """PNG of the posterior map (computed once per snapshot)."""
+        if not self._posterior_png:
+            self._posterior_png.append(grid_png(self.layer.posterior))
+        return self._posterior_png[0]
+
+
+def describe_change(change: Change, history: tuple[Change, ...]) -> Json:
+    """What ``change`` did, for the page: ``id``, ``kind`` and a ``description``; for an
+    undo/redo, the change it reversed or re-applied."""
+    target = change
+    if change.kind in (ChangeKind.UNDO, ChangeKind.REDO):
+        found = [c for c in history if c.revision == change.target_revision]
+        target = found[0] if found else change
+    ids = ", ".join(target.border_ids) or "no border"
+    return {
+        "id": change.border_id,
+        "kind": target.kind.value,
+        "revision": change.revision,
+        "description": f"{target.kind.value} of {ids} (by {target.author.value})",
+    }
+
+
+class WebStore:
+    """The store of one borders path, as the web app uses it (thread-safe).
+
+    Open it with :meth:`open`; ``config`` is the border layer's configuration.
+    """
+
+    def __init__(self, store: BorderStore, borders_path: Path) -> None:
+        self.store = store
+        self.borders_path = borders_path
+        own_file = store_path_for(borders_path) != borders_path
+        self._mirror = GeoJsonMirror(borders_path) if own_file else None
         self._lock = threading.RLock()
         self._cache: Snapshot | None = None
+        self._file_seen: tuple[int, int] | None = self._file_state()
+
+    @classmethod
+    def open(
+        cls, prior: OccupancyGrid, borders_path: Path | str, config: BorderConfig | None = None
+    ) -> WebStore:
+        """Open (or create) the store of ``borders_path`` for ``prior``."""
+        path = Path(borders_path)
+        store = open_geojson(path, prior, config=config if config is not None else BorderConfig())
+        return cls(store, path)
+
+    def close(self) -> None:
+        self.store.close()
+
+    @property
+    def prior(self) -> OccupancyGrid:
+        return self.store.prior
 
     # -- reading -----------------------------------------------------------------------------
-    def _read_bytes(self) -> bytes:
+    def _file_state(self) -> tuple[int, int] | None:
         try:
-            return self.borders_path.read_bytes()
-        except FileNotFoundError:
-            return b""
-        except OSError as exc:
-            raise BordersFileError(self.borders_path, f"cannot read: {exc.strerror}") from exc
+            stat = self.borders_path.stat()
+        except OSError:
+            return None
+        return stat.st_mtime_ns, stat.st_size
 
-    def _load(self) -> tuple[str, list[Border]]:
-        """The current ETag and borders, consistent with each other."""
-        for _ in range(_READ_ATTEMPTS):
-            before = self._read_bytes()
-            borders = (
-                [] if not before else list(load_borders(self.borders_path, expect_map=self.prior))
-            )
-            if self._read_bytes() == before:
-                return etag_of(before), borders
-        raise BordersFileError(self.borders_path, "the file keeps changing while being read")
-
-    def _layer(self, borders: list[Border]) -> BorderLayer:
-        try:
-            return BorderLayer(self.prior, borders=tuple(borders), config=self.config)
-        except BorderError as exc:
-            raise BordersFileError(self.borders_path, f"does not fit the map: {exc}") from exc
+    def _absorb_outside_edits(self) -> None:
+        """Import the GeoJSON file when it changed since the last look (an outside edit)."""
+        if self._mirror is None:
+            return
+        seen = self._file_state()
+        if seen == self._file_seen:
+            return
+        self._mirror.absorb(self.store)
+        self._file_seen = self._file_state()
 
     def current_etag(self) -> str:
-        """The ETag of the file as it is now (cheap: hashes the bytes, parses nothing)."""
-        return etag_of(self._read_bytes())
+        """The ETag of the store as it is now (cheap: one query)."""
+        with self._lock:
+            self._absorb_outside_edits()
+            return etag_of(self.store.store_id, self.store.revision)
 
     def snapshot(self) -> Snapshot:
-        """The current version of the file (re-parsed only when its bytes changed)."""
+        """The current revision (rebuilt only when the revision changed)."""
         with self._lock:
+            self._absorb_outside_edits()
+            snap = self.store.snapshot()
             cached = self._cache
-            if cached is not None and cached.etag == self.current_etag():
+            if cached is not None and cached.revision == snap.revision:
                 return cached
-            etag, borders = self._load()
-            layer = self._layer(borders)
-            snap = Snapshot(etag, layer, layer_geojson(layer))
-            self._cache = snap
-            return snap
+            fresh = self._snapshot_of(snap)
+            self._cache = fresh
+            return fresh
 
-    # -- editing -----------------------------------------------------------------------------
-    def remove(self, border_id: str, if_match: str | None) -> tuple[Border, Snapshot]:
-        """Remove border ``border_id`` if the file is still at ETag ``if_match``."""
+    def _snapshot_of(self, snap: StoreSnapshot) -> Snapshot:
+        layer = snap.layer()
+        geojson = layer_geojson(
+            layer,
+            revision=snap.revision,
+            can_undo=self.store.can_undo(),
+            can_redo=self.store.can_redo(),
+        )
+        return Snapshot(etag_of(snap.store_id, snap.revision), snap.revision, layer, geojson)
 
-        def change(layer: BorderLayer) -> Border:
-            if border_id not in {b.id for b in layer.borders}:
-                raise BorderNotFoundError(f"no border with id {border_id!r}")
-            return layer.remove(border_id)
+    # -- changes -----------------------------------------------------------------------------
+    def _expected(self, if_match: str | None) -> int:
+        """The revision named by ``if_match``; StaleEtagError when it is not the current one."""
+        with self._lock:
+            self._absorb_outside_edits()
+            revision = self.store.revision
+            current = etag_of(self.store.store_id, revision)
+        if if_match is None or if_match.strip() != current:
+            raise StaleEtagError(if_match, current)
+        return revision
 
-        return self._edit(if_match, change)
-
-    def undo(self, if_match: str | None) -> tuple[str | None, Snapshot]:
-        """Remove the most recently taught border if the file is still at ETag ``if_match``."""
-
-        def change(layer: BorderLayer) -> Border:
-            if not layer.borders:
-                raise NothingToUndoError("there is no border to undo")
-            return layer.undo()
-
-        border, snap = self._edit(if_match, change)
-        return border.id, snap
-
-    def redo(self, if_match: str | None) -> tuple[str | None, Snapshot]:
-        raise NothingToRedoError("there is nothing to redo")
+    def _after(self) -> Snapshot:
+        self._file_seen = self._file_state()
+        snap = self.snapshot()
+        self.write_derived(snap.layer)
+        return snap
 
     def add(self, border: Border, name: str, if_match: str | None) -> tuple[Border, Snapshot]:
-        """Append ``border`` if the file is still at ETag ``if_match``."""
+        """Append ``border`` named ``name`` (``""``: its id) at revision ``if_match``."""
+        with self._lock:
+            expected = self._expected(if_match)
+            try:
+                named = Border(
+                    border.id, border.kind, border.points, border.keep_off, border.created_s, name
+                )
+            except BorderError as exc:
+                raise WebError(str(exc)) from None
+            self.store.add(named, expected_revision=expected, author=Author.WEB)
+            return named, self._after()
 
-        def change(layer: BorderLayer) -> Border:
-            layer.add(border)
-            return border
-
-        return self._edit(if_match, change)
+    def remove(self, border_id: str, if_match: str | None) -> tuple[Border, Snapshot]:
+        """Remove border ``border_id`` at revision ``if_match``."""
+        with self._lock:
+            expected = self._expected(if_match)
+            removed = self.store.snapshot().get(border_id)
+            self.store.remove(border_id, expected_revision=expected, author=Author.WEB)
+            assert removed is not None  # the store refused an unknown id above
+            return removed, self._after()
 
     def update(
         self,
@@ -275,43 +311,40 @@ class BorderStore:
         note: str | None = None,
         points: npt.NDArray[np.float64] | None = None,
     ) -> tuple[Border, Snapshot]:
-        """Replace border ``border_id``'s points (same kind, keep-off point, id)."""
-
-        def change(layer: BorderLayer) -> Border:
-            if border_id not in {b.id for b in layer.borders}:
-                raise BorderNotFoundError(f"no border with id {border_id!r}")
-            borders = list(layer.borders)
-            index = [b.id for b in borders].index(border_id)
-            old = borders[index]
-            new_points = old.points if points is None else points
-            borders[index] = Border(old.id, old.kind, new_points, old.keep_off, old.created_s)
-            rebuilt = BorderLayer(layer.prior, borders, layer.config)
-            while len(layer):
-                layer.undo()
-            for border in rebuilt.borders:
-                layer.add(border)
-            return borders[index]
-
-        return self._edit(if_match, change)
-
-    def _edit(self, if_match: str | None, change: Any) -> tuple[Border, Snapshot]:
+        """Rename (``name``/``note``) or move (``points``) border ``border_id``: one change."""
         with self._lock:
-            etag, borders = self._load()
-            if if_match is None or if_match != etag:
-                raise StaleEtagError(if_match, etag)
-            layer = self._layer(borders)
-            removed: Border = change(layer)
-            self.write(layer)
-            self._cache = None
-            return removed, self.snapshot()
+            expected = self._expected(if_match)
+            if points is not None:
+                self.store.replace_points(
+                    border_id, points, expected_revision=expected, author=Author.WEB
+                )
+            else:
+                old = self.store.snapshot().get(border_id)
+                new_name = name if name is not None else (old.name if old is not None else "")
+                self.store.rename(
+                    border_id, new_name, note, expected_revision=expected, author=Author.WEB
+                )
+            after = self._after()
+            return after.layer.get(border_id), after
 
-    def write(self, layer: BorderLayer) -> dict[str, Path]:
-        """Save ``layer``'s posterior map, keep-out mask, then its borders; return the paths."""
+    def undo(self, if_match: str | None) -> tuple[Json, Snapshot]:
+        """Reverse the newest change of any kind (any writer) at revision ``if_match``."""
+        with self._lock:
+            change = self.store.undo(expected_revision=self._expected(if_match), author=Author.WEB)
+            return describe_change(change, self.store.history()), self._after()
+
+    def redo(self, if_match: str | None) -> tuple[Json, Snapshot]:
+        """Re-apply the change undone last at revision ``if_match``."""
+        with self._lock:
+            change = self.store.redo(expected_revision=self._expected(if_match), author=Author.WEB)
+            return describe_change(change, self.store.history()), self._after()
+
+    def write_derived(self, layer: BorderLayer) -> dict[str, Path]:
+        """Save ``layer``'s posterior map and keep-out mask next to the borders file."""
         paths = output_paths(self.borders_path)
         posterior = layer.posterior
         cells = posterior.cells
         trinary = bool(((cells == UNKNOWN) | (cells == FREE) | (cells == OCCUPIED)).all())
         save_map(posterior, paths["posterior"], mode="trinary" if trinary else "raw")
         save_keepout_mask(layer, paths["keepout"])
-        save_borders(self.borders_path, list(layer.borders), prior=self.prior)
         return paths
