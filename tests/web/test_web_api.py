@@ -15,7 +15,8 @@ from shapely.geometry import shape
 from tests.web.conftest import ClientFactory, World
 from virtual_borders.borders import BorderLayer, load_borders, save_borders
 from virtual_borders.maps.io import load_map
-from virtual_borders.web import BorderStore, StaleEtagError, etag_of, output_paths
+from virtual_borders.store import BorderStore, store_path_for
+from virtual_borders.web import StaleEtagError, WebStore, etag_of, output_paths
 
 # Known answers for the room of conftest (0.1 m cells, 0.01 m2 each): b1 keeps off its
 # 2 m x 2 m square plus the line cells (20..21 cells a side); b2 the room right of x = 5.5 m:
@@ -25,7 +26,9 @@ B2_AREA_RANGE_M2 = (11.0, 12.0)
 
 
 def current_etag(world: World) -> str:
-    return etag_of(world.borders.read_bytes())
+    """The ETag of the store's current revision, read as another process would."""
+    with BorderStore.open(store_path_for(world.borders), world.prior, create=False) as store:
+        return etag_of(store.store_id, store.revision)
 
 
 def assert_files_consistent(world: World, expected_ids: list[str]) -> None:
@@ -110,7 +113,7 @@ def test_if_none_match_gives_304_until_the_file_changes(
     assert [f["id"] for f in changed.json()["features"]] == ["b2"]
 
 
-def test_remove_then_undo_keep_the_files_consistent(
+def test_remove_then_undo_brings_it_back_and_redo_removes_it_again(
     make_client: ClientFactory, world: World
 ) -> None:
     client = make_client()
@@ -118,27 +121,37 @@ def test_remove_then_undo_keep_the_files_consistent(
     resp = client.delete("/api/borders/b1", headers={"If-Match": etag})
     assert resp.status_code == 200, resp.text
     body = resp.json()
-    assert body["removed"] == {"id": "b1"}
+    assert body["removed"] == {"id": "b1", "name": "b1"}
     assert [f["id"] for f in body["borders"]["features"]] == ["b2"]
     assert body["etag"] == resp.headers["etag"] == current_etag(world) != etag
+    assert body["borders"]["properties"]["can_undo"] is True
     assert_files_consistent(world, ["b2"])
     assert [f["id"] for f in client.get("/api/borders").json()["features"]] == ["b2"]
 
     resp = client.post("/api/borders/undo", headers={"If-Match": body["etag"]})
     assert resp.status_code == 200, resp.text
-    assert resp.json()["removed"] == {"id": "b2"}
-    assert resp.json()["borders"]["features"] == []
-    assert_files_consistent(world, [])
-    # Undo of nothing is a conflict, not a crash.
-    empty = client.post("/api/borders/undo", headers={"If-Match": current_etag(world)})
-    assert empty.status_code == 409 and empty.json()["error"] == "nothing_to_undo"
+    undone = resp.json()
+    assert undone["undone"]["id"] == "b1" and undone["undone"]["kind"] == "remove"
+    assert [f["id"] for f in undone["borders"]["features"]] == ["b1", "b2"]  # at its place
+    assert undone["borders"]["properties"]["can_redo"] is True
+    assert_files_consistent(world, ["b1", "b2"])
+
+    resp = client.post("/api/borders/redo", headers={"If-Match": undone["etag"]})
+    assert resp.status_code == 200, resp.text
+    assert resp.json()["redone"]["kind"] == "remove"
+    assert_files_consistent(world, ["b2"])
+    # Redo of nothing is a conflict, not a crash.
+    empty = client.post("/api/borders/redo", headers={"If-Match": current_etag(world)})
+    assert empty.status_code == 409 and empty.json()["error"] == "nothing_to_redo"
 
 
-def test_undo_removes_the_most_recently_taught(make_client: ClientFactory, world: World) -> None:
-    resp = make_client().post("/api/borders/undo", headers={"If-Match": current_etag(world)})
-    assert resp.status_code == 200
-    assert resp.json()["removed"]["id"] == "b2"
-    assert_files_consistent(world, ["b1"])
+def test_history_names_the_web_as_the_author(make_client: ClientFactory, world: World) -> None:
+    client = make_client()
+    etag = client.get("/api/borders").headers["etag"]
+    assert client.delete("/api/borders/b2", headers={"If-Match": etag}).status_code == 200
+    with BorderStore.open(store_path_for(world.borders), world.prior, create=False) as store:
+        last = store.history()[-1]
+    assert (last.kind.value, last.author.value, last.border_ids) == ("remove", "web", ("b2",))
 
 
 def test_stale_etag_gets_412_and_changes_nothing(make_client: ClientFactory, world: World) -> None:
@@ -149,7 +162,7 @@ def test_stale_etag_gets_412_and_changes_nothing(make_client: ClientFactory, wor
     stale = client.delete("/api/borders/b2", headers={"If-Match": old})
     assert stale.status_code == 412
     assert stale.json()["error"] == "precondition_failed"
-    assert stale.headers["etag"] == etag_of(before)
+    assert stale.headers["etag"] == current_etag(world) != old
     assert client.post("/api/borders/undo", headers={"If-Match": old}).status_code == 412
     assert world.borders.read_bytes() == before
     assert_files_consistent(world, ["b2"])
@@ -168,10 +181,9 @@ def test_edit_without_if_match_gets_428(make_client: ClientFactory, world: World
 def test_unknown_or_bad_id_gets_404(
     make_client: ClientFactory, world: World, border_id: str
 ) -> None:
+    client = make_client()  # opening the store stamps the file with it
     before = world.borders.read_bytes()
-    resp = make_client().delete(
-        f"/api/borders/{border_id}", headers={"If-Match": current_etag(world)}
-    )
+    resp = client.delete(f"/api/borders/{border_id}", headers={"If-Match": current_etag(world)})
     assert resp.status_code == 404
     assert resp.json()["error"] == "not_found"
     assert world.borders.read_bytes() == before
@@ -183,7 +195,7 @@ def test_unknown_or_bad_id_gets_404(
         ("PUT", "/api/borders"),
         ("POST", "/api/borders/b1"),
         ("DELETE", "/api/map"),
-        ("PATCH", "/api/borders/undo"),
+        ("GET", "/api/borders/undo"),
         ("POST", "/api/map.png"),
     ],
 )
@@ -276,7 +288,7 @@ def test_missing_borders_file_is_an_empty_layer(make_client: ClientFactory, worl
     resp = make_client().get("/api/borders")
     assert resp.status_code == 200
     assert resp.json()["features"] == []
-    assert resp.headers["etag"] == etag_of(b"")
+    assert resp.headers["etag"].endswith('-r0"')
 
 
 def test_posterior_png_shows_the_keep_off_areas(make_client: ClientFactory) -> None:
@@ -303,7 +315,7 @@ def test_static_files_and_security_headers(make_client: ClientFactory) -> None:
 
 
 def test_two_edits_at_once_cannot_both_win(world: World) -> None:
-    store = BorderStore(world.prior, world.borders)
+    store = WebStore.open(world.prior, world.borders)
     etag = store.snapshot().etag
     outcomes: list[str] = []
     barrier = threading.Barrier(2)
@@ -323,3 +335,4 @@ def test_two_edits_at_once_cannot_both_win(world: World) -> None:
         t.join()
     assert sorted(outcomes) == ["ok", "stale"]
     assert len(load_borders(world.borders)) == 1
+    store.close()
