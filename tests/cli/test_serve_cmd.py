@@ -48,7 +48,10 @@ def test_serves_on_localhost_by_default(
     client = TestClient(served[0]["app"], base_url=LOCAL)
     body = client.get("/api/map").json()
     assert (body["width"], body["height"], body["name"]) == (604, 307, "depot")
-    assert not borders.exists()  # reading never writes
+    # serving opens (creates) the store beside the file, exports it and its derived maps
+    assert borders.with_suffix(".vbstore").is_file() and borders.is_file()
+    assert (tmp_path / "depot.borders-maps" / "keepout.yaml").is_file()
+    assert client.get("/api/borders").json()["features"] == []
 
 
 def test_refuses_a_network_host_without_token(

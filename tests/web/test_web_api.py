@@ -15,7 +15,7 @@ from shapely.geometry import shape
 from tests.web.conftest import ClientFactory, World
 from virtual_borders.borders import BorderLayer, load_borders, save_borders
 from virtual_borders.maps.io import load_map
-from virtual_borders.store import BorderStore, store_path_for
+from virtual_borders.store import BorderStore, read_stamp, store_path_for
 from virtual_borders.web import StaleEtagError, WebStore, etag_of, output_paths
 
 # Known answers for the room of conftest (0.1 m cells, 0.01 m2 each): b1 keeps off its
@@ -37,6 +37,8 @@ def assert_files_consistent(world: World, expected_ids: list[str]) -> None:
     assert [b.id for b in borders] == expected_ids
     layer = BorderLayer(world.prior, borders)
     paths = output_paths(world.borders)
+    stamp = read_stamp(paths["keepout"])
+    assert stamp is not None and etag_of(stamp.store_id, stamp.revision) == current_etag(world)
     assert load_map(paths["posterior"]) == layer.posterior
     keepout = load_map(paths["keepout"])
     assert keepout.same_geometry(world.prior)
@@ -52,8 +54,8 @@ def test_map_info_gives_size_resolution_origin(make_client: ClientFactory) -> No
     assert body["view_box"] == [0, 0, 80, 50]
     assert body["files"] == {
         "borders": "room.borders.geojson",
-        "posterior": "room.borders.posterior.yaml",
-        "keepout": "room.borders.keepout.yaml",
+        "posterior": "room.borders-maps/map.yaml",
+        "keepout": "room.borders-maps/keepout.yaml",
     }
 
 

@@ -27,9 +27,9 @@ import ipaddress
 import json
 import logging
 import urllib.parse
+from collections.abc import Awaitable, Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from collections.abc import Awaitable, Callable
 
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
@@ -61,7 +61,7 @@ from virtual_borders.web.drawn import (
 from virtual_borders.web.live import LiveConfig, LiveFeed
 from virtual_borders.web.live_routes import live_routes
 from virtual_borders.web.render import grid_png, known_view_box
-from virtual_borders.web.store import Snapshot, StaleEtagError, WebError, WebStore, output_paths
+from virtual_borders.web.store import Snapshot, StaleEtagError, WebError, WebStore
 
 __all__ = ["STATIC_DIR", "WebConfig", "create_app", "is_loopback_host"]
 
@@ -294,7 +294,9 @@ def create_app(
                 "poll_interval_s": cfg.poll_interval_s,
                 "max_free_share": cfg.warning.max_free_share,
                 "live": live is not None,
-                "files": {k: p.name for k, p in output_paths(store.borders_path).items()},
+                "files": {
+                    k: _shown(p, store.borders_path.parent) for k, p in store.paths().items()
+                },
             },
             headers=_NO_STORE,
         )
@@ -383,6 +385,14 @@ def create_app(
     app = Starlette(routes=routes, exception_handlers=_EXCEPTION_HANDLERS)
     app.add_middleware(GuardMiddleware, config=cfg)
     return app
+
+
+def _shown(path: Path, base: Path) -> str:
+    """``path`` relative to ``base`` when it lies inside it, else its name (no full paths)."""
+    try:
+        return path.relative_to(base).as_posix()
+    except ValueError:
+        return path.name
 
 
 async def _json_body(request: Request) -> object:

@@ -12,14 +12,16 @@ number of servers share one history and never lose an edit:
   removal made anywhere comes back);
 * an edit of ``F`` made outside the store (by hand, ``git pull``) is imported when the server
   next reads (it looks at the file's size and time, cheaply, on every read);
-* after each change, the server writes, next to ``F`` (``<dir>/<stem>.geojson``),
-  ``<stem>.posterior.yaml`` + ``.pgm`` (the posterior, map_server format: ``trinary``, or
-  ``raw`` when the prior holds grey levels of a ``scale`` map) and ``<stem>.keepout.yaml`` +
-  ``.pgm`` (the Nav2 keep-out mask), each written atomically.
+* at start and after each change, the server writes the posterior map and the Nav2 keep-out
+  mask of the store's revision with :func:`~virtual_borders.store.write_derived`, in the one
+  layout every command uses (``DIR/map.yaml``, ``DIR/keepout.yaml``, stamped with the store
+  revision; images per revision), by default in ``DIR = <dir>/<stem>-maps`` beside ``F``
+  (:func:`default_out_dir`).
 """
 
 from __future__ import annotations
 
+import logging
 import threading
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -33,22 +35,24 @@ from virtual_borders.borders import (
     BorderKind,
     BorderLayer,
     BorderResult,
-    save_keepout_mask,
 )
 from virtual_borders.borders.geojson import border_feature as core_feature
 from virtual_borders.errors import BorderError, VirtualBordersError
-from virtual_borders.maps.grid import FREE, OCCUPIED, UNKNOWN, OccupancyGrid
-from virtual_borders.maps.io import save_map
+from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.store import (
     Author,
     BorderStore,
     Change,
     ChangeKind,
+    ChangeRefusedError,
     GeoJsonMirror,
+    StaleRevisionError,
     StoreSnapshot,
     open_geojson,
     store_path_for,
+    write_derived,
 )
+from virtual_borders.store.derived import KEEPOUT_NAME, MAP_NAME, DerivedFiles
 from virtual_borders.web.render import grid_png, label_point, mask_outline
 
 __all__ = [
@@ -56,9 +60,12 @@ __all__ = [
     "StaleEtagError",
     "WebError",
     "WebStore",
+    "default_out_dir",
     "etag_of",
     "output_paths",
 ]
+
+_LOG = logging.getLogger(__name__)
 
 #: A JSON object (GeoJSON features and collections, as the core's builder makes them).
 Json = dict[str, object]
@@ -82,14 +89,15 @@ def etag_of(store_id: str, revision: int) -> str:
     return f'"{store_id[:12]}-r{revision}"'
 
 
-def output_paths(borders_path: Path) -> dict[str, Path]:
-    """The files a change writes: ``borders`` (yaml), ``posterior`` and ``keepout`` (yaml)."""
-    stem = borders_path.stem
-    return {
-        "borders": borders_path,
-        "posterior": borders_path.with_name(f"{stem}.posterior.yaml"),
-        "keepout": borders_path.with_name(f"{stem}.keepout.yaml"),
-    }
+def default_out_dir(borders_path: Path) -> Path:
+    """Where the derived maps of ``F`` go by default: ``<dir>/<stem>-maps`` beside it."""
+    return borders_path.with_name(f"{borders_path.stem}-maps")
+
+
+def output_paths(borders_path: Path, out_dir: Path | None = None) -> dict[str, Path]:
+    """The files a change writes: ``borders`` (GeoJSON), ``posterior`` and ``keepout`` (YAML)."""
+    out = out_dir if out_dir is not None else default_out_dir(borders_path)
+    return {"borders": borders_path, "posterior": out / MAP_NAME, "keepout": out / KEEPOUT_NAME}
 
 
 def _coords(points: npt.NDArray[np.float64]) -> list[list[float]]:
@@ -192,9 +200,10 @@ class WebStore:
     Open it with :meth:`open`; ``config`` is the border layer's configuration.
     """
 
-    def __init__(self, store: BorderStore, borders_path: Path) -> None:
+    def __init__(self, store: BorderStore, borders_path: Path, out_dir: Path | None = None) -> None:
         self.store = store
         self.borders_path = borders_path
+        self.out_dir = out_dir if out_dir is not None else default_out_dir(borders_path)
         own_file = store_path_for(borders_path) != borders_path
         self._mirror = GeoJsonMirror(borders_path) if own_file else None
         self._lock = threading.RLock()
@@ -203,12 +212,23 @@ class WebStore:
 
     @classmethod
     def open(
-        cls, prior: OccupancyGrid, borders_path: Path | str, config: BorderConfig | None = None
+        cls,
+        prior: OccupancyGrid,
+        borders_path: Path | str,
+        config: BorderConfig | None = None,
+        out_dir: Path | str | None = None,
     ) -> WebStore:
-        """Open (or create) the store of ``borders_path`` for ``prior``."""
+        """Open (or create) the store of ``borders_path`` for ``prior`` and write its derived
+        maps into ``out_dir`` (default :func:`default_out_dir`)."""
         path = Path(borders_path)
         store = open_geojson(path, prior, config=config if config is not None else BorderConfig())
-        return cls(store, path)
+        web = cls(store, path, None if out_dir is None else Path(out_dir))
+        try:
+            web.write_derived()
+        except BaseException:
+            store.close()
+            raise
+        return web
 
     def close(self) -> None:
         self.store.close()
@@ -277,7 +297,7 @@ class WebStore:
     def _after(self) -> Snapshot:
         self._file_seen = self._file_state()
         snap = self.snapshot()
-        self.write_derived(snap.layer)
+        self.write_derived()
         return snap
 
     def add(self, border: Border, name: str, if_match: str | None) -> tuple[Border, Snapshot]:
@@ -327,6 +347,24 @@ class WebStore:
             after = self._after()
             return after.layer.get(border_id), after
 
+    def add_from_robot(self, border: Border, attempts: int = 5) -> None:
+        """Add a border the robot taught (author ROBOT) against the current revision, retrying
+        when another writer got in between; a border the store already has is left alone."""
+        for _ in range(attempts):
+            with self._lock:
+                snap = self.store.snapshot()
+                if snap.get(border.id) is not None:
+                    return
+                try:
+                    self.store.add(border, expected_revision=snap.revision, author=Author.ROBOT)
+                except StaleRevisionError:
+                    continue
+                except ChangeRefusedError as exc:  # it does not fit what others changed
+                    _LOG.warning("the robot's border %s is not saved: %s", border.id, exc.reason)
+                    return
+                self._after()
+                return
+
     def undo(self, if_match: str | None) -> tuple[Json, Snapshot]:
         """Reverse the newest change of any kind (any writer) at revision ``if_match``."""
         with self._lock:
@@ -339,12 +377,11 @@ class WebStore:
             change = self.store.redo(expected_revision=self._expected(if_match), author=Author.WEB)
             return describe_change(change, self.store.history()), self._after()
 
-    def write_derived(self, layer: BorderLayer) -> dict[str, Path]:
-        """Save ``layer``'s posterior map and keep-out mask next to the borders file."""
-        paths = output_paths(self.borders_path)
-        posterior = layer.posterior
-        cells = posterior.cells
-        trinary = bool(((cells == UNKNOWN) | (cells == FREE) | (cells == OCCUPIED)).all())
-        save_map(posterior, paths["posterior"], mode="trinary" if trinary else "raw")
-        save_keepout_mask(layer, paths["keepout"])
-        return paths
+    def paths(self) -> dict[str, Path]:
+        """:func:`output_paths` of this store: the borders file and the derived maps."""
+        return output_paths(self.borders_path, self.out_dir)
+
+    def write_derived(self) -> DerivedFiles:
+        """Write the posterior and keep-out mask of the store's revision into ``out_dir``
+        (nothing when it already shows that revision or a newer one)."""
+        return write_derived(self.store.snapshot(), self.out_dir, borders=False)
