@@ -1,178 +1,362 @@
-"""The page in headless Chromium: two borders drawn, one removed with a click, the file changed.
+"""The page in headless Chromium at phone width: see, draw, rename, move, delete, undo, redo,
+conflicts between two pages, and the live teaching view.
 
-Runs against a real uvicorn server on a free port, with the AWS small-house map and two
-borders (a closed square around the dining table, a separating line closing off the top
-room). Screenshots at phone width (390 x 844 CSS px, 2x) go to ``artifacts/web/`` and the
-two-border one also to ``docs/web-page.png`` for the README when
-``VBORDERS_UPDATE_DOCS=1``.
+Runs against a real uvicorn server (tests/web/browser.py) over the AWS small-house map.
+Screenshots (390 x 844 CSS px, 2x) go to ``artifacts/web/``; with ``VBORDERS_UPDATE_DOCS=1``
+the README's ones are copied to ``docs/web-*.png``.
 """
 
 from __future__ import annotations
 
-import os
-import shutil
-import socket
-import threading
 import time
 from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 import numpy as np
 import pytest
 
-from tests.paths import REPO_ROOT, SHARED_MAPS
-from virtual_borders.borders import Border, BorderKind, load_borders, save_borders
+from tests.web.browser import (
+    CHROMIUM,
+    CHROMIUM_ARGS,
+    HOUSE,
+    PHONE,
+    TIMEOUT_MS,
+    chromium_or_skip,
+    house_borders,
+    screenshot,
+    serve,
+    tap_map,
+)
+from virtual_borders.borders import save_borders, save_path_csv
+from virtual_borders.cli import main
+from virtual_borders.detection.camera import CameraMount, kinect_camera_info
+from virtual_borders.frames import Pose2D
+from virtual_borders.interaction.feedback import STATE_LED, TeachingState
 from virtual_borders.maps.io import load_map
-from virtual_borders.web import BorderStore, WebConfig, create_app, output_paths
+from virtual_borders.store import read_store, store_path_for
+from virtual_borders.web import CameraView, LiveUpdate, WebConfig
 
 if TYPE_CHECKING:
-    from playwright.sync_api import ViewportSize
+    from playwright.sync_api import Browser, Page
 
 pytestmark = pytest.mark.browser
 
-CHROMIUM = Path("/usr/bin/chromium")
-CHROMIUM_ARGS = [
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-    "--no-first-run",
-]
-PHONE: ViewportSize = {"width": 390, "height": 844}
-ARTIFACTS = REPO_ROOT / "artifacts" / "web"
-HOUSE = SHARED_MAPS / "aws_small_house" / "map.yaml"
-TIMEOUT_MS = 5000
 #: The page must follow a change made elsewhere within this time (the issue: two seconds).
 FOLLOW_MS = 2000
+#: The live view must show a state change within this time (the issue: 0.5 s).
+LIVE_MS = 500
 
 
-def _house_borders() -> list[Border]:
-    """Two borders in the small house (map frame, metres)."""
-    table = np.array([[-8.225, -2.775], [-5.475, -2.775], [-5.475, -5.275], [-8.225, -5.275]])
-    top_room = np.array([[-1.875, 2.875], [4.275, 2.875]])
-    return [
-        Border("a1f3c2d9", BorderKind.POLYGON, table, keep_off=(-7.725, -4.775), created_s=1.7e9),
-        Border(
-            "7be04c15", BorderKind.SEPARATING, top_room, keep_off=(1.025, 4.475), created_s=1.7e9
-        ),
-    ]
+@contextmanager
+def browser() -> Iterator[Browser]:
+    chromium_or_skip()
+    from playwright.sync_api import sync_playwright
 
-
-def _chromium_or_skip() -> None:
-    if CHROMIUM.exists():
-        return
-    reason = f"{CHROMIUM} is missing (make test installs Debian's chromium)"
-    if os.environ.get("CI") == "true":
-        pytest.fail(reason)
-    pytest.skip(reason)
-
-
-def _free_port() -> int:
-    with socket.socket() as sock:
-        sock.bind(("127.0.0.1", 0))
-        port: int = sock.getsockname()[1]
-        return port
-
-
-@pytest.fixture
-def served(tmp_path: Path) -> Iterator[tuple[str, Path]]:
-    """A uvicorn server in a thread over a copy of the house's borders; (url, borders path)."""
-    import uvicorn
-
-    prior = load_map(HOUSE)
-    borders = tmp_path / "house.borders.geojson"
-    save_borders(borders, _house_borders(), prior=prior)
-    app = create_app(BorderStore(prior, borders), WebConfig(), map_name="small house")
-    port = _free_port()
-    server = uvicorn.Server(uvicorn.Config(app, host="127.0.0.1", port=port, log_level="warning"))
-    thread = threading.Thread(target=server.run, daemon=True)
-    thread.start()
-    deadline = time.monotonic() + 10.0
-    while not server.started:
-        assert time.monotonic() < deadline, "uvicorn did not start"
-        time.sleep(0.02)
-    try:
-        yield f"http://127.0.0.1:{port}/", borders
-    finally:
-        server.should_exit = True
-        thread.join(timeout=5.0)
-
-
-def _screenshot(page: Any, name: str) -> Path:
-    ARTIFACTS.mkdir(parents=True, exist_ok=True)
-    path = ARTIFACTS / name
-    page.screenshot(path=str(path), full_page=True)
-    return path
-
-
-def test_page_shows_two_borders_and_removes_one(served: tuple[str, Path]) -> None:
-    _chromium_or_skip()
-    from playwright.sync_api import expect, sync_playwright
-
-    url, borders_path = served
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
+        b = p.chromium.launch(executable_path=str(CHROMIUM), args=CHROMIUM_ARGS)
         try:
-            page = browser.new_page(viewport=PHONE, device_scale_factor=2, has_touch=True)
-            page.set_default_timeout(TIMEOUT_MS)
-            errors: list[str] = []
-            page.on("pageerror", lambda exc: errors.append(str(exc)))
-            page.on("requestfailed", lambda req: errors.append(f"{req.url} {req.failure}"))
-            page.goto(url)
-            expect(page.locator("#areas path.area")).to_have_count(2, timeout=TIMEOUT_MS)
-            expect(page.locator("#lines path.line")).to_have_count(2)
-            expect(page.locator("#list li.item")).to_have_count(2)
-            expect(page.locator("#count")).to_have_text("(2)")
-            expect(page.locator("#status")).to_contain_text("Live")
-            assert page.locator("#map-image").get_attribute("href", timeout=TIMEOUT_MS)
-            shot = _screenshot(page, "page-two-borders.png")
-            if os.environ.get("VBORDERS_UPDATE_DOCS") == "1":
-                # Only on request: a test run must not change tracked files.
-                shutil.copyfile(shot, REPO_ROOT / "docs" / "web-page.png")
-
-            # Tapping a border shows what it is.
-            page.locator("#labels circle[data-id='7be04c15']").tap()
-            expect(page.locator("#info")).to_contain_text("Dividing line")
-            expect(page.locator("#info")).to_contain_text("m²")
-            _screenshot(page, "page-border-tapped.png")
-
-            page.get_by_role("button", name="Remove border a1f3c2d9").click()
-            expect(page.locator("#list li.item")).to_have_count(1, timeout=TIMEOUT_MS)
-            expect(page.locator("#areas path.area")).to_have_count(1)
-            expect(page.locator("#toast")).to_contain_text("Removed border a1f3c2d9")
-            assert [b.id for b in load_borders(borders_path)] == ["7be04c15"]
-            assert output_paths(borders_path)["keepout"].is_file()
-            _screenshot(page, "page-one-border.png")
-
-            # The robot's view: the posterior picture replaces the prior one.
-            prior_href = page.locator("#map-image").get_attribute("href")
-            page.get_by_role("button", name="Robot's view").click()
-            expect(page.locator("#map-image")).not_to_have_attribute("href", prior_href or "")
-            _screenshot(page, "page-robots-view.png")
-            page.get_by_role("button", name="Map", exact=True).click()
-            expect(page.locator("#map-image")).to_have_attribute("href", prior_href or "")
-
-            # A change made elsewhere (here: both borders saved again, as the CLI would)
-            # shows up within the poll interval.
-            save_borders(borders_path, _house_borders(), prior=load_map(HOUSE))
-            expect(page.locator("#list li.item")).to_have_count(2, timeout=FOLLOW_MS + 500)
-
-            # Undo removes the border taught last.
-            page.get_by_role("button", name="Undo last border").click()
-            expect(page.locator("#list li.item")).to_have_count(1)
-            expect(page.locator("#list li.item")).to_have_attribute("data-id", "a1f3c2d9")
-            assert [b.id for b in load_borders(borders_path)] == ["a1f3c2d9"]
-
-            # And a file emptied elsewhere leaves an empty, explained list.
-            save_borders(borders_path, [], prior=load_map(HOUSE))
-            expect(page.locator("#list li.item")).to_have_count(0, timeout=FOLLOW_MS + 500)
-            expect(page.locator("#empty")).to_be_visible()
-            expect(page.locator("#undo")).to_be_disabled()
-            # Chromium logs each 304 answer to the page's uncached poll as ERR_ABORTED; the
-            # page gets the 304 itself. Every other failure is a defect.
-            polls_304 = [e for e in errors if e.endswith("/api/borders net::ERR_ABORTED")]
-            assert [e for e in errors if e not in polls_304] == []
+            yield b
         finally:
-            browser.close()
+            b.close()
+
+
+def phone_page(b: Browser, url: str, errors: list[str]) -> Page:
+    page = b.new_page(viewport=PHONE, device_scale_factor=2, has_touch=True)
+    page.set_default_timeout(TIMEOUT_MS)
+    page.on("pageerror", lambda exc: errors.append(str(exc)))
+    page.goto(url)
+    return page
+
+
+def store_ids(borders: Path) -> list[str]:
+    return [b.id for b in read_store(store_path_for(borders)).borders]
+
+
+def test_page_shows_borders_and_deletes_with_confirmation_undo_redo(tmp_path: Path) -> None:
+    from playwright.sync_api import expect
+
+    with serve(tmp_path, house_borders()) as srv, browser() as b:
+        errors: list[str] = []
+        page = phone_page(b, srv.url, errors)
+        expect(page.locator("#areas path.area")).to_have_count(2)
+        expect(page.locator("#list li.item")).to_have_count(2)
+        expect(page.locator("#count")).to_have_text("(2)")
+        expect(page.locator("#status")).to_contain_text("Live")
+        screenshot(page, "page-two-borders.png", "web-page.png")
+
+        page.locator("#labels circle[data-id='7be04c15']").tap()
+        expect(page.locator("#info")).to_contain_text("Dividing line")
+        expect(page.locator("#edit-card")).to_be_visible()
+
+        # Delete asks first: Cancel keeps the border.
+        page.get_by_role("button", name="Delete border a1f3c2d9").click()
+        dialog = page.locator("#confirm")
+        expect(dialog).to_be_visible()
+        expect(dialog).to_contain_text("a1f3c2d9")
+        screenshot(page, "page-confirm-delete.png", "web-confirm-delete.png")
+        dialog.get_by_role("button", name="Cancel").click()
+        expect(dialog).to_be_hidden()
+        assert store_ids(srv.borders) == ["a1f3c2d9", "7be04c15"]
+        page.get_by_role("button", name="Delete border a1f3c2d9").click()
+        dialog.get_by_role("button", name="Delete").click()
+        expect(page.locator("#list li.item")).to_have_count(1)
+        expect(page.locator("#toast")).to_contain_text("Deleted border a1f3c2d9")
+        assert store_ids(srv.borders) == ["7be04c15"]
+
+        # Undo brings the removed border back at its place; redo removes it again.
+        page.get_by_role("button", name="Undo", exact=True).click()
+        expect(page.locator("#list li.item")).to_have_count(2)
+        expect(page.locator("#list li.item").first).to_have_attribute("data-id", "a1f3c2d9")
+        assert store_ids(srv.borders) == ["a1f3c2d9", "7be04c15"]
+        page.get_by_role("button", name="Redo", exact=True).click()
+        expect(page.locator("#list li.item")).to_have_count(1)
+        assert store_ids(srv.borders) == ["7be04c15"]
+
+        # The robot's view: the posterior picture replaces the prior one.
+        prior_href = page.locator("#map-image").get_attribute("href") or ""
+        page.get_by_role("button", name="Robot's view").click()
+        expect(page.locator("#map-image")).not_to_have_attribute("href", prior_href)
+        page.get_by_role("button", name="Map", exact=True).click()
+
+        # A change made elsewhere (the file edited outside: imported) shows up.
+        save_borders(srv.borders, house_borders(), prior=load_map(HOUSE))
+        expect(page.locator("#list li.item")).to_have_count(2, timeout=FOLLOW_MS + 500)
+        assert errors == []
+
+
+def _teach_cli(
+    tmp_path: Path,
+    name: str,
+    *,
+    points: list[list[float]],
+    keep_off: list[float],
+    closed: bool,
+    borders: Path | None = None,
+) -> np.ndarray:
+    """The keep-out mask cells ``vborders teach`` makes of the same points."""
+    path = np.array(points + (points[:1] if closed else []), dtype=np.float64)
+    csv = tmp_path / f"{name}.csv"
+    save_path_csv(csv, np.column_stack([np.arange(len(path)), path, np.zeros(len(path))]))
+    out = tmp_path / f"{name}-cli"
+    extra = ["--borders", str(borders)] if borders is not None else []
+    args = [
+        "teach",
+        "--map",
+        str(HOUSE),
+        "--path",
+        str(csv),
+        "--keep-off",
+        str(keep_off[0]),
+        str(keep_off[1]),
+        "--out",
+        str(out),
+        *extra,
+    ]
+    assert main(args) == 0
+    return load_map(out / "keepout.yaml").cells
+
+
+def test_draw_an_area_and_a_line_with_preview_warning_and_save(tmp_path: Path) -> None:
+    from playwright.sync_api import expect
+
+    with serve(tmp_path, []) as srv, browser() as b:
+        errors: list[str] = []
+        page = phone_page(b, srv.url, errors)
+        expect(page.locator("#empty")).to_be_visible()
+        page.locator("#map").scroll_into_view_if_needed()
+
+        # A closed area by four taps, then a tap inside it.
+        page.get_by_role("button", name="Draw area").click()
+        for x, y in [(-8.2, -2.8), (-5.5, -2.8), (-5.5, -5.25), (-8.2, -5.25)]:
+            tap_map(page, x, y)
+        expect(page.locator("#sketch circle.sketch-point")).to_have_count(4)
+        page.get_by_role("button", name="Done").click()
+        expect(page.locator("#draw-hint")).to_contain_text("side the robot must keep off")
+        tap_map(page, -7.0, -4.0)
+        expect(page.locator("#preview-facts")).to_contain_text("Keeps off")
+        expect(page.locator("#preview path.preview-area")).to_have_count(1)
+        expect(page.locator("#preview-warning")).to_be_hidden()
+        page.get_by_label("Name").first.fill("Dining table")
+        page.get_by_role("button", name="Save border").click()
+        expect(page.locator("#list li.item")).to_have_count(1)
+        expect(page.locator("#list .name")).to_have_text("Dining table")
+
+        snap = read_store(store_path_for(srv.borders))
+        (area,) = snap.borders
+        assert (area.kind.value, area.name) == ("polygon", "Dining table")
+        web_cells = load_map(srv.store.paths()["keepout"]).cells
+        cli_cells = _teach_cli(
+            tmp_path, "area", points=area.points.tolist(), keep_off=list(area.keep_off), closed=True
+        )
+        assert np.array_equal(web_cells, cli_cells)
+        assert np.count_nonzero(web_cells) > 0
+
+        # A dividing line by taps; the first side picked takes most of the house: warning.
+        page.get_by_role("button", name="Draw line").click()
+        tap_map(page, -1.875, 2.875)
+        tap_map(page, 4.275, 2.875)
+        page.get_by_role("button", name="Done").click()
+        tap_map(page, 1.0, 1.0)
+        warning = page.locator("#preview-warning")
+        expect(warning).to_be_visible()
+        expect(warning).to_contain_text("of the map's free space")
+        screenshot(page, "page-draw-warning.png", "web-draw-warning.png")
+        tap_map(page, 1.0, 4.5)  # the other side: the top room, no warning
+        expect(warning).to_be_hidden()
+        expect(page.locator("#preview-facts")).to_contain_text("11\u00a0%")
+        page.get_by_role("button", name="Save border").click()
+        expect(page.locator("#list li.item")).to_have_count(2)
+
+        snap = read_store(store_path_for(srv.borders))
+        line = snap.borders[1]
+        assert line.kind.value == "separating" and line.keep_off[1] > 4.0
+        first = tmp_path / "first.geojson"
+        save_borders(first, [area], prior=load_map(HOUSE))
+        cli_cells = _teach_cli(
+            tmp_path,
+            "line",
+            points=line.points.tolist(),
+            keep_off=list(line.keep_off),
+            closed=False,
+            borders=first,
+        )
+        assert np.array_equal(load_map(srv.store.paths()["keepout"]).cells, cli_cells)
+        screenshot(page, "page-drawn.png", "web-drawn.png")
+        assert errors == []
+
+
+def test_a_line_by_a_drag_and_a_keep_off_point_on_it_is_refused(tmp_path: Path) -> None:
+    from playwright.sync_api import expect
+
+    with serve(tmp_path, []) as srv, browser() as b:
+        errors: list[str] = []
+        page = phone_page(b, srv.url, errors)
+        page.locator("#map").scroll_into_view_if_needed()
+        page.get_by_role("button", name="Draw line").click()
+        from tests.web.browser import screen_xy
+
+        x0, y0 = screen_xy(page, -1.875, 2.875)
+        x1, y1 = screen_xy(page, 4.275, 2.875)
+        page.mouse.move(x0, y0)
+        page.mouse.down()
+        for i in range(1, 21):
+            page.mouse.move(x0 + (x1 - x0) * i / 20, y0 + (y1 - y0) * i / 20)
+        page.mouse.up()
+        expect(page.locator("#draw-hint")).to_contain_text("side the robot must keep off")
+        assert page.locator("#sketch circle.sketch-point").count() >= 3
+        tap_map(page, 1.0, 2.875)  # on the line itself
+        expect(page.locator("#preview-error")).to_contain_text("on the border itself")
+        expect(page.locator("#save-border")).to_be_disabled()
+        tap_map(page, 1.0, 4.5)
+        expect(page.locator("#save-border")).to_be_enabled()
+        page.get_by_role("button", name="Save border").click()
+        expect(page.locator("#list li.item")).to_have_count(1)
+        assert len(read_store(store_path_for(srv.borders)).borders) == 1
+        assert errors == []
+
+
+def test_rename_and_move_a_point(tmp_path: Path) -> None:
+    from playwright.sync_api import expect
+
+    with serve(tmp_path, house_borders()) as srv, browser() as b:
+        errors: list[str] = []
+        page = phone_page(b, srv.url, errors)
+        page.get_by_role("button", name="Edit border a1f3c2d9").click()
+        page.locator("#edit-name").fill("Dining table")
+        page.locator("#edit-note").fill("chairs stick out")
+        page.get_by_role("button", name="Save name").click()
+        expect(page.locator("#list .name").first).to_have_text("Dining table")
+        expect(page.locator("#list .hint").first).to_have_text("chairs stick out")
+        snap = read_store(store_path_for(srv.borders))
+        assert (snap.borders[0].name, snap.borders[0].note) == ("Dining table", "chairs stick out")
+        screenshot(page, "page-edit.png", "web-edit.png")
+
+        page.get_by_role("button", name="Move points").click()
+        handles = page.locator("#handles circle.handle")
+        expect(handles).to_have_count(4)
+        page.locator("#map").scroll_into_view_if_needed()
+        box = handles.nth(1).bounding_box()
+        assert box is not None
+        cx, cy = box["x"] + box["width"] / 2, box["y"] + box["height"] / 2
+        page.mouse.move(cx, cy)
+        page.mouse.down()
+        page.mouse.move(cx + 10, cy - 10, steps=4)
+        page.mouse.up()
+        expect(page.locator("#toast")).to_contain_text("Moved a point")
+        moved = read_store(store_path_for(srv.borders)).borders[0]
+        assert moved.points[1][0] > -5.475 + 0.05  # dragged right (east) by ~0.3 m
+        assert moved.points[1][1] > -2.775 + 0.05  # and up (north)
+        assert np.array_equal(moved.points[0], [-8.225, -2.775])
+        assert errors == []
+
+
+def test_a_stale_edit_from_a_second_page_gets_the_conflict_message(tmp_path: Path) -> None:
+    from playwright.sync_api import expect
+
+    slow = WebConfig(poll_interval_s=60.0)  # the second page does not see the change by polling
+    with serve(tmp_path, house_borders(), slow) as srv, browser() as b:
+        errors: list[str] = []
+        first = phone_page(b, srv.url, errors)
+        second = phone_page(b, srv.url, errors)
+        expect(second.locator("#list li.item")).to_have_count(2)
+        first.get_by_role("button", name="Edit border a1f3c2d9").click()
+        first.locator("#edit-name").fill("Table")
+        first.get_by_role("button", name="Save name").click()
+        expect(first.locator("#list .name").first).to_have_text("Table")
+
+        second.get_by_role("button", name="Edit border a1f3c2d9").click()
+        second.locator("#edit-name").fill("Kitchen")
+        second.get_by_role("button", name="Save name").click()
+        expect(second.locator("#banner")).to_contain_text("changed the borders meanwhile")
+        screenshot(second, "page-conflict.png", "web-conflict.png")
+        snap = read_store(store_path_for(srv.borders))
+        assert snap.borders[0].name == "Table"  # not overwritten
+        # ... and the second page now shows the latest version.
+        expect(second.locator("#list .name").first).to_have_text("Table")
+        assert errors == []
+
+
+def _update(state: TeachingState, x: float) -> LiveUpdate:
+    path = np.array([[x - 1.0, 0.0], [x - 0.5, 0.0], [x, 0.0]])
+    return LiveUpdate(
+        stamp_s=x,
+        state=state,
+        led=STATE_LED[state],
+        pose=Pose2D(x, 0.0, 0.0),
+        path=path,
+        last_spot=(x + 1.0, 0.0),
+        recording=path if state is TeachingState.RECORD else np.empty((0, 2)),
+        borders=0,
+    )
+
+
+def test_live_view_shows_a_state_change_within_half_a_second(tmp_path: Path) -> None:
+    from playwright.sync_api import expect
+
+    with serve(tmp_path, house_borders(), live=True) as srv, browser() as b:
+        assert srv.hub is not None
+        errors: list[str] = []
+        page = phone_page(b, srv.url, errors)
+        expect(page.locator("#live")).to_be_visible()
+        srv.hub.publish(_update(TeachingState.START, 0.0))
+        frame = np.full((480, 640, 3), 128, dtype=np.uint8)
+        view = CameraView(0.0, frame, kinect_camera_info(), CameraMount(), Pose2D(0.0, 3.5, 0.0))
+        srv.hub.publish_camera(view)
+        expect(page.locator("#live-state")).to_have_attribute("data-state", "start")
+        expect(page.locator("#eyes")).to_be_visible()
+        for state, x in [(TeachingState.RECORD, 0.5), (TeachingState.KEEP_OFF, 1.0)]:
+            started = time.monotonic()
+            srv.hub.publish(_update(state, x))
+            expect(page.locator("#live-state")).to_have_attribute(
+                "data-state", state.value, timeout=LIVE_MS
+            )
+            assert time.monotonic() - started < LIVE_MS / 1000 + 0.1
+        expect(page.locator("#live-state-text")).to_contain_text("LED red")
+        expect(page.locator("#robot polygon.robot-pose")).to_have_count(1)
+        expect(page.locator("#robot circle.robot-spot")).to_have_count(1)
+        width = page.locator("#eyes").evaluate("img => img.naturalWidth")
+        assert width == 640
+        screenshot(page, "page-live.png", "web-live.png")
+        assert errors == []
