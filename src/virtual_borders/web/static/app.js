@@ -503,10 +503,10 @@ async function poll() {
     if (resp.status === 200 && fresh && !state.drag) accept(resp.headers.get("ETag"), await resp.json());
     else if (resp.status !== 304 && resp.status !== 200) throw new Error(await errorText(resp));
     setStatus("Live · " + new Date().toLocaleTimeString("en-GB"), true);
-    $("banner").hidden = true;
+    if (state.bannerKind === "offline") $("banner").hidden = true;
   } catch (e) {
     setStatus("Offline · retrying", false);
-    banner("Cannot read the borders: " + e.message);
+    banner("Cannot read the borders: " + e.message, "offline");
   }
   clearTimeout(state.timer); /* one chain of polls, however many were started */
   state.timer = setTimeout(poll, (state.map ? state.map.poll_interval_s : 1) * 1000);
@@ -528,6 +528,7 @@ const CONFLICT = "Someone else changed the borders meanwhile, so your change was
 
 async function edit(method, path, body, doneText) {
   if (state.busy) return false;
+  clearMessage();
   state.busy = true;
   render();
   let ok = false;
@@ -682,10 +683,15 @@ function toast(text) {
   toastTimer = setTimeout(() => { t.hidden = true; }, 5000);
 }
 
-function banner(text) {
+function banner(text, kind) {
   const b = $("banner");
   b.textContent = text;
   b.hidden = false;
+  state.bannerKind = kind || "message";
+}
+
+function clearMessage() {
+  if (state.bannerKind === "message") $("banner").hidden = true;
 }
 
 function showAuth(show) { $("auth").hidden = !show; }
@@ -779,7 +785,7 @@ async function start() {
     if (m.live) { $("live").hidden = false; followLive(); }
   } catch (e) {
     setStatus("Offline", false);
-    banner("Cannot open the map: " + e.message);
+    banner("Cannot open the map: " + e.message, "offline");
   }
 }
 
