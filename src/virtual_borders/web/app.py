@@ -337,7 +337,7 @@ def create_app(
         return JSONResponse(body, status_code=201, headers={"ETag": after.etag, **_NO_STORE})
 
     async def patch_border(request: Request) -> Response:
-        border_id = request.path_params["border_id"]
+        border_id = _border_id(request)
         if_match = _if_match(request)
         body = await _json_body(request)
         if not isinstance(body, dict):
@@ -351,7 +351,7 @@ def create_app(
         return _edit_response("changed", {"id": changed.id, "name": changed.name}, after)
 
     def delete_border(request: Request) -> Response:
-        border_id = request.path_params["border_id"]
+        border_id = _border_id(request)
         removed, snap = store.remove(border_id, _if_match(request))
         return _edit_response("removed", {"id": removed.id, "name": removed.name}, snap)
 
@@ -374,6 +374,8 @@ def create_app(
         Route("/api/preview", preview_border, methods=["POST"]),
         Route("/api/borders", list_borders, methods=["GET"]),
         Route("/api/borders", create_border, methods=["POST"]),
+        Route("/api/borders", delete_border, methods=["DELETE"]),
+        Route("/api/borders", patch_border, methods=["PATCH"]),
         Route("/api/borders/undo", undo, methods=["POST"]),
         Route("/api/borders/redo", redo, methods=["POST"]),
         # ``:path`` so that an id holding an encoded "/" still reaches the handler
@@ -385,6 +387,31 @@ def create_app(
     app = Starlette(routes=routes, exception_handlers=_EXCEPTION_HANDLERS)
     app.add_middleware(GuardMiddleware, config=cfg)
     return app
+
+
+_BORDER_PREFIX = "/api/borders/"
+
+
+def _border_id(request: Request) -> str:
+    """The border id of ``/api/borders?id=ID`` or ``/api/borders/{ID}``.
+
+    The path form is percent-decoded exactly once from the raw path (an id may hold ``%``,
+    ``?``, ``#`` or non-ASCII letters, which the page encodes with ``encodeURIComponent``).
+    The query form also reaches ids that no URL path can carry: ``.`` and ``..`` are dot
+    segments, which browsers and HTTP clients remove before sending; the page uses it.
+    """
+    if "border_id" not in request.path_params:
+        query_id = request.query_params.get("id")
+        if not query_id:
+            raise HTTPException(400, "name the border: /api/borders?id=ID")
+        return query_id
+    raw: object = request.scope.get("raw_path")
+    if isinstance(raw, bytes):
+        text = raw.decode("latin-1")
+        if text.startswith(_BORDER_PREFIX):
+            return urllib.parse.unquote(text[len(_BORDER_PREFIX) :], errors="strict")
+    border_id: str = request.path_params["border_id"]
+    return border_id
 
 
 def _shown(path: Path, base: Path) -> str:

@@ -290,7 +290,7 @@ async function finishDrag() {
   if (!d || !f || !d.moved) { drawHandles(); return; }
   const points = featurePoints(f);
   points[d.index] = toMetres(d.at[0], d.at[1]);
-  await edit("PATCH", "/api/borders/" + encodeURIComponent(f.properties.id), { points },
+  await edit("PATCH", borderUrl(f.properties.id), { points },
     () => "Moved a point of " + nameOf(f));
 }
 
@@ -523,6 +523,9 @@ async function refreshPosterior() {
 function showImage(url) { $("map-image").setAttribute("href", url); }
 
 /* ---- changes ------------------------------------------------------------------------- */
+/* The query form reaches every id, even "." and "..", which a URL path cannot carry. */
+function borderUrl(id) { return "/api/borders?id=" + encodeURIComponent(id); }
+
 const CONFLICT = "Someone else changed the borders meanwhile, so your change was not saved. " +
   "The page now shows the latest borders: check them and try again.";
 
@@ -571,14 +574,14 @@ async function deleteBorder(id) {
     dialog.showModal();
   });
   if (answer !== "ok") return;
-  await edit("DELETE", "/api/borders/" + encodeURIComponent(id), null, () => "Deleted border " + nameOf(f));
+  await edit("DELETE", borderUrl(id), null, () => "Deleted border " + nameOf(f));
 }
 
 function saveName() {
   const f = selectedFeature();
   if (!f) return;
   const body = { name: $("edit-name").value.trim(), note: $("edit-note").value.trim() };
-  edit("PATCH", "/api/borders/" + encodeURIComponent(f.properties.id), body,
+  edit("PATCH", borderUrl(f.properties.id), body,
     () => "Saved the name " + (body.name || f.properties.id));
 }
 
