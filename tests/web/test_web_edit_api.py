@@ -26,7 +26,8 @@ SQUARE = [[4.0, 1.0], [5.0, 1.0], [5.0, 2.0], [4.0, 2.0]]
 
 
 def _etag(client: TestClient) -> str:
-    return client.get("/api/borders").headers["etag"]
+    etag: str = client.get("/api/borders").headers["etag"]
+    return etag
 
 
 def test_preview_gives_area_share_outline_and_no_warning_for_a_small_area(

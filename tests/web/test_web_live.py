@@ -123,6 +123,7 @@ def test_the_observer_publishes_state_pose_path_recording_and_frames() -> None:
         states.append(update.state)
     assert states[:3] == [TeachingState.START] * 3
     assert states[-1] is TeachingState.RECORD
+    assert update is not None
     assert update.led == STATE_LED[TeachingState.RECORD]
     assert update.pose == Pose2D(1.0 + 0.6 * 0.9, 5.0, 0.0)
     assert len(update.recording) == 7  # the frames after the button, one pose each

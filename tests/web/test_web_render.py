@@ -42,7 +42,8 @@ def test_outline_of_a_ring_has_the_exact_area_and_a_hole() -> None:
     grid = OccupancyGrid(np.zeros((20, 20), dtype=np.int8), 0.5)
     outline = mask_outline(grid, mask)
     assert outline is not None and outline["type"] == "Polygon"
-    assert len(outline["coordinates"]) == 2  # outer ring and the hole
+    rings = outline["coordinates"]
+    assert isinstance(rings, list) and len(rings) == 2  # outer ring and the hole
     assert shape(outline).area == pytest.approx(108 * 0.25)
 
 
