@@ -23,6 +23,7 @@ import pytest
 
 from tests.paths import REPO_ROOT, SHARED_MAPS
 from virtual_borders.borders import Border, BorderKind, save_borders
+from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.maps.io import load_map
 from virtual_borders.web import LiveHub, WebConfig, WebStore, create_app
 
@@ -88,11 +89,13 @@ def serve(
     borders: list[Border],
     config: WebConfig | None = None,
     live: bool = False,
+    prior: OccupancyGrid | None = None,
 ) -> Iterator[Served]:
-    """A uvicorn server in a thread over a store holding ``borders``."""
+    """A uvicorn server in a thread over a store holding ``borders`` (on the small house, or
+    on ``prior``)."""
     import uvicorn
 
-    prior = load_map(HOUSE)
+    prior = prior if prior is not None else load_map(HOUSE)
     path = tmp_path / "house.borders.geojson"
     if borders:
         save_borders(path, borders, prior=prior)

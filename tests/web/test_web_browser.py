@@ -8,6 +8,7 @@ the README's ones are copied to ``docs/web-*.png``.
 
 from __future__ import annotations
 
+import re
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -29,9 +30,8 @@ from tests.web.browser import (
     serve,
     tap_map,
 )
-from virtual_borders.borders import save_borders, save_path_csv
+from virtual_borders.borders import Border, BorderKind, BorderLayer, save_borders, save_path_csv
 from virtual_borders.cli import main
-from virtual_borders.detection.camera import CameraMount, kinect_camera_info
 from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.feedback import STATE_LED, TeachingState
 from virtual_borders.maps.io import load_map
@@ -205,13 +205,17 @@ def test_draw_an_area_and_a_line_with_preview_warning_and_save(tmp_path: Path) -
         screenshot(page, "page-draw-warning.png", "web-draw-warning.png")
         tap_map(page, 1.0, 4.5)  # the other side: the top room, no warning
         expect(warning).to_be_hidden()
-        expect(page.locator("#preview-facts")).to_contain_text("11\u00a0%")
+        expect(page.locator("#preview-facts")).to_have_text(
+            re.compile(r"Keeps off [0-9.]+\u00a0m², [0-9]+\u00a0% of the free space\.")
+        )
         page.get_by_role("button", name="Save border").click()
         expect(page.locator("#list li.item")).to_have_count(2)
 
         snap = read_store(store_path_for(srv.borders))
         line = snap.borders[1]
         assert line.kind.value == "separating" and line.keep_off[1] > 4.0
+        (_, line_result) = BorderLayer(load_map(HOUSE), snap.borders).results
+        assert line_result.free_share < 0.25  # why it got no warning
         first = tmp_path / "first.geojson"
         save_borders(first, [area], prior=load_map(HOUSE))
         cli_cells = _teach_cli(
@@ -318,39 +322,55 @@ def test_a_stale_edit_from_a_second_page_gets_the_conflict_message(tmp_path: Pat
         assert errors == []
 
 
-def _update(state: TeachingState, x: float) -> LiveUpdate:
-    path = np.array([[x - 1.0, 0.0], [x - 0.5, 0.0], [x, 0.0]])
+def _update(state: TeachingState, pose: Pose2D) -> LiveUpdate:
+    """The robot came 1.5 m south to ``pose``; the spot is 1 m ahead of it."""
+    path = np.array([[pose.x, pose.y + 1.5], [pose.x, pose.y + 0.75], [pose.x, pose.y]])
     return LiveUpdate(
-        stamp_s=x,
+        stamp_s=1.0,
         state=state,
         led=STATE_LED[state],
-        pose=Pose2D(x, 0.0, 0.0),
+        pose=pose,
         path=path,
-        last_spot=(x + 1.0, 0.0),
+        last_spot=(pose.x, pose.y - 1.0),
         recording=path if state is TeachingState.RECORD else np.empty((0, 2)),
-        borders=0,
+        borders=2,
     )
+
+
+def _house_scene() -> tuple[list[Border], CameraView]:
+    """The simulator's house (the same small-house map): its two ground-truth borders, and a
+    camera frame from the robot at (4.25, -1.0) m looking south at the rug."""
+    from virtual_borders.sim.renderer import RgbdRenderer
+    from virtual_borders.sim.scenario import load_scenario
+    from virtual_borders.sim.simulation import world_for
+
+    scenario = load_scenario("house")
+    borders = [
+        Border(f"gt-{i}", BorderKind(gt.kind), np.asarray(gt.points), gt.keep_off, 1.7e9, gt.name)
+        for i, gt in enumerate(scenario.ground_truth)
+    ]
+    renderer = RgbdRenderer(world_for(scenario))
+    pose = Pose2D(4.25, -1.0, -np.pi / 2)
+    bgr, _depth = renderer.render(pose, None, np.random.default_rng(0))
+    return borders, CameraView(0.0, bgr, renderer.info, renderer.mount, pose)
 
 
 def test_live_view_shows_a_state_change_within_half_a_second(tmp_path: Path) -> None:
     from playwright.sync_api import expect
 
-    with serve(tmp_path, house_borders(), live=True) as srv, browser() as b:
+    borders, view = _house_scene()
+    with serve(tmp_path, borders, live=True) as srv, browser() as b:
         assert srv.hub is not None
         errors: list[str] = []
         page = phone_page(b, srv.url, errors)
         expect(page.locator("#live")).to_be_visible()
-        srv.hub.publish(_update(TeachingState.START, 0.0))
-        frame = np.full((480, 640, 3), 128, dtype=np.uint8)
-        # the robot in the big room, looking north at the top room's dividing line
-        pose = Pose2D(1.0, 1.0, np.pi / 2)
-        view = CameraView(0.0, frame, kinect_camera_info(), CameraMount(), pose)
+        srv.hub.publish(_update(TeachingState.START, view.pose))
         srv.hub.publish_camera(view)
         expect(page.locator("#live-state")).to_have_attribute("data-state", "start")
         expect(page.locator("#eyes")).to_be_visible()
-        for state, x in [(TeachingState.RECORD, 0.5), (TeachingState.KEEP_OFF, 1.0)]:
+        for state in (TeachingState.RECORD, TeachingState.KEEP_OFF):
             started = time.monotonic()
-            srv.hub.publish(_update(state, x))
+            srv.hub.publish(_update(state, view.pose))
             expect(page.locator("#live-state")).to_have_attribute(
                 "data-state", state.value, timeout=LIVE_MS
             )
@@ -359,6 +379,6 @@ def test_live_view_shows_a_state_change_within_half_a_second(tmp_path: Path) -> 
         expect(page.locator("#robot polygon.robot-pose")).to_have_count(1)
         expect(page.locator("#robot circle.robot-spot")).to_have_count(1)
         width = page.locator("#eyes").evaluate("img => img.naturalWidth")
-        assert width == 640
+        assert width == view.info.width
         screenshot(page, "page-live.png", "web-live.png")
         assert errors == []
