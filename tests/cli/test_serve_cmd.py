@@ -33,7 +33,17 @@ def test_help_names_the_command_and_the_files(capsys: pytest.CaptureFixture[str]
         main(["serve", "--help"])
     assert stop.value.code == 0
     out = capsys.readouterr().out
-    for words in ("--map", "--borders", "--token", "--public-read", "127.0.0.1", ".keepout.yaml"):
+    for words in (
+        "--map",
+        "--borders",
+        "--token",
+        "--public-read",
+        "127.0.0.1",
+        "keepout.yaml",
+        "--sim",
+        "--out",
+        "undo and redo",
+    ):
         assert words in out
 
 
@@ -122,3 +132,25 @@ def test_bad_map_and_corrupt_borders_fail_before_serving(
     assert main(["serve", "--map", str(DEPOT), "--borders", str(missing_dir)]) == 2
     assert "existing folder" in capsys.readouterr().err
     assert served == []
+
+
+def test_sim_serves_the_scenario_map_with_the_live_view(
+    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    borders = tmp_path / "carpet.borders.geojson"
+    assert (
+        main(["serve", "--sim", "carpet", "--borders", str(borders), "--out", str(tmp_path / "o")])
+        == 0
+    )
+    client = TestClient(served[0]["app"], base_url=LOCAL)
+    body = client.get("/api/map").json()
+    assert (body["name"], body["live"], body["width"]) == ("carpet", True, 204)
+    assert body["files"]["keepout"] == "o/keepout.yaml"
+    assert (tmp_path / "o" / "keepout.yaml").is_file()
+
+
+def test_without_map_or_sim_it_says_what_to_give(
+    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["serve", "--borders", str(tmp_path / "b.geojson")]) == 2
+    assert "give --map" in capsys.readouterr().err

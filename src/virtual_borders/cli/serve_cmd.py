@@ -167,7 +167,6 @@ def serve(args: argparse.Namespace) -> int:
         stop.set()
         if feeder is not None:
             feeder.join(timeout=5.0)
-        store.close()
     return 0
 
 
