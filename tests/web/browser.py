@@ -148,7 +148,10 @@ def screen_xy(page: Page, x_m: float, y_m: float) -> tuple[float, float]:
     return float(xy[0]), float(xy[1])
 
 
-def tap_map(page: Page, x_m: float, y_m: float) -> None:
-    """Click the map at (x, y) metres."""
+def tap_map(page: Page, x_m: float, y_m: float, *, touch: bool = False) -> None:
+    """Click (or, with ``touch``, tap with a finger) the map at (x, y) metres."""
     sx, sy = screen_xy(page, x_m, y_m)
-    page.mouse.click(sx, sy)
+    if touch:
+        page.touchscreen.tap(sx, sy)
+    else:
+        page.mouse.click(sx, sy)

@@ -85,6 +85,18 @@ def test_page_shows_borders_and_deletes_with_confirmation_undo_redo(tmp_path: Pa
         expect(page.locator("#count")).to_have_text("(2)")
         expect(page.locator("#status")).to_contain_text("Live")
         screenshot(page, "page-two-borders.png", "web-page.png")
+        # Keyboard and screen-reader basics: controls are buttons with names, fields have labels.
+        unnamed = page.evaluate(
+            """() => [...document.querySelectorAll('button')]
+                .filter((b) => !(b.getAttribute('aria-label') || b.textContent.trim()))
+                .length"""
+        )
+        unlabelled = page.evaluate(
+            """() => [...document.querySelectorAll('input:not([hidden]), textarea')]
+                .filter((i) => i.labels.length === 0).map((i) => i.id)"""
+        )
+        assert (unnamed, unlabelled) == (0, [])
+        assert page.locator("[onclick], div[role=button], span[role=button]").count() == 0
 
         page.locator("#labels circle[data-id='7be04c15']").tap()
         expect(page.locator("#info")).to_contain_text("Dividing line")
@@ -167,10 +179,10 @@ def test_draw_an_area_and_a_line_with_preview_warning_and_save(tmp_path: Path) -
         expect(page.locator("#empty")).to_be_visible()
         page.locator("#map").scroll_into_view_if_needed()
 
-        # A closed area by four taps, then a tap inside it.
+        # A closed area by four finger taps, then a tap inside it.
         page.get_by_role("button", name="Draw area").click()
         for x, y in [(-8.2, -2.8), (-5.5, -2.8), (-5.5, -5.25), (-8.2, -5.25)]:
-            tap_map(page, x, y)
+            tap_map(page, x, y, touch=True)
         expect(page.locator("#sketch circle.sketch-point")).to_have_count(4)
         page.get_by_role("button", name="Done").click()
         expect(page.locator("#draw-hint")).to_contain_text("side the robot must keep off")
