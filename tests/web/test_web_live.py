@@ -219,3 +219,22 @@ def test_the_simulator_drives_the_live_feed_into_record() -> None:
         runner.join(timeout=30.0)
     assert TeachingState.RECORD in seen
     assert hub.latest_camera()[1] is not None
+
+
+def test_a_node_that_runs_the_session_itself_feeds_the_hub_without_a_robot() -> None:
+    hub = LiveHub()
+    observer = TeachingObserver(None, hub)
+    session = TeachingSession(_room(), FeedbackTee(observer))
+    observer.attach(session)
+    robot = _FakeRobot()
+    for _ in range(4):
+        frame = robot.sense()
+        assert frame is not None
+        observer.frame_seen(frame)
+        session.process_frame(frame)
+        observer.frame_processed()
+        robot.drive(VelocityCommand(0.0, 0.0))
+    update = hub.latest()[1]
+    assert update is not None and update.pose == Pose2D(1.0 + 0.6 * 0.3, 5.0, 0.0)
+    assert hub.latest_camera()[0] == 4
+    assert observer.sense() is None and observer.button_events() == ()

@@ -181,10 +181,12 @@ class TeachingObserver:
 
     Build it around the robot, give it to the session's feedback (with a
     :class:`~virtual_borders.teaching.FeedbackTee`), then :meth:`attach` the session and pass
-    the observer to :func:`~virtual_borders.teaching.run_teaching` as the robot.
+    the observer to :func:`~virtual_borders.teaching.run_teaching` as the robot. A caller that
+    drives the session itself (the ROS node) builds it with ``robot=None`` and calls
+    :meth:`frame_seen` and :meth:`frame_processed` around ``session.process_frame``.
     """
 
-    def __init__(self, robot: Robot, hub: LiveHub, config: LiveConfig | None = None) -> None:
+    def __init__(self, robot: Robot | None, hub: LiveHub, config: LiveConfig | None = None) -> None:
         self._robot = robot
         self._hub = hub
         self._config = config if config is not None else LiveConfig()
@@ -197,22 +199,34 @@ class TeachingObserver:
         """The session whose state, spot and recording are published."""
         self._session = session
 
+    # -- for a caller that runs the session itself (the ROS node's frame callback) ------------
+    def frame_seen(self, frame: SensorFrame) -> None:
+        """A frame arrived (before the session processes it): keep it, publish the picture."""
+        self._frame = frame
+        self._add_to_path(frame.pose)
+        view = CameraView(frame.stamp_s, frame.bgr, frame.camera_info, frame.mount, frame.pose)
+        self._hub.publish_camera(view)
+
+    def frame_processed(self) -> None:
+        """The session processed the last frame: publish the state, pose, spot, recording."""
+        self._publish()
+
     # -- Robot -------------------------------------------------------------------------------
     def sense(self) -> SensorFrame | None:
+        if self._robot is None:
+            return None
         frame = self._robot.sense()
         if frame is not None:
-            self._frame = frame
-            self._add_to_path(frame.pose)
-            view = CameraView(frame.stamp_s, frame.bgr, frame.camera_info, frame.mount, frame.pose)
-            self._hub.publish_camera(view)
+            self.frame_seen(frame)
         return frame
 
     def drive(self, command: VelocityCommand) -> None:
-        self._robot.drive(command)
-        self._publish()
+        if self._robot is not None:
+            self._robot.drive(command)
+        self.frame_processed()
 
     def button_events(self) -> Sequence[Event]:
-        return self._robot.button_events()
+        return self._robot.button_events() if self._robot is not None else ()
 
     # -- Feedback ----------------------------------------------------------------------------
     def show_state(self, state: TeachingState, led: LedColor) -> None:
