@@ -35,6 +35,8 @@ TOKEN_ENV = "VBORDERS_TOKEN"
 DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 _MAX_PORT = 65535
+#: How long Ctrl+C waits for open requests (the live view's streams) before closing them, s.
+GRACEFUL_SHUTDOWN_S = 2.0
 
 
 class ServeError(ConfigError):
@@ -231,5 +233,11 @@ def run_server(app: Starlette, host: str, port: int) -> None:
     import uvicorn
 
     uvicorn.run(
-        app, host=host, port=port, log_level="warning", server_header=False, proxy_headers=False
+        app,
+        host=host,
+        port=port,
+        log_level="warning",
+        server_header=False,
+        proxy_headers=False,
+        timeout_graceful_shutdown=GRACEFUL_SHUTDOWN_S,  # open live streams do not end by themselves
     )
