@@ -239,7 +239,7 @@ def test_draw_an_area_and_a_line_with_preview_warning_and_save(tmp_path: Path) -
             borders=first,
         )
         assert np.array_equal(load_map(srv.store.paths()["keepout"]).cells, cli_cells)
-        screenshot(page, "page-drawn.png", "web-drawn.png")
+        screenshot(page, "page-drawn.png")
         assert errors == []
 
 
