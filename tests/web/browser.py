@@ -121,11 +121,14 @@ def serve(
         store.close()
 
 
-def screenshot(page: Page, name: str, docs_name: str | None = None) -> Path:
-    """Save a full-page screenshot; with ``VBORDERS_UPDATE_DOCS=1`` also as docs/NAME."""
+def screenshot(
+    page: Page, name: str, docs_name: str | None = None, *, full_page: bool = True
+) -> Path:
+    """Save a screenshot (of the whole page, or of the viewport: a modal dialog's backdrop
+    covers only the viewport); with ``VBORDERS_UPDATE_DOCS=1`` also as docs/NAME."""
     ARTIFACTS.mkdir(parents=True, exist_ok=True)
     path = ARTIFACTS / name
-    page.screenshot(path=str(path), full_page=True)
+    page.screenshot(path=str(path), full_page=full_page)
     if docs_name is not None and os.environ.get("VBORDERS_UPDATE_DOCS") == "1":
         # Only on request: a test run must not change tracked files.
         shutil.copyfile(path, REPO_ROOT / "docs" / docs_name)

@@ -107,7 +107,7 @@ def test_page_shows_borders_and_deletes_with_confirmation_undo_redo(tmp_path: Pa
         dialog = page.locator("#confirm")
         expect(dialog).to_be_visible()
         expect(dialog).to_contain_text("a1f3c2d9")
-        screenshot(page, "page-confirm-delete.png", "web-confirm-delete.png")
+        screenshot(page, "page-confirm-delete.png", "web-confirm-delete.png", full_page=False)
         dialog.get_by_role("button", name="Cancel").click()
         expect(dialog).to_be_hidden()
         assert store_ids(srv.borders) == ["a1f3c2d9", "7be04c15"]
