@@ -36,7 +36,7 @@ DEFAULT_HOST = "127.0.0.1"
 DEFAULT_PORT = 8080
 _MAX_PORT = 65535
 #: How long Ctrl+C waits for open requests (the live view's streams) before closing them, s.
-GRACEFUL_SHUTDOWN_S = 2.0
+GRACEFUL_SHUTDOWN_S = 2
 
 
 class ServeError(ConfigError):
