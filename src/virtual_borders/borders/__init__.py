@@ -28,9 +28,12 @@ if TYPE_CHECKING:
         polygonal_chain,
     )
     from virtual_borders.borders.pathfile import PathFileError, load_path_csv, save_path_csv
+    from virtual_borders.borders.warning import AreaWarning, AreaWarningConfig, area_warning
 
 __all__ = [
     "DEFAULT_CONFIG",
+    "AreaWarning",
+    "AreaWarningConfig",
     "Border",
     "BorderConfig",
     "BorderKind",
@@ -38,6 +41,7 @@ __all__ = [
     "BorderResult",
     "PathFileError",
     "apply_border",
+    "area_warning",
     "chain_length_m",
     "classify_chain",
     "export_layer",
@@ -83,6 +87,7 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
         "load_path_csv",
         "save_path_csv",
     ),
+    "warning": ("AreaWarning", "AreaWarningConfig", "area_warning"),
 }
 
 if not TYPE_CHECKING:

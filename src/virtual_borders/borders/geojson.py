@@ -47,6 +47,7 @@ __all__ = [
     "MARKER",
     "BordersDocument",
     "StoreStamp",
+    "border_feature",
     "border_geometry",
     "borders_to_geojson",
     "geojson_text",
@@ -103,7 +104,9 @@ def border_geometry(border: Border) -> dict[str, Any]:
     return {"type": "LineString", "coordinates": coords}
 
 
-def _feature(border: Border) -> dict[str, Any]:
+def border_feature(border: Border) -> dict[str, Any]:
+    """The GeoJSON Feature of one border as the file stores it (the web page adds its display
+    properties to the same feature)."""
     geometry = border_geometry(border)
     return {
         "type": "Feature",
@@ -138,7 +141,11 @@ def borders_to_geojson(
     }
     if stamp is not None:
         marker["store"] = {"id": stamp.store_id, "revision": stamp.revision}
-    return {"type": "FeatureCollection", MARKER: marker, "features": [_feature(b) for b in borders]}
+    return {
+        "type": "FeatureCollection",
+        MARKER: marker,
+        "features": [border_feature(b) for b in borders],
+    }
 
 
 def geojson_text(

@@ -24,10 +24,12 @@ from __future__ import annotations
 
 import hmac
 import ipaddress
+import json
 import logging
-from dataclasses import dataclass
+import urllib.parse
+from collections.abc import Awaitable, Callable
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 from starlette.applications import Starlette
 from starlette.exceptions import HTTPException
@@ -37,16 +39,29 @@ from starlette.routing import Mount, Route
 from starlette.staticfiles import StaticFiles
 from starlette.types import ASGIApp, Message, Receive, Scope, Send
 
-from virtual_borders.errors import BordersFileError, ConfigError, VirtualBordersError
-from virtual_borders.web.render import grid_png, known_view_box
-from virtual_borders.web.store import (
-    BorderNotFoundError,
-    BorderStore,
+from virtual_borders.borders import AreaWarningConfig
+from virtual_borders.errors import BorderError, BordersFileError, ConfigError, VirtualBordersError
+from virtual_borders.store import (
+    ChangeRefusedError,
+    NothingToRedoError,
     NothingToUndoError,
-    Snapshot,
-    StaleEtagError,
-    output_paths,
+    StaleRevisionError,
+    StoreError,
+    UnknownBorderError,
 )
+from virtual_borders.web.drawn import (
+    MAX_NAME_CHARS,
+    MAX_NOTE_CHARS,
+    InvalidDrawingError,
+    parse_drawn,
+    parse_points,
+    preview,
+    text_field,
+)
+from virtual_borders.web.live import LiveConfig, LiveFeed
+from virtual_borders.web.live_routes import live_routes
+from virtual_borders.web.render import grid_png, known_view_box
+from virtual_borders.web.store import Snapshot, StaleEtagError, WebError, WebStore
 
 __all__ = ["STATIC_DIR", "WebConfig", "create_app", "is_loopback_host"]
 
@@ -76,12 +91,16 @@ class WebConfig:
         public_read: with a token, let GET/HEAD through without it.
         max_body_bytes: largest request body accepted, in bytes (larger: 413).
         poll_interval_s: how often the page asks for changes, in seconds.
+        warning: when a drawn border's preview warns of a large keep-off area.
+        live: the live teaching view's stream settings.
     """
 
     token: str | None = None
     public_read: bool = False
-    max_body_bytes: int = 4096
+    max_body_bytes: int = 32768
     poll_interval_s: float = 1.0
+    warning: AreaWarningConfig = field(default_factory=AreaWarningConfig)
+    live: LiveConfig = field(default_factory=LiveConfig)
 
     def __post_init__(self) -> None:
         if self.token is not None and (not self.token or not self.token.isprintable()):
@@ -129,10 +148,10 @@ class GuardMiddleware:
         await self.app(scope, receive, send)
 
     def _refusal(self, scope: Scope) -> Response | None:
-        headers = {k.decode("latin-1"): v.decode("latin-1") for k, v in scope["headers"]}
+        headers: dict[bytes, bytes] = {k.lower(): v for k, v in scope["headers"]}
         if self.config.token is None:
-            host = _host_name(headers.get("host", ""))
-            if host not in _LOOPBACK_NAMES and not is_loopback_host(host):
+            host = _host_name(headers.get(b"host", b"").decode("latin-1"))
+            if host is None or (host not in _LOOPBACK_NAMES and not is_loopback_host(host)):
                 return error_response(421, "bad_host", "this server answers only to localhost")
             return None
         path: str = scope["path"]
@@ -140,10 +159,13 @@ class GuardMiddleware:
             return None
         if self.config.public_read and scope["method"] in {"GET", "HEAD"}:
             return None
-        auth = headers.get("authorization", "")
-        scheme, _, given = auth.partition(" ")
-        if scheme.lower() != "bearer" or not hmac.compare_digest(
-            given.strip().encode("utf-8", "replace"), self.config.token.encode("utf-8")
+        # The header's bytes are compared with the token's UTF-8 bytes: a client sends a
+        # non-ASCII token as UTF-8 (browsers' fetch refuses non-Latin-1 header values, so the
+        # page sends such a token percent-encoded: see _token_bytes).
+        auth = headers.get(b"authorization", b"")
+        scheme, _, given = auth.partition(b" ")
+        if scheme.lower() != b"bearer" or not _token_matches(
+            given.strip(), self.config.token.encode("utf-8")
         ):
             return error_response(
                 401,
@@ -192,12 +214,30 @@ class GuardMiddleware:
         return replay, None
 
 
-def _host_name(host_header: str) -> str:
-    """The lower-case name of a ``Host`` header, without its port (``[::1]:80`` -> ``[::1]``)."""
+def _host_name(host_header: str) -> str | None:
+    """The lower-case name of a ``Host`` header without its port (``[::1]:80`` -> ``[::1]``);
+    None when the header is not ``name``, ``name:port``, ``[v6]`` or ``[v6]:port`` (such as
+    ``[::1]evil.com``, which a lax split would take for ``[::1]``)."""
     host = host_header.strip().lower()
     if host.startswith("["):
-        return host.split("]", 1)[0] + "]"
-    return host.rsplit(":", 1)[0] if host.count(":") == 1 else host
+        name, bracket, rest = host.partition("]")
+        if not bracket or (rest and not (rest.startswith(":") and rest[1:].isdigit())):
+            return None
+        return name + "]"
+    if host.count(":") == 1:
+        name, _, port = host.partition(":")
+        return name if port.isdigit() else None
+    return host
+
+
+def _token_matches(given: bytes, token: bytes) -> bool:
+    """The token a client sent is ``token``: as raw (UTF-8) bytes, or, as the page sends a
+    non-ASCII token, ``pct:<percent-encoded UTF-8>`` (fetch refuses non-Latin-1 headers)."""
+    raw = hmac.compare_digest(given, token)
+    decoded = given.startswith(b"pct:") and hmac.compare_digest(
+        urllib.parse.unquote_to_bytes(given[4:].decode("ascii", "replace")), token
+    )
+    return raw or decoded
 
 
 def _with_security_headers(send: Send) -> Send:
@@ -226,9 +266,13 @@ def _if_match(request: Request) -> str:
 
 
 def create_app(
-    store: BorderStore, config: WebConfig | None = None, map_name: str = ""
+    store: WebStore,
+    config: WebConfig | None = None,
+    map_name: str = "",
+    live: LiveFeed | None = None,
 ) -> Starlette:
-    """The ASGI app serving ``store``'s prior map and borders file under ``config``."""
+    """The ASGI app serving ``store``'s prior map and borders under ``config``; ``live`` (a
+    :class:`~virtual_borders.web.live.LiveFeed`) adds the live teaching view."""
     cfg = config if config is not None else WebConfig()
     prior_png = grid_png(store.prior)
     grid = store.prior
@@ -248,7 +292,11 @@ def create_app(
                 "posterior_image": "/api/posterior.png",
                 "borders": "/api/borders",
                 "poll_interval_s": cfg.poll_interval_s,
-                "files": {k: p.name for k, p in output_paths(store.borders_path).items()},
+                "max_free_share": cfg.warning.max_free_share,
+                "live": live is not None,
+                "files": {
+                    k: _shown(p, store.borders_path.parent) for k, p in store.paths().items()
+                },
             },
             headers=_NO_STORE,
         )
@@ -271,17 +319,49 @@ def create_app(
         snap = store.snapshot()
         return JSONResponse(snap.geojson, headers={"ETag": snap.etag, **_NO_STORE})
 
-    def delete_border(request: Request) -> Response:
-        border_id = request.path_params["border_id"]
+    async def preview_border(request: Request) -> Response:
+        drawn = parse_drawn(await _json_body(request))
+        shown = preview(store.snapshot().layer, drawn, cfg.warning)
+        return JSONResponse(shown.to_json(store.snapshot().layer, cfg.warning), headers=_NO_STORE)
+
+    async def create_border(request: Request) -> Response:
         if_match = _if_match(request)
-        if not _plausible_id(border_id):
-            raise BorderNotFoundError(f"no border with id {border_id[:64]!r}")
-        removed, snap = store.remove(border_id, if_match)
-        return _edit_response(removed.id, snap)
+        drawn = parse_drawn(await _json_body(request))
+        snap = store.snapshot()
+        if snap.etag != if_match:  # drawn on another version: 412 before judging it
+            raise StaleEtagError(if_match, snap.etag)
+        shown = preview(snap.layer, drawn, cfg.warning)
+        added, after = store.add(shown.border, drawn.name, if_match)
+        body = _edit_body("added", {"id": added.id, "name": added.name}, after)
+        body["preview"] = shown.to_json(snap.layer, cfg.warning)
+        return JSONResponse(body, status_code=201, headers={"ETag": after.etag, **_NO_STORE})
+
+    async def patch_border(request: Request) -> Response:
+        border_id = _border_id(request)
+        if_match = _if_match(request)
+        body = await _json_body(request)
+        if not isinstance(body, dict):
+            raise InvalidDrawingError("the body must be a JSON object")
+        name = text_field(body, "name", MAX_NAME_CHARS)
+        note = text_field(body, "note", MAX_NOTE_CHARS)
+        points = parse_points(body["points"]) if "points" in body else None
+        if name is None and note is None and points is None:
+            raise InvalidDrawingError("send name, note or points")
+        changed, after = store.update(border_id, if_match, name=name, note=note, points=points)
+        return _edit_response("changed", {"id": changed.id, "name": changed.name}, after)
+
+    def delete_border(request: Request) -> Response:
+        border_id = _border_id(request)
+        removed, snap = store.remove(border_id, _if_match(request))
+        return _edit_response("removed", {"id": removed.id, "name": removed.name}, snap)
 
     def undo(request: Request) -> Response:
-        removed, snap = store.undo(_if_match(request))
-        return _edit_response(removed.id, snap)
+        what, snap = store.undo(_if_match(request))
+        return _edit_response("undone", what, snap)
+
+    def redo(request: Request) -> Response:
+        what, snap = store.redo(_if_match(request))
+        return _edit_response("redone", what, snap)
 
     def index(request: Request) -> Response:
         return FileResponse(STATIC_DIR / "index.html", headers=_NO_STORE)
@@ -291,24 +371,74 @@ def create_app(
         Route("/api/map", map_info, methods=["GET"]),
         Route("/api/map.png", map_png, methods=["GET"]),
         Route("/api/posterior.png", posterior_png, methods=["GET"]),
+        Route("/api/preview", preview_border, methods=["POST"]),
         Route("/api/borders", list_borders, methods=["GET"]),
+        Route("/api/borders", create_border, methods=["POST"]),
+        Route("/api/borders", delete_border, methods=["DELETE"]),
+        Route("/api/borders", patch_border, methods=["PATCH"]),
         Route("/api/borders/undo", undo, methods=["POST"]),
-        Route("/api/borders/{border_id}", delete_border, methods=["DELETE"]),
+        Route("/api/borders/redo", redo, methods=["POST"]),
+        # ``:path`` so that an id holding an encoded "/" still reaches the handler
+        Route("/api/borders/{border_id:path}", delete_border, methods=["DELETE"]),
+        Route("/api/borders/{border_id:path}", patch_border, methods=["PATCH"]),
+        *(live_routes(live, store, cfg.live) if live is not None else []),
         Mount("/static", StaticFiles(directory=STATIC_DIR), name="static"),
     ]
-    app = Starlette(routes=routes, exception_handlers=_EXCEPTION_HANDLERS)  # type: ignore[arg-type]
+    app = Starlette(routes=routes, exception_handlers=_EXCEPTION_HANDLERS)
     app.add_middleware(GuardMiddleware, config=cfg)
     return app
 
 
-def _plausible_id(border_id: str) -> bool:
-    return 0 < len(border_id) <= 128 and border_id.isprintable()
+_BORDER_PREFIX = "/api/borders/"
 
 
-def _edit_response(removed_id: str, snap: Snapshot) -> Response:
-    removed = {"id": removed_id}
-    body = {"removed": removed, "etag": snap.etag, "borders": snap.geojson}
-    return JSONResponse(body, headers={"ETag": snap.etag, **_NO_STORE})
+def _border_id(request: Request) -> str:
+    """The border id of ``/api/borders?id=ID`` or ``/api/borders/{ID}``.
+
+    The path form is percent-decoded exactly once from the raw path (an id may hold ``%``,
+    ``?``, ``#`` or non-ASCII letters, which the page encodes with ``encodeURIComponent``).
+    The query form also reaches ids that no URL path can carry: ``.`` and ``..`` are dot
+    segments, which browsers and HTTP clients remove before sending; the page uses it.
+    """
+    if "border_id" not in request.path_params:
+        query_id = request.query_params.get("id")
+        if not query_id:
+            raise HTTPException(400, "name the border: /api/borders?id=ID")
+        return query_id
+    raw: object = request.scope.get("raw_path")
+    if isinstance(raw, bytes):
+        text = raw.decode("latin-1")
+        if text.startswith(_BORDER_PREFIX):
+            return urllib.parse.unquote(text[len(_BORDER_PREFIX) :], errors="strict")
+    border_id: str = request.path_params["border_id"]
+    return border_id
+
+
+def _shown(path: Path, base: Path) -> str:
+    """``path`` relative to ``base`` when it lies inside it, else its name (no full paths)."""
+    try:
+        return path.relative_to(base).as_posix()
+    except ValueError:
+        return path.name
+
+
+async def _json_body(request: Request) -> object:
+    """The request's JSON body; 400 when it is not JSON (or nested absurdly deep)."""
+    raw = await request.body()
+    try:
+        body: object = json.loads(raw)
+    except (ValueError, RecursionError):
+        raise HTTPException(400, "the body must be JSON") from None
+    return body
+
+
+def _edit_body(what: str, change: dict[str, object], snap: Snapshot) -> dict[str, object]:
+    """``{what: change, "etag": ..., "borders": <collection>}``: the answer to a change."""
+    return {what: change, "etag": snap.etag, "borders": snap.geojson}
+
+
+def _edit_response(what: str, change: dict[str, object], snap: Snapshot) -> Response:
+    return JSONResponse(_edit_body(what, change, snap), headers={"ETag": snap.etag, **_NO_STORE})
 
 
 _REASONS = {
@@ -319,6 +449,7 @@ _REASONS = {
     405: "method_not_allowed",
     409: "conflict",
     412: "precondition_failed",
+    422: "invalid_border",
     413: "body_too_large",
     428: "precondition_required",
 }
@@ -331,16 +462,29 @@ async def _http_error(request: Request, exc: Exception) -> Response:
     return error_response(exc.status_code, code, str(exc.detail), **headers)
 
 
+#: The domain errors' answers, first match wins: (error type, HTTP status, error code).
+_DOMAIN_ERRORS: tuple[tuple[type[VirtualBordersError], int, str], ...] = (
+    (InvalidDrawingError, 422, "invalid_border"),
+    (StaleRevisionError, 412, "precondition_failed"),
+    (UnknownBorderError, 404, "not_found"),
+    (NothingToUndoError, 409, "nothing_to_undo"),
+    (NothingToRedoError, 409, "nothing_to_redo"),
+    (ChangeRefusedError, 409, "refused"),
+    (WebError, 422, "invalid_border"),
+    (BorderError, 422, "invalid_border"),
+    (BordersFileError, 409, "borders_file"),
+)
+
+
 async def _domain_error(request: Request, exc: Exception) -> Response:
     if isinstance(exc, StaleEtagError):
         return error_response(412, "precondition_failed", str(exc), ETag=exc.current)
-    if isinstance(exc, BorderNotFoundError):
-        return error_response(404, "not_found", str(exc))
-    if isinstance(exc, NothingToUndoError):
-        return error_response(409, "nothing_to_undo", str(exc))
-    if isinstance(exc, BordersFileError):
-        return error_response(409, "borders_file", str(exc))
-    return error_response(400, "bad_request", str(exc))
+    # a store error's reason, without the store's path
+    detail = exc.reason if isinstance(exc, StoreError) else str(exc)
+    for kind, status, code in _DOMAIN_ERRORS:
+        if isinstance(exc, kind):
+            return error_response(status, code, detail)
+    return error_response(400, "bad_request", detail)
 
 
 async def _server_error(request: Request, exc: Exception) -> Response:
@@ -348,7 +492,9 @@ async def _server_error(request: Request, exc: Exception) -> Response:
     return error_response(500, "internal", "unexpected server error (see the server log)")
 
 
-_EXCEPTION_HANDLERS: dict[Any, Any] = {
+_EXCEPTION_HANDLERS: dict[
+    type[Exception] | int, Callable[[Request, Exception], Awaitable[Response]]
+] = {
     HTTPException: _http_error,
     VirtualBordersError: _domain_error,
     Exception: _server_error,
