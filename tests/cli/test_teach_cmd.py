@@ -121,3 +121,17 @@ def test_teach_name_and_note(tmp_path: Path, capsys: pytest.CaptureFixture[str])
     assert main([*_teach(tmp_path, CARPET), *extra]) == 0
     (border,) = load_borders(layer_file)
     assert (border.id, border.name, border.note) == ("c1", "Carpet", "rug")
+
+
+def test_teach_warns_about_a_large_keep_off_area(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The doorway curve keeps off the right room (more than a quarter of the flat's free
+    space): the same warning as the web page's preview; the carpet gets none."""
+    assert main([*_teach(tmp_path / "a", CARPET), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["warning"] is None
+    assert main([*_teach(tmp_path / "b", DOORWAY), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["warning"].startswith("this border keeps off ")
+    assert main(_teach(tmp_path / "c", DOORWAY)) == 0
+    assert "warning: this border keeps off" in capsys.readouterr().out

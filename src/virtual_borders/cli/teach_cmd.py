@@ -146,7 +146,7 @@ def _make(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Border:
 
 def run_teach(args: argparse.Namespace) -> int:
     """Handler of ``vborders teach``."""
-    from virtual_borders.borders import load_path_csv
+    from virtual_borders.borders import area_warning, load_path_csv
     from virtual_borders.maps.io import load_map
     from virtual_borders.store import write_derived
 
@@ -166,6 +166,8 @@ def run_teach(args: argparse.Namespace) -> int:
     result = next(r for r in layer.results if r.border.id == border.id)
     summary = _summary(result, snap.ids(), files)
     summary["revision"] = revision  # the revision that added the border
+    warning = area_warning(result)
+    summary["warning"] = None if warning is None else warning.message
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -174,6 +176,8 @@ def run_teach(args: argparse.Namespace) -> int:
         f"keep-off area {result.keep_off_area_m2:.2f} m² "
         f"({100 * result.free_share:.1f} % of the free space)"
     )
+    if warning is not None:
+        print(f"warning: {warning.message}")
     at = f" at revision {revision}" if args.borders is not None else ""
     print(f"layer: {len(layer)} border(s){at}: {', '.join(layer.ids())}")
     print("wrote " + ", ".join(files.values()))
