@@ -56,7 +56,9 @@ COMMANDS: tuple[Command, ...] = (
         "make a virtual border from a recorded path and the last laser spot L*",
     ),
     Command(
-        "borders", "borders_cmd", "list, remove or undo taught borders in a borders GeoJSON file"
+        "borders",
+        "borders_cmd",
+        "list, edit, undo/redo, import and export the borders of a map's store",
     ),
     Command("map", "map_cmd", "inspect and convert ROS map_server maps"),
     Command(
@@ -66,7 +68,7 @@ COMMANDS: tuple[Command, ...] = (
     Command("sim", "sim_cmd", "the built-in simulator: scenarios and rendered frames"),
     Command("evaluate", "evaluate_cmd", "reproduce the paper's experiments in simulation"),
     Command(
-        "serve", "serve_cmd", "serve a web page to see and remove the virtual borders of a map"
+        "serve", "serve_cmd", "serve a web page to see, draw and edit the virtual borders of a map"
     ),
     Command("ros", "ros_cmd", "run the ROS 2 teaching node or the simulator as a ROS 2 graph"),
     Command("warm-up", "warmup_cmd", "compile the numba kernels once (cached on disk)"),
