@@ -1,0 +1,121 @@
+"""Precision, recall and position error of a detector on corpus frames, by class.
+
+A detection is a hit when it lies within ``max(HIT_PX, 2 sigma)`` of the true spot pixel
+(sigma: the spot's Gaussian radius in pixels); any other detection is a false positive (in a
+frame with a spot it is also a miss). Run ``python -m tests.detection.corpus.evaluate`` for the
+table on the held-back seeds (``--tuning`` for the tuning seeds, ``--no-depth`` without depth).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from tests.detection.corpus.generate import (
+    CLASSES,
+    HELD_BACK_SEEDS,
+    SPOT_CLASSES,
+    TUNING_SEEDS,
+    CorpusFrame,
+    make_frame,
+)
+from virtual_borders.detection import LaserSpotDetector, SpotDetection
+
+__all__ = ["HIT_PX", "Score", "is_hit", "main", "score"]
+
+HIT_PX = 3.0
+
+Detect = Callable[[CorpusFrame], SpotDetection | None]
+
+
+@dataclass
+class Score:
+    """Counts of one class (or all)."""
+
+    frames: int = 0
+    spots: int = 0
+    hits: int = 0
+    detections: int = 0
+    errors_px: list[float] = field(default_factory=list)
+
+    @property
+    def precision(self) -> float:
+        return self.hits / self.detections if self.detections else 1.0
+
+    @property
+    def recall(self) -> float:
+        return self.hits / self.spots if self.spots else math.nan
+
+    @property
+    def median_error_px(self) -> float:
+        return float(np.median(self.errors_px)) if self.errors_px else math.nan
+
+
+def is_hit(frame: CorpusFrame, det: SpotDetection) -> tuple[bool, float]:
+    """Whether ``det`` is the frame's spot, and its distance (px) to the true pixel."""
+    if frame.spot is None:
+        return False, math.inf
+    err = math.hypot(det.u - frame.spot[0], det.v - frame.spot[1])
+    return err <= max(HIT_PX, 2.0 * frame.spot_sigma_px), err
+
+
+def score(detect: Detect, frames: Iterable[CorpusFrame]) -> dict[str, Score]:
+    """Scores per class and under ``"all"``."""
+    table: dict[str, Score] = {}
+    for frame in frames:
+        det = detect(frame)
+        for key in (frame.kind, "all"):
+            s = table.setdefault(key, Score())
+            s.frames += 1
+            s.spots += frame.spot is not None
+            if det is not None:
+                s.detections += 1
+                hit, err = is_hit(frame, det)
+                if hit:
+                    s.hits += 1
+                    s.errors_px.append(err)
+    return table
+
+
+def detector_fn(detector: LaserSpotDetector, use_depth: bool) -> Detect:
+    def run(f: CorpusFrame) -> SpotDetection | None:
+        if use_depth:
+            return detector.detect(f.bgr, f.depth, f.camera, mount=f.mount)
+        return detector.detect(f.bgr)
+
+    return run
+
+
+def table_lines(table: dict[str, Score]) -> list[str]:
+    lines = ["| class | frames | detections | precision | recall | median error (px) |", "|---|---|---|---|---|---|"]
+    for key in [*CLASSES, "all"]:
+        s = table.get(key)
+        if s is None:
+            continue
+        rec = f"{s.recall:.3f}" if s.spots else "-"
+        err = f"{s.median_error_px:.2f}" if s.errors_px else "-"
+        lines.append(f"| {key} | {s.frames} | {s.detections} | {s.precision:.3f} | {rec} | {err} |")
+    return lines
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--tuning", action="store_true", help="the tuning seeds")
+    parser.add_argument("--no-depth", action="store_true", help="colour only")
+    parser.add_argument("--limit", type=int, default=0)
+    args = parser.parse_args(argv)
+    seeds = list(TUNING_SEEDS if args.tuning else HELD_BACK_SEEDS)
+    if args.limit:
+        seeds = seeds[: args.limit]
+    detect = detector_fn(LaserSpotDetector(), not args.no_depth)
+    table = score(detect, (make_frame(s) for s in seeds))
+    print("\n".join(table_lines(table)))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
