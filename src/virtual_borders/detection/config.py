@@ -67,6 +67,10 @@ class DetectorConfig:
         full_frame_fraction: the fast path runs its stages once over the whole frame when its
             regions of interest would cover more than this share (0..1) of it; results are
             equal.
+        verify: run the verification stage (:mod:`.verify`): every candidate is scored by
+            the physical cues around it and refused below the verifier's threshold; the best
+            score wins (off by default: see the README for what it gains and loses). False:
+            the paper's rule, the brightest candidate wins.
     """
 
     hue_ranges: tuple[tuple[int, int], ...] = COLOUR_HUES["red"]
@@ -88,6 +92,7 @@ class DetectorConfig:
     search_window_px: int | None = 160
     max_height_m: float = 0.10
     full_frame_fraction: float = 0.5
+    verify: bool = False
 
     def __post_init__(self) -> None:
         if not self.hue_ranges:
@@ -169,6 +174,7 @@ class SpotDetection:
         circularity: 0..1, 1 for a filled disc (see :class:`DetectorConfig`).
         diameter_m: physical diameter in metres when depth was available at the spot, else None.
         depth_m: the spot's depth (optical z, metres) used for ``diameter_m``, else None.
+        score: the verifier's score (0..1) when the verification stage ran, else None.
     """
 
     u: float
@@ -178,3 +184,4 @@ class SpotDetection:
     circularity: float
     diameter_m: float | None = None
     depth_m: float | None = None
+    score: float | None = None

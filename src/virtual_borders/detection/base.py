@@ -1,0 +1,115 @@
+"""What both laser-spot detectors share: input checks, the search window, the candidates'
+ranking and their verification (:mod:`.verify`).
+
+:class:`~virtual_borders.detection.reference.ReferenceDetector` (every stage on every pixel,
+the readable specification) and :class:`~virtual_borders.detection.LaserSpotDetector` (the
+compiled fast path) subclass :class:`WindowedDetector` and supply only ``_find``.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import numpy.typing as npt
+
+from virtual_borders.detection.camera import CameraInfo, CameraMount
+from virtual_borders.detection.config import DEFAULT_CONFIG, DetectorConfig, SpotDetection
+from virtual_borders.detection.depth import check_depth
+from virtual_borders.detection.stages import Geometry, rank
+from virtual_borders.detection.verify import Verifier, default_verifier, verify
+from virtual_borders.errors import DetectionError
+
+__all__ = ["WindowedDetector", "check_frame", "search_window"]
+
+
+def check_frame(
+    bgr: npt.NDArray[np.generic],
+    depth: npt.NDArray[np.generic] | None,
+    camera_info: CameraInfo | None,
+) -> npt.NDArray[np.uint8]:
+    """The colour frame as a C-contiguous uint8 (H, W, 3) array; raises DetectionError for a
+    bad frame, a depth image of another size or intrinsics of another size."""
+    if not isinstance(bgr, np.ndarray) or bgr.dtype != np.uint8:
+        raise DetectionError("the colour image must be a uint8 numpy array")
+    if bgr.ndim != 3 or bgr.shape[2] != 3 or bgr.shape[0] < 1 or bgr.shape[1] < 1:
+        raise DetectionError(f"the colour image must be (H, W, 3) BGR, got shape {bgr.shape}")
+    h, w = bgr.shape[:2]
+    if depth is not None:
+        check_depth(depth, (h, w))
+    if camera_info is not None and (camera_info.width, camera_info.height) != (w, h):
+        raise DetectionError(
+            f"camera info is {camera_info.width}x{camera_info.height} but the image is {w}x{h}"
+        )
+    return np.ascontiguousarray(bgr, dtype=np.uint8)
+
+
+def search_window(
+    shape: tuple[int, int], near: tuple[float, float] | None, config: DetectorConfig
+) -> tuple[int, int, int, int]:
+    """(x0, y0, x1, y1) searched: the whole frame, or the ``search_window_px`` square centred
+    on the pixel nearest ``near``, clipped to the frame."""
+    h, w = shape
+    size = config.search_window_px
+    if near is None or size is None:
+        return 0, 0, w, h
+    u, v = near
+    if not (np.isfinite(u) and np.isfinite(v)):
+        raise DetectionError(f"near must be finite pixel coordinates, got {near}")
+    cu, cv = int(np.floor(u + 0.5)), int(np.floor(v + 0.5))
+    half = size // 2
+    x0, y0 = min(max(0, cu - half), w), min(max(0, cv - half), h)
+    x1, y1 = max(min(w, cu - half + size), x0), max(min(h, cv - half + size), y0)
+    return x0, y0, x1, y1
+
+
+class WindowedDetector:
+    """What both detectors share: input checks, the optional search window, ranking and
+    verification.
+
+    A subclass supplies ``_find(image, x0, y0, geometry)``: the candidates of ``image``, a
+    window of the frame starting at pixel (x0, y0), in whole-frame pixel coordinates.
+    """
+
+    def __init__(
+        self, config: DetectorConfig = DEFAULT_CONFIG, verifier: Verifier | None = None
+    ) -> None:
+        """``verifier``: the verification model (default: the shipped one); none at all when
+        ``config.verify`` is False."""
+        self.config = config
+        self.verifier = (verifier or default_verifier()) if config.verify else None
+
+    def detect(
+        self,
+        bgr: npt.NDArray[np.uint8],
+        depth: npt.NDArray[np.generic] | None = None,
+        camera_info: CameraInfo | None = None,
+        *,
+        near: tuple[float, float] | None = None,
+        mount: CameraMount | None = None,
+    ) -> SpotDetection | None:
+        """The brightest blob that passed every stage, or None."""
+        found = self.candidates(bgr, depth, camera_info, near=near, mount=mount)
+        return found[0] if found else None
+
+    def candidates(
+        self,
+        bgr: npt.NDArray[np.uint8],
+        depth: npt.NDArray[np.generic] | None = None,
+        camera_info: CameraInfo | None = None,
+        *,
+        near: tuple[float, float] | None = None,
+        mount: CameraMount | None = None,
+    ) -> list[SpotDetection]:
+        """Every blob that passed every stage and the verifier, best first (the verifier's
+        score; without one: brightest first)."""
+        frame = check_frame(bgr, depth, camera_info)
+        x0, y0, x1, y1 = search_window(frame.shape[:2], near, self.config)
+        if x1 <= x0 or y1 <= y0:
+            return []
+        geometry = Geometry(depth, camera_info, mount)
+        found = rank(self._find(frame[y0:y1, x0:x1], x0, y0, geometry))
+        return verify(frame, found, self.verifier)
+
+    def _find(
+        self, image: npt.NDArray[np.uint8], ox: int, oy: int, geometry: Geometry
+    ) -> list[SpotDetection]:
+        raise NotImplementedError
