@@ -157,3 +157,28 @@ def test_help_explains_the_output(capsys: pytest.CaptureFixture[str]) -> None:
     text = capsys.readouterr().out
     for needed in ("--depth", "--camera-info", "--json", "--debug", "millimetres", "optical"):
         assert needed in text
+
+
+def test_debug_names_two_images_of_the_same_file_name_apart(tmp_path: Path) -> None:
+    (tmp_path / "x").mkdir()
+    (tmp_path / "y").mkdir()
+    a = spot_image(tmp_path / "x" / "frame.png")
+    b = spot_image(tmp_path / "y" / "frame.png", None)
+    out = tmp_path / "debug"
+    assert main(["detect", str(a), str(b), "--debug", str(out)]) == 0
+    assert sorted(p.name for p in out.iterdir()) == ["frame_2_debug.png", "frame_debug.png"]
+    first = cv2.imread(str(out / "frame_debug.png"))
+    second = cv2.imread(str(out / "frame_2_debug.png"))
+    assert first is not None and second is not None
+    assert not np.array_equal(first, second)  # the spot image and the empty one
+
+
+def test_pgm_claiming_a_huge_size_is_one_error_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    path = tmp_path / "huge.pgm"
+    path.write_bytes(b"P5\n100000 100000\n255\n" + bytes(100))
+    assert main(["detect", str(path)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith(f"error: {path}: cannot read the image")

@@ -87,7 +87,11 @@ def read_colour(path: Path) -> npt.NDArray[np.uint8]:
     """A BGR uint8 image from ``path``; DetectionError when it cannot be read."""
     if not path.is_file():
         raise DetectionError(f"{path}: no such image file")
-    image = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    try:
+        image = cv2.imread(str(path), cv2.IMREAD_COLOR)
+    except cv2.error as exc:  # e.g. a header claiming more pixels than OpenCV accepts
+        reason = str(exc).strip().splitlines()[-1] if str(exc).strip() else "OpenCV refused it"
+        raise DetectionError(f"{path}: cannot read the image ({reason})") from None
     if image is None:
         raise DetectionError(f"{path}: cannot read the image (not a supported image file)")
     out: npt.NDArray[np.uint8] = np.ascontiguousarray(image, dtype=np.uint8)
@@ -104,7 +108,10 @@ def read_depth(path: Path) -> npt.NDArray[np.uint16] | npt.NDArray[np.float32]:
         except (OSError, ValueError) as exc:
             raise DetectionError(f"{path}: cannot read the depth array: {exc}") from None
     else:
-        depth = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        try:
+            depth = cv2.imread(str(path), cv2.IMREAD_UNCHANGED)
+        except cv2.error:
+            depth = None
         if depth is None:
             raise DetectionError(f"{path}: cannot read the depth image")
     if depth.ndim != 2 or depth.dtype not in (np.uint16, np.float32):
@@ -180,7 +187,8 @@ def run_detect(args: argparse.Namespace) -> int:
     given = load_camera_info(args.camera_info) if args.camera_info else None
     depth_paths = _depth_paths(args)
     detector = LaserSpotDetector(DetectorConfig.for_colour(args.colour))
-    for path, depth_path in zip(args.images, depth_paths, strict=True):
+    debug_names = _debug_names(args.images)
+    for path, depth_path, debug_name in zip(args.images, depth_paths, debug_names, strict=True):
         image = read_colour(path)
         info = _camera_for(image, given, path)
         depth = read_depth(depth_path) if depth_path is not None else None
@@ -194,8 +202,24 @@ def run_detect(args: argparse.Namespace) -> int:
         print(json.dumps(_clean(record)) if args.json else _line(record), flush=True)
         if args.debug is not None:
             masks = detector.debug_masks(image, depth, info if depth is not None else None)
-            write_png(args.debug / f"{path.stem}_debug.png", debug_panel(image, masks, det))
+            write_png(args.debug / debug_name, debug_panel(image, masks, det))
     return 0
+
+
+def _debug_names(paths: list[Path]) -> list[str]:
+    """``<stem>_debug.png`` per image; images whose stems collide (the same file name in two
+    folders, or a.png and a.jpg) get ``<stem>_2_debug.png``, ``<stem>_3_debug.png``... in
+    the order given, so that no debug picture overwrites another."""
+    names: list[str] = []
+    taken: set[str] = set()
+    for path in paths:
+        name, k = f"{path.stem}_debug.png", 1
+        while name in taken:
+            k += 1
+            name = f"{path.stem}_{k}_debug.png"
+        taken.add(name)
+        names.append(name)
+    return names
 
 
 def _clean(record: dict[str, Any]) -> dict[str, Any]:
