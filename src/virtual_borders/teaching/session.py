@@ -30,6 +30,7 @@ from virtual_borders.detection import (
     SpotDetection,
     locate_spot,
 )
+from virtual_borders.detection.temporal import FixedPointFilter, TemporalConfig
 from virtual_borders.errors import BorderError, ConfigError
 from virtual_borders.interaction import (
     Action,
@@ -64,12 +65,15 @@ class TeachingConfig:
         use_blink_codes: decode blink codes from the spot (buttons always work).
         search_window_timeout_s: the detector searches near the last spot while it was seen
             within this time (s); set 0 to always search the whole frame.
+        temporal: the rule refusing candidates fixed to the world while the robot moves
+            (:mod:`virtual_borders.detection.temporal`).
     """
 
     detector: DetectorConfig = field(default_factory=DetectorConfig)
     follower: FollowerConfig = field(default_factory=FollowerConfig)
     blink: BlinkCodeConfig = field(default_factory=BlinkCodeConfig)
     borders: BorderConfig = field(default_factory=BorderConfig)
+    temporal: TemporalConfig = field(default_factory=TemporalConfig)
     frame_timeout_s: float = 0.3
     min_record_length_m: float = 0.5
     use_blink_codes: bool = True
@@ -117,6 +121,7 @@ class TeachingSession:
         self._feedback = feedback
         self._layer = BorderLayer(prior, borders, self.config.borders)
         self._detector = LaserSpotDetector(self.config.detector)
+        self._fixed_points = FixedPointFilter(self.config.temporal)
         self._follower = SpotFollower(self.config.follower)
         self._decoder = BlinkDecoder(self.config.blink)
         self._machine = TeachingStateMachine(feedback)
@@ -230,13 +235,20 @@ class TeachingSession:
             and frame.stamp_s - self.last_spot.stamp_s <= self.config.search_window_timeout_s
         ):
             near = (last.u, last.v)
-        detection = self._detector.detect(frame.bgr, frame.depth, frame.camera_info, near=near)
+        detection = self._pick(frame, near)
         if detection is None and near is not None:
             # The window may have lost a fast-moving spot: one full-frame try before giving up.
-            detection = self._detector.detect(frame.bgr, frame.depth, frame.camera_info)
+            detection = self._pick(frame, None)
         if detection is not None:
             self.last_detection = detection
         return detection
+
+    def _pick(self, frame: SensorFrame, near: tuple[float, float] | None) -> SpotDetection | None:
+        """The detector's best candidate that is not fixed to the world (a glint, an LED)."""
+        found = self._detector.candidates(frame.bgr, frame.depth, frame.camera_info, near=near)
+        return self._fixed_points.choose(
+            found, frame.stamp_s, frame.depth, frame.camera_info, frame.mount, frame.pose
+        )
 
     def _locate(self, frame: SensorFrame, detection: SpotDetection) -> SpotObservation | None:
         if frame.depth is None:
