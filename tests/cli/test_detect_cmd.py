@@ -182,3 +182,64 @@ def test_pgm_claiming_a_huge_size_is_one_error_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert err[0].startswith(f"error: {path}: cannot read the image")
+
+
+def _dim_spot_frames(folder: Path, n: int) -> list[Path]:
+    """Frames of a textured floor with a dim red spot (V 205) the default misses."""
+    folder.mkdir()
+    rng = np.random.default_rng(3)
+    floor = rng.integers(70, 110, (240, 320, 3)).astype(np.uint8)
+    paths = []
+    for k in range(n):
+        img = floor.copy()
+        cv2.circle(img, (int(rng.integers(20, 300)), int(rng.integers(20, 220))), 2, (60, 60, 205), -1)
+        paths.append(folder / f"f{k:02d}.png")
+        cv2.imwrite(str(paths[-1]), img)
+    return paths
+
+
+def test_calibrate_writes_a_config_that_detect_loads(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    paths = _dim_spot_frames(tmp_path / "frames", 24)
+    out = tmp_path / "det.yaml"
+    assert main(["detect", "calibrate", str(tmp_path / "frames"), "--out", str(out)]) == 0
+    text = capsys.readouterr().out
+    assert "spot found in 24 of 24 frames" in text
+    assert "min_value: 215 ->" in text
+    assert "recall 0.000 ->" in text
+    assert out.is_file()
+    assert main(["detect", str(paths[0])]) == 0
+    assert capsys.readouterr().out.strip().endswith("no spot")
+    assert main(["detect", str(paths[0]), "--config", str(out)]) == 0
+    assert ": spot at u=" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (["missing.png", "--out", "det.yaml"], "missing.png: no such image file"),
+        (["flat", "--out", "det.yaml"], "no unambiguous laser spot"),
+        (["mixed", "--out", "det.yaml"], "one size"),
+        (["flat"], "needs --out"),
+        (["bad.mp4", "--out", "det.yaml"], "cannot read it as an image or a video"),
+    ],
+)
+def test_calibrate_bad_input_is_one_error_line(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    extra: list[str],
+    message: str,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "flat").mkdir()
+    (tmp_path / "mixed").mkdir()
+    for k in range(4):
+        cv2.imwrite(str(tmp_path / "flat" / f"{k}.png"), np.full((60, 80, 3), 90, np.uint8))
+        size = (60, 80, 3) if k % 2 else (50, 80, 3)
+        cv2.imwrite(str(tmp_path / "mixed" / f"{k}.png"), np.full(size, 90, np.uint8))
+    (tmp_path / "bad.mp4").write_bytes(b"not a video")
+    assert main(["detect", "calibrate", *extra]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("error:") and message in err[0]

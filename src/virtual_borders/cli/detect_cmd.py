@@ -39,6 +39,15 @@ depth: a 16-bit PNG (millimetres), a float32 TIFF (metres) or a .npy array (uint
 float32 m), registered to the colour image and of the same size. Give --depth once for all
 images or once per image. Without --camera-info a Kinect-like camera (fx = fy = 525 px at
 640 x 480, scaled to the image) is assumed.
+
+calibration: vborders detect calibrate FRAMES... --out det.yaml [--negatives FRAMES...]
+FRAMES are images, folders of images or short videos, with the pointer's spot on the floor
+(moving between frames helps: the spot is found as what differs from the median frame);
+--negatives are frames of the same camera and floor without it. The thresholds are fitted to
+the frames (a quarter of them held back), the changes and the precision / recall on the
+held-back frames before and after are printed, and det.yaml is written; load it with
+`vborders detect --config det.yaml`, the simulator or the ROS node
+(-p detector_config:=det.yaml).
 """
 
 
@@ -79,6 +88,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         type=Path,
         metavar="DIR",
         help="write DIR/<image>_debug.png: the frame and each stage's mask side by side",
+    )
+    parser.add_argument(
+        "--config", type=Path, metavar="DET.yaml", help="detector config (from calibrate)"
+    )
+    parser.add_argument(
+        "--out", type=Path, metavar="DET.yaml", help="calibrate: the config file to write"
+    )
+    parser.add_argument(
+        "--negatives",
+        nargs="+",
+        type=Path,
+        default=[],
+        metavar="FRAMES",
+        help="calibrate: frames of the same camera and floor without the spot",
     )
     parser.set_defaults(handler=run_detect)
 
@@ -183,10 +206,14 @@ def _line(record: dict[str, Any]) -> str:
 
 
 def run_detect(args: argparse.Namespace) -> int:
-    """Handler of ``vborders detect``."""
+    """Handler of ``vborders detect`` (and of ``vborders detect calibrate``)."""
+    if args.images and str(args.images[0]) == "calibrate" and not args.images[0].exists():
+        return run_calibrate(args)
+    if args.out is not None or args.negatives:
+        raise DetectionError("--out and --negatives belong to 'vborders detect calibrate'")
     given = load_camera_info(args.camera_info) if args.camera_info else None
     depth_paths = _depth_paths(args)
-    detector = LaserSpotDetector(DetectorConfig.for_colour(args.colour))
+    detector = _detector(args)
     debug_names = _debug_names(args.images)
     for path, depth_path, debug_name in zip(args.images, depth_paths, debug_names, strict=True):
         image = read_colour(path)
@@ -203,6 +230,81 @@ def run_detect(args: argparse.Namespace) -> int:
         if args.debug is not None:
             masks = detector.debug_masks(image, depth, info if depth is not None else None)
             write_png(args.debug / debug_name, debug_panel(image, masks, det))
+    return 0
+
+
+def _detector(args: argparse.Namespace) -> LaserSpotDetector:
+    if args.config is None:
+        return LaserSpotDetector(DetectorConfig.for_colour(args.colour))
+    from virtual_borders.detection.config_io import load_detector_config
+
+    config, verifier = load_detector_config(args.config)
+    return LaserSpotDetector(config, verifier)
+
+
+_IMAGE_SUFFIXES = {".png", ".jpg", ".jpeg", ".bmp", ".pgm", ".ppm", ".pnm", ".tif", ".tiff"}
+MAX_VIDEO_FRAMES = 2000
+
+
+def read_frames(paths: list[Path]) -> list[npt.NDArray[np.uint8]]:
+    """The colour frames of ``paths``: images, folders of images (sorted by name) or videos."""
+    frames: list[npt.NDArray[np.uint8]] = []
+    for path in paths:
+        if path.is_dir():
+            inside = sorted(p for p in path.iterdir() if p.suffix.lower() in _IMAGE_SUFFIXES)
+            if not inside:
+                raise DetectionError(f"{path}: no image files in this folder")
+            frames += [read_colour(p) for p in inside]
+        elif path.is_file() and path.suffix.lower() not in _IMAGE_SUFFIXES:
+            frames += _video_frames(path)
+        else:
+            frames.append(read_colour(path))
+    return frames
+
+
+def _video_frames(path: Path) -> list[npt.NDArray[np.uint8]]:
+    capture = cv2.VideoCapture(str(path))
+    try:
+        frames: list[npt.NDArray[np.uint8]] = []
+        while capture.isOpened() and len(frames) < MAX_VIDEO_FRAMES:
+            ok, frame = capture.read()
+            if not ok or frame is None:
+                break
+            frames.append(np.ascontiguousarray(frame, dtype=np.uint8))
+    finally:
+        capture.release()
+    if not frames:
+        raise DetectionError(f"{path}: cannot read it as an image or a video")
+    return frames
+
+
+def run_calibrate(args: argparse.Namespace) -> int:
+    """``vborders detect calibrate FRAMES... --out det.yaml [--negatives FRAMES...]``."""
+    from virtual_borders.detection.calibrate import calibrate
+    from virtual_borders.detection.config_io import save_detector_config
+
+    if args.out is None:
+        raise DetectionError("detect calibrate needs --out DET.yaml")
+    if len(args.images) < 2:
+        raise DetectionError("detect calibrate needs frames: images, folders or videos")
+    positives = read_frames(list(args.images[1:]))
+    negatives = read_frames(list(args.negatives)) if args.negatives else []
+    base = DetectorConfig.for_colour(args.colour)
+    result = calibrate(positives, negatives, base)
+    save_detector_config(args.out, result.config)
+    found, given = result.labelled
+    print(f"spot found in {found} of {given} frames; {len(negatives)} negatives")
+    for name, (old, new) in result.changes.items():
+        print(f"  {name}: {old} -> {new}")
+    if not result.changes:
+        print("  no threshold changed (the defaults fit these frames best)")
+    pos, neg = result.held_back
+    (p0, r0), (p1, r1) = result.before, result.after
+    print(
+        f"held back {pos} frames with the spot and {neg} without: precision {p0:.3f} -> "
+        f"{p1:.3f}, recall {r0:.3f} -> {r1:.3f}"
+    )
+    print(f"wrote {args.out}")
     return 0
 
 

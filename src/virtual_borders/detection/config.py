@@ -69,8 +69,9 @@ class DetectorConfig:
             equal.
         verify: run the verification stage (:mod:`.verify`): every candidate is scored by
             the physical cues around it and refused below the verifier's threshold; the best
-            score wins (off by default: see the README for what it gains and loses). False:
-            the paper's rule, the brightest candidate wins.
+            score wins. False (the default): the paper's rule, the brightest candidate wins. A
+            verifier wants looser pixel and blob thresholds (:meth:`verified`): it proposes
+            more candidates and lets the verifier decide.
     """
 
     hue_ranges: tuple[tuple[int, int], ...] = COLOUR_HUES["red"]
@@ -142,6 +143,24 @@ class DetectorConfig:
             known = ", ".join(sorted(COLOUR_HUES))
             raise ConfigError(f"unknown pointer colour {colour!r} (known: {known})") from None
         return cls(hue_ranges=hues, **overrides)  # type: ignore[arg-type]
+
+    @classmethod
+    def verified(cls, **overrides: object) -> DetectorConfig:
+        """Loose pixel and blob thresholds that propose more candidates, and the verification
+        stage on (the thresholds the shipped verifier was trained with)."""
+        loose: dict[str, object] = {
+            "min_saturation": 25,
+            "clipped_hue_margin": 10,
+            "min_colour_fraction": 0.0,
+            "min_circularity": 0.1,
+            "core_min_value": 230,
+            "max_area_px": 3000.0,
+            "local_offset": 20,
+            "min_value": 200,
+            "verify": True,
+        }
+        loose.update(overrides)
+        return cls(**loose)  # type: ignore[arg-type]
 
     @classmethod
     def red(cls) -> DetectorConfig:

@@ -16,7 +16,10 @@ the frame around it (a 25 x 25 px patch, float32, vectorised over all candidates
   radially, a uniform red object's does not;
 - ``core_excess_g``, ``core_excess_b``: G and B at the core minus the ring (0..1), which rise
   only when the sensor saturates;
-- ``log_area``, ``circularity`` of the blob; with depth, ``diameter_mm`` (0 without).
+- ``log_area``, ``circularity`` of the blob; with depth, ``diameter_mm`` (0 without);
+- ``halo_excess``, ``near_excess``: the red excess over radius 2-5 px (mean) and within 5 px
+  (max) minus the ring's: the red rim around a white (clipped) core;
+- ``core_clipped``: share of the core's pixels with a clipped channel.
 
 The model (:data:`DEFAULT_VERIFIER_PATH`, plain arrays in ``verifier.json`` next to this module, no
 pickle) is a logistic regression trained by ``tests/detection/corpus/train_verifier.py`` on the
@@ -46,6 +49,8 @@ __all__ = [
     "candidate_features",
     "default_verifier",
     "load_verifier",
+    "n_terms",
+    "quadratic_terms",
     "verify",
 ]
 
@@ -61,6 +66,9 @@ FEATURES = (
     "log_area",
     "circularity",
     "diameter_mm",
+    "halo_excess",
+    "near_excess",
+    "core_clipped",
 )
 PATCH_RADIUS_PX = 12
 RING_INNER_PX = 7.0
@@ -71,14 +79,18 @@ _CORE = (_R <= 1.5).ravel()
 _RING = ((_R >= RING_INNER_PX) & (_R <= PATCH_RADIUS_PX)).ravel()
 _IN = ((_R >= 2.0) & (_R < 4.0)).ravel()
 _MID = ((_R >= 4.0) & (_R < 6.0)).ravel()
+_HALO = ((_R >= 2.0) & (_R <= 5.0)).ravel()
+_NEAR = (_R <= 5.0).ravel()
 
 
 @dataclass(frozen=True, eq=False)
 class Verifier:
-    """A logistic model over :data:`FEATURES`: score = sigmoid(w . (x - mean) / scale + b).
+    """A logistic model over :data:`FEATURES`, quadratic in the standardised features
+    z = (x - mean) / scale: score = sigmoid(w . q(z) + b), q(z) = (z, z_i z_j for i <= j).
 
     Attributes:
-        weights, mean, scale: one value per feature (scale > 0).
+        weights: one value per term of q (n + n (n + 1) / 2 for n features).
+        mean, scale: one value per feature (scale > 0).
         bias: the intercept.
         threshold: a candidate with score below this (0..1) is refused; 0 keeps every one.
     """
@@ -91,8 +103,10 @@ class Verifier:
 
     def __post_init__(self) -> None:
         n = len(FEATURES)
-        if not len(self.weights) == len(self.mean) == len(self.scale) == n:
-            raise ConfigError(f"a verifier needs {n} weights, means and scales ({FEATURES})")
+        if not len(self.mean) == len(self.scale) == n or len(self.weights) != n_terms(n):
+            raise ConfigError(
+                f"a verifier needs {n_terms(n)} weights and {n} means and scales ({FEATURES})"
+            )
         if not all(s > 0 and math.isfinite(s) for s in self.scale):
             raise ConfigError("verifier scales must be finite and > 0")
         if not 0.0 <= self.threshold <= 1.0:
@@ -101,7 +115,7 @@ class Verifier:
     def scores(self, features: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
         """Score (0..1) of each row of ``features`` (N, len(FEATURES))."""
         z = (features - np.asarray(self.mean)) / np.asarray(self.scale)
-        logit = z @ np.asarray(self.weights) + self.bias
+        logit = quadratic_terms(z) @ np.asarray(self.weights) + self.bias
         out: npt.NDArray[np.float64] = 1.0 / (1.0 + np.exp(-np.clip(logit, -50, 50)))
         return out
 
@@ -131,6 +145,18 @@ class Verifier:
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"bad verifier: {exc}") from None
+
+
+def n_terms(n: int) -> int:
+    """Terms of :func:`quadratic_terms` for ``n`` features."""
+    return n + n * (n + 1) // 2
+
+
+def quadratic_terms(z: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """(N, n) -> (N, n + n (n + 1) / 2): the features, then every product z_i z_j, i <= j."""
+    i, j = np.triu_indices(z.shape[1])
+    out: npt.NDArray[np.float64] = np.hstack([z, z[:, i] * z[:, j]])
+    return out
 
 
 def load_verifier(path: Path | str) -> Verifier:
@@ -172,9 +198,10 @@ def candidate_features(
     ring_r, ring_gb = r[:, _RING], np.maximum(g, b)[:, _RING]
     surround_red = ((ring_r > 1.25 * ring_gb) & (ring_r > 60 / 255)).mean(axis=1)
     denom = np.maximum(core_v - ring_median, 1e-3)
+    ring_excess = np.median(excess[:, _RING], axis=1)
     feats = np.stack(
         [
-            excess[:, _CORE].mean(axis=1) - np.median(excess[:, _RING], axis=1),
+            excess[:, _CORE].mean(axis=1) - ring_excess,
             core_v - ring_median,
             surround_red,
             q75 - q25,
@@ -185,6 +212,9 @@ def candidate_features(
             np.log([max(d.area_px, 1.0) for d in found]),
             np.array([d.circularity for d in found]),
             np.array([1000.0 * d.diameter_m if d.diameter_m is not None else 0.0 for d in found]),
+            excess[:, _HALO].mean(axis=1) - ring_excess,
+            excess[:, _NEAR].max(axis=1) - ring_excess,
+            (patch[:, _CORE].max(axis=-1) >= 250 / 255).mean(axis=1),
         ],
         axis=1,
     )

@@ -16,6 +16,7 @@ from tests.detection.corpus.generate import (
     TUNING_SEEDS,
     CorpusFrame,
     make_frame,
+    make_session,
 )
 
 __all__ = [
@@ -27,4 +28,5 @@ __all__ = [
     "TUNING_SEEDS",
     "CorpusFrame",
     "make_frame",
+    "make_session",
 ]

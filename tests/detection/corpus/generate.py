@@ -35,6 +35,7 @@ __all__ = [
     "TUNING_SEEDS",
     "CorpusFrame",
     "make_frame",
+    "make_session",
 ]
 
 F32 = npt.NDArray[np.float32]
@@ -110,7 +111,35 @@ def make_frame(seed: int) -> CorpusFrame:
     raise RuntimeError(f"seed {seed}: no visible spot in 20 attempts")
 
 
-def _attempt(seed: int, kind: str, rng: np.random.Generator) -> CorpusFrame | None:
+def make_session(seed: int, n: int, kind: str) -> list[CorpusFrame]:
+    """``n`` frames of one scene and camera (floor, light, distractors, exposure, white
+    balance, response fixed by ``seed`` and ``kind``) with the spot elsewhere in each frame
+    and fresh sensor noise: what a user records to calibrate the detector."""
+    frames: list[CorpusFrame] = []
+    k = 0
+    while len(frames) < n:
+        k += 1
+        frame = _attempt(
+            seed,
+            kind,
+            np.random.default_rng([seed, 19, 0]),
+            spot_rng=np.random.default_rng([seed, 23, k]),
+            noise_rng=np.random.default_rng([seed, 29, k]),
+        )
+        if frame is not None:
+            frames.append(frame)
+        if k > 20 * n:
+            raise RuntimeError(f"session {seed}: too few visible spots")
+    return frames
+
+
+def _attempt(
+    seed: int,
+    kind: str,
+    rng: np.random.Generator,
+    spot_rng: np.random.Generator | None = None,
+    noise_rng: np.random.Generator | None = None,
+) -> CorpusFrame | None:
     """One draw of the frame; None when its spot would be invisible (the floor's red channel
     already clipped there and no channel rising by a tenth of its range: no red-channel
     detector, nor a person, can see it)."""
@@ -127,11 +156,13 @@ def _attempt(seed: int, kind: str, rng: np.random.Generator) -> CorpusFrame | No
     gain = np.zeros(3, np.float32)
     if kind in SPOT_CLASSES:
         before = radiance.copy()
+        scene_rng, scene.rng = scene.rng, spot_rng or scene.rng
         spot, sigma_px = _add_spot(kind, scene, radiance)
+        scene.rng = scene_rng
         iu, iv = int(spot[0] + 0.5), int(spot[1] + 0.5)
         win = np.s_[max(0, iv - 1) : iv + 2, max(0, iu - 1) : iu + 2]
         gain = _visible_gain(before[win], radiance[win])
-    bgr, scale = _camera(kind, scene, radiance)
+    bgr, scale = _camera(kind, scene, radiance, noise_rng or rng)
     if spot is not None:
         scale = scale * scene.vignette[int(spot[1] + 0.5), int(spot[0] + 0.5)]  # type: ignore[attr-defined]
         lifted = np.clip(gain[1] * scale, 0, 1) - np.clip(gain[0] * scale, 0, 1)
@@ -453,7 +484,7 @@ def _visible_gain(before: F32, after: F32) -> npt.NDArray[np.float32]:
 
 
 def _camera(
-    kind: str, s: _Scene, radiance: F32
+    kind: str, s: _Scene, radiance: F32, noise_rng: np.random.Generator
 ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32]]:
     """The 8-bit frame, and the linear gain per channel (white balance x exposure) at the
     frame's worst vignetting, for the visibility check."""
@@ -479,7 +510,7 @@ def _camera(
     full_well = float(rng.uniform(2000, 20000))  # electrons at clip
     read = np.float32(rng.uniform(0.002, 0.01))
     raw = _bayer(lin)
-    noise = rng.standard_normal(raw.shape, dtype=np.float32)
+    noise = noise_rng.standard_normal(raw.shape, dtype=np.float32)
     raw = raw + noise * np.sqrt(np.maximum(raw, 0) / np.float32(full_well) + read * read)
     overflow = np.maximum(raw - 1.0, 0.0)  # blooming: charge spills into neighbours
     raw = raw + cv2.GaussianBlur(overflow, (0, 0), 1.0) * np.float32(rng.uniform(0.05, 0.3))

@@ -1,11 +1,14 @@
 """Train the detector's verification model on the corpus' tuning seeds (never the held-back).
 
 ``python -m tests.detection.corpus.train_verifier [--frames N] [--out PATH]`` renders the
-first N tuning frames, collects every candidate of the pixel and blob stages (the verifier
+first N tuning frames (default 340) and 300 frames of the first test generator
+(``tests/detection/laser_frames.py``), collects every candidate of the pixel and blob stages (the verifier
 off), with depth and the mount (the robot) and without (a plain photo), labels each as the
 spot or not (:func:`~tests.detection.corpus.evaluate.is_hit`), fits an L2-regularised logistic
-regression (Newton's method, numpy only: deterministic, no seed needed beyond the frames'), picks
-the threshold that keeps frame-level precision >= ``TARGET_PRECISION`` with the best recall,
+regression quadratic in the standardised features (Newton's method, numpy only: deterministic,
+no seed needed beyond the frames'), picks
+the threshold with the best frame-level F1 (precision and recall of the best-scored
+candidate per frame),
 and writes the model as plain JSON arrays (default: the package's ``verifier.json``).
 """
 
@@ -24,12 +27,16 @@ from tests.detection.corpus.evaluate import is_hit
 from tests.detection.corpus.generate import TUNING_SEEDS, CorpusFrame, make_frame
 from virtual_borders.atomic import write_text_atomic
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector
-from virtual_borders.detection.verify import FEATURES, Verifier, candidate_features
+from virtual_borders.detection.verify import (
+    FEATURES,
+    Verifier,
+    candidate_features,
+    quadratic_terms,
+)
 
 __all__ = ["fit_logistic", "main", "samples", "train"]
 
-TARGET_PRECISION = 0.985
-L2 = 1e-2
+L2 = 1e-3
 OUT = Path(__file__).resolve().parents[3] / "src/virtual_borders/detection/verifier.json"
 
 Floats = npt.NDArray[np.float64]
@@ -96,7 +103,7 @@ def train(frames: list[CorpusFrame], config: DetectorConfig) -> tuple[Verifier, 
     x, y, index, has_spot = samples(frames, config)
     mean = x.mean(axis=0)
     scale = np.maximum(x.std(axis=0), 1e-6)
-    weights, bias = fit_logistic((x - mean) / scale, y)
+    weights, bias = fit_logistic(quadratic_terms((x - mean) / scale), y)
     model = Verifier(tuple(weights.tolist()), tuple(mean.tolist()), tuple(scale.tolist()), bias)
     best, right = _frame_scores(model.scores(x), y, index, len(has_spot))
     spots = max(1, sum(has_spot))
@@ -106,9 +113,7 @@ def train(frames: list[CorpusFrame], config: DetectorConfig) -> tuple[Verifier, 
         hits = int((shown & right).sum())
         precision = hits / max(1, int(shown.sum()))
         recall = hits / spots
-        # the best recall at the target precision; below it, the best F0.5 (precision first)
-        f_half = 1.25 * precision * recall / max(1e-9, 0.25 * precision + recall)
-        score = recall + 10.0 if precision >= TARGET_PRECISION else f_half
+        score = 2.0 * precision * recall / max(1e-9, precision + recall)  # F1
         if score > merit:
             chosen, figures, merit = float(threshold), {"precision": precision, "recall": recall}, score
     candidate_recall = len(set(index[y].tolist())) / spots
@@ -118,13 +123,29 @@ def train(frames: list[CorpusFrame], config: DetectorConfig) -> tuple[Verifier, 
     return dataclasses.replace(model, threshold=chosen), figures
 
 
+def first_generator_frames(n: int) -> list[CorpusFrame]:
+    """``n`` frames of the first test generator (seeds 50000..., which its own tests do not
+    use) as corpus frames: a second appearance in the training set, so that the model does
+    not learn one renderer's look."""
+    from tests.detection import laser_frames as lf
+
+    return [
+        CorpusFrame(-1, "laser_frames", f.floor, f.bgr, f.depth, lf.CAMERA, lf.MOUNT, f.spot, 1.0)  # type: ignore[arg-type]
+        for f in (lf.make_frame(seed) for seed in range(50_000, 50_000 + n))
+    ]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--frames", type=int, default=len(TUNING_SEEDS))
+    parser.add_argument("--frames", type=int, default=340)
     parser.add_argument("--out", type=Path, default=OUT)
+    parser.add_argument(
+        "--first-generator", type=int, default=300, help="frames of tests/detection/laser_frames"
+    )
     args = parser.parse_args(argv)
     frames = [make_frame(seed) for seed in list(TUNING_SEEDS)[: args.frames]]
-    model, figures = train(frames, DetectorConfig())
+    frames += first_generator_frames(args.first_generator)
+    model, figures = train(frames, DetectorConfig.verified())
     write_text_atomic(args.out, json.dumps(model.to_dict(), indent=1) + "\n")
     print(json.dumps(figures))
     return 0
