@@ -6,7 +6,12 @@ clutter (the worst case; ``fps_worst`` is the slowest of them, each measured on 
 frame is detected with depth, intrinsics and the camera mount, as on the robot, by the fast
 detector and by the straightforward whole-frame reference; the detections must be equal.
 Speeds are frames per CPU second of this (single-threaded) process. The last line is JSON:
-``fps`` (ordinary frames), ``fps_reference``, ``ratio``, ``fps_worst`` (clutter), plus the
+``fps`` (ordinary frames), ``fps_reference``, ``ratio``, ``fps_worst`` (clutter), the ratios
+the issue asks for, all from this one run on the same frames (``ratio``: fast / straightforward
+whole-frame, goal >= 8; ``ratio_paper``: fast / the authors' published pipeline with the same
+OpenCV calls, :mod:`virtual_borders.detection.baseline`, goal >= 5; ``ratio_frame_max``: fast /
+one plain ``frame.max()`` read, goal >= 0.25; ``ratio_worst``: worst clutter frame, fast /
+straightforward, goal >= 1.5), plus the
 split with / without a spot, by exposure (dim, normal, bright: a bright frame has V >= the
 detector's V threshold over much of the floor, so that V's box mean is computed over the
 whole frame) and with a search window.
@@ -26,6 +31,7 @@ from typing import Any
 import cv2
 
 from virtual_borders.detection import LaserSpotDetector, ReferenceDetector, SpotDetection
+from virtual_borders.detection.baseline import paper_detect
 
 ROOT = Path(__file__).resolve().parents[1]
 N_FRAMES = 200
@@ -61,6 +67,10 @@ def _fps(detect: Detect, frames: Sequence[Any]) -> float:
         elapsed = time.process_time() - start
         if elapsed >= MIN_SECONDS:
             return done / elapsed
+
+
+def _none(_: object) -> None:
+    return None
 
 
 def main() -> int:
@@ -107,7 +117,12 @@ def main() -> int:
         ),
         "mismatches": mismatches,
     }
+    figures["fps_paper"] = _fps(lambda f: _none(paper_detect(f.bgr)), frames)
+    figures["fps_frame_max"] = _fps(lambda f: _none(f.bgr.max()), frames)
     figures["ratio"] = figures["fps"] / figures["fps_reference"]
+    figures["ratio_paper"] = figures["fps"] / figures["fps_paper"]
+    figures["ratio_frame_max"] = figures["fps"] / figures["fps_frame_max"]
+    figures["ratio_worst"] = figures["fps_worst"] / figures["fps_worst_reference"]
     for key, value in figures.items():
         print(f"{key:>20}: {value:.1f}" if isinstance(value, float) else f"{key:>20}: {value}")
     print(json.dumps({k: round(v, 1) if isinstance(v, float) else v for k, v in figures.items()}))

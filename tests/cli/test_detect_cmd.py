@@ -192,7 +192,9 @@ def _dim_spot_frames(folder: Path, n: int) -> list[Path]:
     paths = []
     for k in range(n):
         img = floor.copy()
-        cv2.circle(img, (int(rng.integers(20, 300)), int(rng.integers(20, 220))), 2, (60, 60, 205), -1)
+        cv2.circle(
+            img, (int(rng.integers(20, 300)), int(rng.integers(20, 220))), 2, (60, 60, 205), -1
+        )
         paths.append(folder / f"f{k:02d}.png")
         cv2.imwrite(str(paths[-1]), img)
     return paths

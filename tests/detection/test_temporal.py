@@ -40,7 +40,7 @@ def _pixel(pose: Pose2D, xy: tuple[float, float]) -> tuple[int, int]:
     dx, dy = xy[0] - pose.x, xy[1] - pose.y
     base = [c * dx + s * dy, -s * dx + c * dy, 0.0]
     uv = INFO.project(MOUNT.base_to_optical([base]))[0]
-    return int(round(float(uv[0]))), int(round(float(uv[1])))
+    return round(float(uv[0])), round(float(uv[1]))
 
 
 def _frame(pose: Pose2D, spots: list[tuple[float, float]]) -> npt.NDArray[np.uint8]:
@@ -61,7 +61,9 @@ def _run(
     for k, pose in enumerate(poses):
         spots = ([pointer[k]] if pointer else []) + ([GLINT] if glint else [])
         found = DETECTOR.candidates(_frame(pose, spots), DEPTH, INFO, mount=MOUNT)
-        kept = filt.filter(found, k * PERIOD_S, DEPTH, INFO, MOUNT, pose)
+        kept = filt.filter(
+            found, k * PERIOD_S, depth=DEPTH, camera_info=INFO, mount=MOUNT, pose=pose
+        )
         glint_px = _pixel(pose, GLINT)
         is_glint = [math.hypot(d.u - glint_px[0], d.v - glint_px[1]) < 3 for d in kept]
         chosen_pointer = False
@@ -117,7 +119,9 @@ def test_disabled_keeps_everything_and_bad_configs_are_refused() -> None:
     filt = FixedPointFilter(TemporalConfig(enabled=False))
     found = DETECTOR.candidates(_frame(Pose2D(0, 0, 0), [GLINT]), DEPTH, INFO, mount=MOUNT)
     for k in range(30):
-        assert filt.filter(found, k * 0.1, DEPTH, INFO, MOUNT, Pose2D(0.05 * k, 0, 0)) == found
+        pose = Pose2D(0.05 * k, 0, 0)
+        kept = filt.filter(found, k * 0.1, depth=DEPTH, camera_info=INFO, mount=MOUNT, pose=pose)
+        assert kept == found
     with pytest.raises(ConfigError, match="min_frames"):
         TemporalConfig(min_frames=1)
     with pytest.raises(ConfigError, match="max_step_m must exceed"):

@@ -17,26 +17,34 @@ from virtual_borders.detection.camera import (
     undistort_points,
 )
 from virtual_borders.detection.config import COLOUR_HUES, DetectorConfig, SpotDetection
+from virtual_borders.detection.config_io import load_detector_config, save_detector_config
 from virtual_borders.detection.debug import debug_panel
 from virtual_borders.detection.depth import SpotLocation, locate_spot, spot_depth_m
 from virtual_borders.detection.detector import LaserSpotDetector
 from virtual_borders.detection.reference import ReferenceDetector
+from virtual_borders.detection.temporal import FixedPointFilter, TemporalConfig
+from virtual_borders.detection.verify import Verifier
 
 __all__ = [
     "COLOUR_HUES",
     "CameraInfo",
     "CameraMount",
     "DetectorConfig",
+    "FixedPointFilter",
     "LaserSpotDetector",
     "ReferenceDetector",
     "SpotDetection",
     "SpotLocation",
+    "TemporalConfig",
+    "Verifier",
     "camera_info_to_yaml",
     "debug_panel",
     "kinect_camera_info",
     "load_camera_info",
+    "load_detector_config",
     "locate_spot",
     "save_camera_info",
+    "save_detector_config",
     "spot_depth_m",
     "undistort_points",
 ]

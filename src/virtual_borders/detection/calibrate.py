@@ -97,13 +97,15 @@ def _red_score(frame: Frame) -> npt.NDArray[np.float32]:
     return r + (r - np.maximum(g, b))
 
 
-def find_spots(frames: Sequence[Frame], config: CalibrationConfig) -> list[tuple[float, float] | None]:
+def find_spots(
+    frames: Sequence[Frame], config: CalibrationConfig
+) -> list[tuple[float, float] | None]:
     """The unambiguous spot (u, v) of each frame, or None (see the module docstring)."""
     scores = [_red_score(f) for f in frames]
     if len(frames) >= 3:
         floor = np.median(np.stack(scores), axis=0)
         scores = [s - floor for s in scores]
-    return [_peak(cv2.GaussianBlur(s, (0, 0), 1.0), config) for s in scores]
+    return [_peak(np.asarray(cv2.GaussianBlur(s, (0, 0), 1.0), np.float32), config) for s in scores]
 
 
 def _peak(score: npt.NDArray[np.float32], config: CalibrationConfig) -> tuple[float, float] | None:
@@ -162,7 +164,9 @@ def calibrate(
         sizes = sorted({f"{f.shape[1]}x{f.shape[0]}" for f in everything})
         raise DetectionError(f"calibration frames must all have one size, got {', '.join(sizes)}")
     spots = find_spots(positives, cfg)
-    labelled = [(f, s) for f, s in zip(positives, spots, strict=True) if s is not None]
+    labelled: list[tuple[Frame, tuple[float, float] | None]] = [
+        (f, s) for f, s in zip(positives, spots, strict=True) if s is not None
+    ]
     if not labelled:
         raise DetectionError(
             f"no unambiguous laser spot found in any of the {len(positives)} frames"
@@ -197,7 +201,7 @@ def _split(
     list[tuple[Frame, tuple[float, float] | None]], list[tuple[Frame, tuple[float, float] | None]]
 ]:
     order = rng.permutation(len(items))
-    n_test = int(round(fraction * len(items)))
+    n_test = round(fraction * len(items))
     test = {int(i) for i in order[:n_test]}
     return (
         [it for i, it in enumerate(items) if i not in test],
@@ -222,7 +226,7 @@ def _descend(
                 if typed == getattr(current, name):
                     continue
                 try:
-                    trial = dataclasses.replace(current, **{name: typed})
+                    trial = dataclasses.replace(current, **{name: typed})  # type: ignore[arg-type]
                 except ConfigError:  # e.g. core_min_value below min_colour_value
                     continue
                 score = value(trial)

@@ -25,11 +25,11 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from virtual_borders.detection.base import WindowedDetector, check_frame, search_window
 from virtual_borders.detection.blobs import blob_spots
 from virtual_borders.detection.camera import CameraInfo, CameraMount, kinect_camera_info
 from virtual_borders.detection.config import SpotDetection
 from virtual_borders.detection.masks import rect_masks
-from virtual_borders.detection.base import WindowedDetector, check_frame, search_window
 from virtual_borders.detection.reference import whole_frame_candidates
 from virtual_borders.detection.regions import (
     Rect,

@@ -97,19 +97,23 @@ class FixedPointFilter:
         self,
         found: list[SpotDetection],
         stamp_s: float,
+        *,
         depth: npt.NDArray[np.generic] | None,
         camera_info: CameraInfo,
         mount: CameraMount,
         pose: Pose2D,
     ) -> SpotDetection | None:
         """The first of ``found`` (the detector's order) that is not fixed to the world."""
-        kept = self.filter(found, stamp_s, depth, camera_info, mount, pose)
+        kept = self.filter(
+            found, stamp_s, depth=depth, camera_info=camera_info, mount=mount, pose=pose
+        )
         return kept[0] if kept else None
 
     def filter(
         self,
         found: list[SpotDetection],
         stamp_s: float,
+        *,
         depth: npt.NDArray[np.generic] | None,
         camera_info: CameraInfo,
         mount: CameraMount,

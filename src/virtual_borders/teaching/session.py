@@ -247,7 +247,12 @@ class TeachingSession:
         """The detector's best candidate that is not fixed to the world (a glint, an LED)."""
         found = self._detector.candidates(frame.bgr, frame.depth, frame.camera_info, near=near)
         return self._fixed_points.choose(
-            found, frame.stamp_s, frame.depth, frame.camera_info, frame.mount, frame.pose
+            found,
+            frame.stamp_s,
+            depth=frame.depth,
+            camera_info=frame.camera_info,
+            mount=frame.mount,
+            pose=frame.pose,
         )
 
     def _locate(self, frame: SensorFrame, detection: SpotDetection) -> SpotObservation | None:

@@ -18,7 +18,6 @@ import numpy as np
 from tests.detection.corpus.generate import (
     CLASSES,
     HELD_BACK_SEEDS,
-    SPOT_CLASSES,
     TUNING_SEEDS,
     CorpusFrame,
     make_frame,
@@ -91,7 +90,10 @@ def detector_fn(detector: LaserSpotDetector, use_depth: bool) -> Detect:
 
 
 def table_lines(table: dict[str, Score]) -> list[str]:
-    lines = ["| class | frames | detections | precision | recall | median error (px) |", "|---|---|---|---|---|---|"]
+    lines = [
+        "| class | frames | detections | precision | recall | median error (px) |",
+        "|---|---|---|---|---|---|",
+    ]
     for key in [*CLASSES, "all"]:
         s = table.get(key)
         if s is None:

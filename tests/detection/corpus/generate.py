@@ -99,6 +99,9 @@ class _Scene:
     albedo: F32  # (H, W, 3) BGR
     light: F32  # (H, W) illumination factor
     extra: F32  # (H, W, 3) emitted / specular radiance (relative units)
+    edge_point: tuple[float, float] | None = None  # floor (x, y) on a material edge
+    sun_point: tuple[float, float] | None = None  # centre of the sun patch
+    vignette: F32 | None = None  # the camera's vignetting, once rendered
 
 
 def make_frame(seed: int) -> CorpusFrame:
@@ -164,7 +167,8 @@ def _attempt(
         gain = _visible_gain(before[win], radiance[win])
     bgr, scale = _camera(kind, scene, radiance, noise_rng or rng)
     if spot is not None:
-        scale = scale * scene.vignette[int(spot[1] + 0.5), int(spot[0] + 0.5)]  # type: ignore[attr-defined]
+        assert scene.vignette is not None
+        scale = scale * scene.vignette[int(spot[1] + 0.5), int(spot[0] + 0.5)]
         lifted = np.clip(gain[1] * scale, 0, 1) - np.clip(gain[0] * scale, 0, 1)
         if float(lifted.max()) < 0.1:
             return None
@@ -222,7 +226,8 @@ def _hash_noise(x: F32, y: F32, cell_m: float, seed: int) -> F32:
     iy = np.floor(y / cell_m).astype(np.int64)
     h = (ix * 73856093) ^ (iy * 19349663) ^ (seed * 83492791)
     h = (h ^ (h >> 13)) * 1274126177
-    return ((h & 0xFFFF).astype(np.float32)) / np.float32(65536.0)
+    out: F32 = (h & 0xFFFF).astype(np.float32) / np.float32(65536.0)
+    return out
 
 
 def _colour(rng: np.random.Generator, base: tuple[float, float, float], spread: float) -> F32:
@@ -250,7 +255,9 @@ def _floor_albedo(floor: str, s: _Scene) -> F32:
         base = _colour(rng, (0.7, 0.7, 0.72), 0.15)
         chips = _hash_noise(x, y, float(rng.uniform(0.003, 0.008)), k)
         out[:] = base
-        palette = np.array([[0.2, 0.2, 0.25], [0.1, 0.15, 0.6], [0.85, 0.85, 0.85], [0.3, 0.4, 0.5]])
+        palette = np.array(
+            [[0.2, 0.2, 0.25], [0.1, 0.15, 0.6], [0.85, 0.85, 0.85], [0.3, 0.4, 0.5]]
+        )
         for i, col in enumerate(palette):
             sel = (chips > 0.8 + 0.05 * i) & (chips <= 0.85 + 0.05 * i)
             out[sel] = col
@@ -292,7 +299,7 @@ def _material_edge(s: _Scene) -> None:
     other = _colour(rng, tuple(rng.uniform(0.03, 0.8, 3)), 0.05)  # type: ignore[arg-type]
     s.albedo[side & s.floor_mask] = other
     s.extra = s.extra.copy()
-    setattr(s, "edge_point", (x0, y0))
+    s.edge_point = x0, y0
 
 
 # -- lighting and distractors ---------------------------------------------------------------
@@ -309,7 +316,7 @@ def _lighting(kind: str, s: _Scene) -> None:
         q = (-dx * math.sin(ang) + dy * math.cos(ang)) / b
         inside = np.clip((1.0 - np.maximum(np.abs(p), np.abs(q))) * 20.0, 0.0, 1.0)
         s.light = s.light + float(rng.uniform(2.0, 6.0)) * inside.astype(np.float32) * s.floor_mask
-        setattr(s, "sun_point", (cx, cy))
+        s.sun_point = cx, cy
     if kind == "neg_sunlit" or rng.random() < 0.1:  # glossy floor: window reflections
         extra = s.extra.copy()
         for _ in range(int(rng.integers(1, 3))):
@@ -317,9 +324,13 @@ def _lighting(kind: str, s: _Scene) -> None:
             w, h = int(rng.integers(30, 160)), int(rng.integers(40, 200))
             patch = np.zeros((H, W), np.float32)
             patch[v0 : v0 + h, u0 : u0 + w] = 1.0
-            patch = cv2.GaussianBlur(patch, (0, 0), float(rng.uniform(2, 8)))
-            extra += patch[..., None] * np.float32(rng.uniform(0.3, 1.5)) * np.array(
-                [1.0, 0.98, 0.95], np.float32
+            patch = np.asarray(
+                cv2.GaussianBlur(patch, (0, 0), float(rng.uniform(2, 8))), np.float32
+            )
+            extra += (
+                patch[..., None]
+                * np.float32(rng.uniform(0.3, 1.5))
+                * np.array([1.0, 0.98, 0.95], np.float32)
             )
         s.extra = extra
 
@@ -338,14 +349,17 @@ def _distractors(kind: str, s: _Scene) -> None:
     if kind not in ("neg_plain",) and rng.random() < 0.35:
         plan.append(str(rng.choice(["glint", "led", "red_object", "robot"])))
     for item in plan:
-        {"glint": _glint, "led": _led, "red_object": _red_object, "robot": _robot}[item](s)
+        if item == "red_object":
+            _red_object(s)
+        else:
+            {"glint": _glint, "led": _led, "robot": _robot}[item](s)
 
 
 def _red_albedo(rng: np.random.Generator) -> F32:
     return _colour(rng, (0.04, 0.05, float(rng.uniform(0.35, 0.8))), 0.4)
 
 
-def _blob_mask(s: _Scene, u: float, v: float, ru: float, rv: float, ang: float) -> F32:
+def _blob_mask(s: _Scene, u: float, v: float, ru: float, rv: float, ang: float) -> F32:  # noqa: PLR0917
     uu, vv = np.meshgrid(np.arange(W, dtype=np.float32), np.arange(H, dtype=np.float32))
     c, si = math.cos(ang), math.sin(ang)
     p = ((uu - u) * c + (vv - v) * si) / max(ru, 0.5)
@@ -401,16 +415,18 @@ def _robot(s: _Scene) -> None:
     mask = np.zeros((H, W), np.float32)
     left, right = int(rng.integers(0, 200)), int(rng.integers(440, W))
     mask[top:, left:right] = 1.0
-    mask = cv2.GaussianBlur(mask, (0, 0), 1.5)
+    mask = np.asarray(cv2.GaussianBlur(mask, (0, 0), 1.5), np.float32)
     s.albedo = s.albedo * (1 - mask[..., None]) + _red_albedo(rng) * mask[..., None]
     s.depth = np.where(mask > 0.5, np.float32(rng.uniform(0.15, 0.3)), s.depth).astype(np.float32)
     if rng.random() < 0.6:
         gu = float(rng.uniform(left + 10, right - 10))
         gv = float(rng.uniform(top + 5, H - 5))
-        _add_peak(s, gu, gv, float(rng.uniform(0.7, 2.5)), float(rng.uniform(1.5, 15.0)), np.ones(3))
+        _add_peak(
+            s, gu, gv, float(rng.uniform(0.7, 2.5)), float(rng.uniform(1.5, 15.0)), np.ones(3)
+        )
 
 
-def _add_peak(
+def _add_peak(  # noqa: PLR0917
     s: _Scene, u: float, v: float, sigma_px: float, peak: float, bgr: npt.NDArray[np.float64]
 ) -> None:
     """Add a Gaussian radiance peak (relative to the clip level) at pixel (u, v)."""
@@ -437,8 +453,9 @@ def _spot_pixel(kind: str, s: _Scene) -> tuple[int, int]:
             return int(u), int(v)
     for name in ("edge_point", "sun_point"):
         point = getattr(s, name, None)
-        if point is not None and (kind == "edge_half" and name == "edge_point"
-                                  or kind == "sunlit" and name == "sun_point"):
+        if point is not None and (
+            (kind, name) in (("edge_half", "edge_point"), ("sunlit", "sun_point"))
+        ):
             pu, pv, _ = _pixel_of(s, *point)
             if 10 <= pu < W - 10 and 10 <= pv < H - 10:
                 return int(pu), int(pv)
@@ -451,7 +468,9 @@ def _add_spot(kind: str, s: _Scene, radiance: F32) -> tuple[tuple[float, float],
     u, v = _spot_pixel(kind, s)
     u_f, v_f = u + float(rng.uniform(-0.5, 0.5)), v + float(rng.uniform(-0.5, 0.5))
     z = float(s.depth[v, u])
-    p = s.mount.optical_to_base([[(u_f - CAMERA.cx) / CAMERA.fx * z, (v_f - CAMERA.cy) / CAMERA.fy * z, z]])[0]
+    p = s.mount.optical_to_base(
+        [[(u_f - CAMERA.cx) / CAMERA.fx * z, (v_f - CAMERA.cy) / CAMERA.fy * z, z]]
+    )[0]
     x0, y0 = float(p[0]), float(p[1])
     sigma_m = float(rng.uniform(1.2, 3.5)) * 1e-3
     stretch = float(rng.uniform(2.0, 4.0)) if kind == "elongated" else float(rng.uniform(1.0, 1.3))
@@ -495,14 +514,20 @@ def _camera(
             length = int(rng.integers(3, 12))
             kernel = np.zeros((length, length), np.float32)
             kernel[length // 2, :] = 1.0 / length
-            rot = cv2.getRotationMatrix2D((length / 2 - 0.5, length / 2 - 0.5), rng.uniform(0, 180), 1)
-            kernel = cv2.warpAffine(kernel, rot, (length, length))
-            img = cv2.filter2D(img, -1, kernel / max(kernel.sum(), 1e-6))
+            rot = cv2.getRotationMatrix2D(
+                (length / 2 - 0.5, length / 2 - 0.5), rng.uniform(0, 180), 1
+            )
+            kernel = np.asarray(cv2.warpAffine(kernel, rot, (length, length)), np.float32)
+            img = np.asarray(cv2.filter2D(img, -1, kernel / max(kernel.sum(), 1e-6)), np.float32)
         else:
-            img = cv2.GaussianBlur(img, (0, 0), float(rng.uniform(0.8, 2.0)))
+            img = np.asarray(
+                cv2.GaussianBlur(img, (0, 0), float(rng.uniform(0.8, 2.0))), np.float32
+            )
     vignette = 1.0 - np.float32(rng.uniform(0.0, 0.45)) * _R2
     wb = rng.uniform(0.85, 1.2, 3).astype(np.float32)
-    floor_level = float(np.median(radiance[s.floor_mask].max(axis=-1))) if s.floor_mask.any() else 0.3
+    floor_level = (
+        float(np.median(radiance[s.floor_mask].max(axis=-1))) if s.floor_mask.any() else 0.3
+    )
     exposure = float(rng.uniform(0.25, 0.75)) / max(floor_level, 1e-3)
     if kind in ("red_no_core",):
         exposure *= 0.7
@@ -522,15 +547,17 @@ def _camera(
     if rng.random() < 0.4:  # filmic S-curve
         out = out * out * (3.0 - 2.0 * out) * 0.5 + out * 0.5
     bgr = np.clip(out * 255.0 + 0.5, 0, 255).astype(np.uint8)
-    quality = int(rng.integers(25, 55)) if kind == "jpeg" else (
-        int(rng.integers(60, 96)) if rng.random() < 0.5 else 0
+    quality = (
+        int(rng.integers(25, 55))
+        if kind == "jpeg"
+        else (int(rng.integers(60, 96)) if rng.random() < 0.5 else 0)
     )
     if quality:
         ok, buf = cv2.imencode(".jpg", bgr, [cv2.IMWRITE_JPEG_QUALITY, quality])
         if ok:
             bgr = cv2.imdecode(buf, cv2.IMREAD_COLOR)
     scale = (wb * np.float32(exposure)).astype(np.float32)
-    setattr(s, "vignette", vignette)
+    s.vignette = vignette
     return np.ascontiguousarray(bgr), scale
 
 

@@ -2,14 +2,14 @@
 
 ``python -m tests.detection.corpus.train_verifier [--frames N] [--out PATH]`` renders the
 first N tuning frames (default 340) and 300 frames of the first test generator
-(``tests/detection/laser_frames.py``), collects every candidate of the pixel and blob stages (the verifier
-off), with depth and the mount (the robot) and without (a plain photo), labels each as the
-spot or not (:func:`~tests.detection.corpus.evaluate.is_hit`), fits an L2-regularised logistic
-regression quadratic in the standardised features (Newton's method, numpy only: deterministic,
-no seed needed beyond the frames'), picks
-the threshold with the best frame-level F1 (precision and recall of the best-scored
-candidate per frame),
-and writes the model as plain JSON arrays (default: the package's ``verifier.json``).
+(``tests/detection/laser_frames.py``), collects every candidate of the pixel and blob stages
+of :meth:`DetectorConfig.verified` (the verifier off), with depth and the mount (the robot)
+and without (a plain photo), labels each as the spot or not
+(:func:`~tests.detection.corpus.evaluate.is_hit`), fits an L2-regularised logistic regression
+quadratic in the standardised features (Newton's method, numpy only: deterministic, no seed
+needed beyond the frames'), picks the threshold with the best frame-level F1 (precision and
+recall of the best-scored candidate per frame), and writes the model as plain JSON arrays
+(default: the package's ``verifier.json``).
 """
 
 from __future__ import annotations
@@ -115,7 +115,11 @@ def train(frames: list[CorpusFrame], config: DetectorConfig) -> tuple[Verifier, 
         recall = hits / spots
         score = 2.0 * precision * recall / max(1e-9, precision + recall)  # F1
         if score > merit:
-            chosen, figures, merit = float(threshold), {"precision": precision, "recall": recall}, score
+            chosen, figures, merit = (
+                float(threshold),
+                {"precision": precision, "recall": recall},
+                score,
+            )
     candidate_recall = len(set(index[y].tolist())) / spots
     figures.update(
         {"threshold": chosen, "candidates": float(len(y)), "candidate_recall": candidate_recall}
