@@ -4,7 +4,10 @@ The pipeline of Sprute et al. (IRC 2019, "Laser Point Detection & Following"): a
 (HSV) AND a locally bright mask, blobs, size and circularity filters, the V threshold at the
 blob centre, the brightest survivor wins; beyond the paper a metric size filter with depth, a
 floor-height check with the camera mount and a search window around the last spot. Then the
-pinhole back-projection into the optical, ``base_link`` and ``map`` frames.
+pinhole back-projection into the optical, ``base_link`` and ``map`` frames. Optional: a
+verification stage over the candidates (:mod:`.verify`, ``DetectorConfig.verified()``),
+calibration to a camera and floor (:mod:`.calibrate`, files via :mod:`.config_io`) and the
+teaching loop's rule against candidates fixed to the world (:mod:`.temporal`).
 """
 
 from virtual_borders.detection.camera import (
