@@ -67,6 +67,11 @@ class DetectorConfig:
         full_frame_fraction: the fast path runs its stages once over the whole frame when its
             regions of interest would cover more than this share (0..1) of it; results are
             equal.
+        verify: run the verification stage (:mod:`.verify`): every candidate is scored by
+            the physical cues around it and refused below the verifier's threshold; the best
+            score wins. False (the default): the paper's rule, the brightest candidate wins. A
+            verifier wants looser pixel and blob thresholds (:meth:`verified`): it proposes
+            more candidates and lets the verifier decide.
     """
 
     hue_ranges: tuple[tuple[int, int], ...] = COLOUR_HUES["red"]
@@ -88,6 +93,7 @@ class DetectorConfig:
     search_window_px: int | None = 160
     max_height_m: float = 0.10
     full_frame_fraction: float = 0.5
+    verify: bool = False
 
     def __post_init__(self) -> None:
         if not self.hue_ranges:
@@ -139,6 +145,24 @@ class DetectorConfig:
         return cls(hue_ranges=hues, **overrides)  # type: ignore[arg-type]
 
     @classmethod
+    def verified(cls, **overrides: object) -> DetectorConfig:
+        """Loose pixel and blob thresholds that propose more candidates, and the verification
+        stage on (the thresholds the shipped verifier was trained with)."""
+        loose: dict[str, object] = {
+            "min_saturation": 25,
+            "clipped_hue_margin": 10,
+            "min_colour_fraction": 0.0,
+            "min_circularity": 0.1,
+            "core_min_value": 230,
+            "max_area_px": 3000.0,
+            "local_offset": 20,
+            "min_value": 200,
+            "verify": True,
+        }
+        loose.update(overrides)
+        return cls(**loose)  # type: ignore[arg-type]
+
+    @classmethod
     def red(cls) -> DetectorConfig:
         """A red (650 nm) pointer: the paper's case and the default."""
         return cls.for_colour("red")
@@ -169,6 +193,7 @@ class SpotDetection:
         circularity: 0..1, 1 for a filled disc (see :class:`DetectorConfig`).
         diameter_m: physical diameter in metres when depth was available at the spot, else None.
         depth_m: the spot's depth (optical z, metres) used for ``diameter_m``, else None.
+        score: the verifier's score (0..1) when the verification stage ran, else None.
     """
 
     u: float
@@ -178,3 +203,4 @@ class SpotDetection:
     circularity: float
     diameter_m: float | None = None
     depth_m: float | None = None
+    score: float | None = None
