@@ -88,8 +88,6 @@ def test_name_and_note_round_trip_and_old_files_load(tmp_path: Path) -> None:
         ("x" * 129, "at most 128"),
         ("a b", "whitespace"),
         ("", "non-empty"),
-        (".", "must not be '.'"),
-        ("..", "must not be '..'"),
     ],
 )
 def test_bad_ids_are_refused_at_creation(border_id: str, match: str) -> None:

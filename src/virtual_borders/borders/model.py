@@ -115,8 +115,6 @@ def _check_id(border_id: object) -> None:
             f"border id must be at most {MAX_ID_CHARS} characters, got {len(border_id)}: "
             f"{border_id[:20]!r}..."
         )
-    if border_id in {".", ".."}:  # a URL path cannot carry them (browsers drop dot segments)
-        raise BorderError(f"border id must not be {border_id!r}")
     bad = [c for c in border_id if c.isspace() or c in "/\\" or not c.isprintable()]
     if bad:
         raise BorderError(
