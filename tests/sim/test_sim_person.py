@@ -14,7 +14,7 @@ from virtual_borders.evaluation.runs import RunSpec, teach
 from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.events import BlinkCodeConfig, Event, blink_schedule
 from virtual_borders.interaction.feedback import TeachingState
-from virtual_borders.sim.person import PersonProfile, SimulatedPerson
+from virtual_borders.sim.person import PersonPhase, PersonProfile, SimulatedPerson
 from virtual_borders.sim.person.view import RobotView, relative
 from virtual_borders.sim.scenario import GroundTruthBorder, Scenario
 
@@ -95,10 +95,10 @@ def test_buttons_instead_of_codes_and_acting_on_the_led() -> None:
         pressed += [(t, e) for e in action.buttons]
         assert action.spot_xy is not None  # no blinking with buttons
     assert [e for _, e in pressed] == [Event.NEXT]
-    assert person.phase == "approach"
+    assert person.phase.in_start
     for k in range(300, 400):
         person.update(k * 0.01, START, TeachingState.RECORD)
-    assert person.phase == "record"  # after the reaction time
+    assert person.phase is PersonPhase.RECORD  # after the reaction time
 
 
 def test_an_early_start_is_undone_with_previous() -> None:
@@ -113,12 +113,12 @@ def test_an_early_start_is_undone_with_previous() -> None:
             events.append(e)
             state = TeachingState.RECORD if e is Event.NEXT else TeachingState.START
     assert events == [Event.NEXT, Event.PREVIOUS]
-    assert person.phase == "approach"
+    assert person.phase.in_start
 
 
 def test_recording_aims_lead_ahead_and_does_not_let_the_robot_cut_corners() -> None:
     person = SimulatedPerson(SCENE, STEADY, np.random.default_rng(0))
-    person.phase = "record"
+    person.start_in(PersonPhase.RECORD)
     pose = Pose2D(1.3, 1.0, 0.0)  # on the first edge, 0.3 m along, 0.7 m before the corner
     spot = person.update(0.0, pose, TeachingState.RECORD).spot_xy
     assert spot is not None
@@ -144,12 +144,12 @@ def test_tremor_scatters_the_spot_by_the_expected_amount() -> None:
     # the robot stands still: a person would try something else, but not in this test
     profile = replace(STEADY, tremor_rad=0.01, stuck_after_s=1e6)
     person = SimulatedPerson(SCENE, profile, np.random.default_rng(4))
-    person.phase = "record"
+    person.start_in(PersonPhase.RECORD)
     pose = Pose2D(1.3, 1.0, 0.0)
     spots = []
     for k in range(2000):
         a = person.update(k * 0.05, pose, TeachingState.RECORD)
-        if a.spot_xy is not None and person.phase == "record" and person._code is None:
+        if a.spot_xy is not None and person.phase is PersonPhase.RECORD and person._code is None:
             spots.append(a.spot_xy)
     xy = np.array(spots)
     reach = math.hypot(profile.standoff_m, profile.hand_height_m)
@@ -179,7 +179,7 @@ def _turning_robot(
 
 def test_keep_off_sweeps_to_the_keep_off_point_within_the_robots_view() -> None:
     person = SimulatedPerson(SCENE, STEADY, np.random.default_rng(0))
-    person.phase = "keep_off"
+    person.start_in(PersonPhase.KEEP_OFF)
     pose = Pose2D(1.0, 0.6, 0.0)
     first = person.update(0.0, pose, TeachingState.KEEP_OFF).spot_xy
     assert first is not None and first[1] == pytest.approx(0.6)  # starts in front of the robot
@@ -193,7 +193,7 @@ def test_keep_off_sweeps_the_way_round_that_has_floor() -> None:
     # by the bottom wall, facing it (yaw -1.0): the short way to the keep-off point (1.5, 1.5)
     # (clockwise) is through the wall, so the person sweeps counter-clockwise, on the floor
     person = SimulatedPerson(SCENE, STEADY, np.random.default_rng(0))
-    person.phase = "keep_off"
+    person.start_in(PersonPhase.KEEP_OFF)
     yaws, rel = _turning_robot(person, Pose2D(2.6, 0.5, -1.0), 12.0)
     assert person.held_spot is not None
     assert math.dist(person.held_spot, (1.5, 1.5)) < 0.02
@@ -229,7 +229,7 @@ def test_a_robot_that_ignores_the_spot_gets_another_one_in_its_view() -> None:
     # the robot never moves: every stuck_after_s the person tries a new spot, in the
     # camera's view, on the floor, and away from every spot the robot ignored before
     person = SimulatedPerson(SCENE, STEADY, np.random.default_rng(0))
-    person.phase = "record"
+    person.start_in(PersonPhase.RECORD)
     pose = Pose2D(1.3, 1.0, 0.0)
     shown: list[tuple[float, float]] = []
     for k in range(141):
@@ -244,7 +244,7 @@ def test_a_robot_that_ignores_the_spot_gets_another_one_in_its_view() -> None:
     for x, y in shown:
         assert VIEW.contains(*relative((x, y), pose))
         assert 0.05 <= x <= 3.95 and 0.05 <= y <= 2.95  # on the floor
-    assert person.phase == "record" and person._code is None  # still trying, not giving up
+    assert person.phase is PersonPhase.RECORD and person._code is None  # still trying, not giving up
 
 
 def test_profiles_document_their_adaptation() -> None:
@@ -278,7 +278,7 @@ def test_keep_off_settles_for_a_spot_on_the_keep_off_side_when_the_robot_stops_t
     # person takes a spot it sees on the keep-off side, holds it keep_off_dwell_s and makes
     # next (facing the corner, the keep-off point would be in view 0.5 m ahead)
     person = SimulatedPerson(_bay_scene(), STEADY, np.random.default_rng(0))
-    person.phase = "keep_off"
+    person.start_in(PersonPhase.KEEP_OFF)
     pose = Pose2D(0.5, 0.5, -1.75)
     _still_robot(person, pose, 8.0)
     assert [e for _, e, _ in person.codes] == [Event.NEXT]
@@ -294,7 +294,7 @@ def test_keep_off_gives_up_after_max_wait_when_the_keep_off_side_is_never_in_vie
     # the square's inside is behind the robot and it never turns: the person still makes
     # next, once, after max_wait_s, rather than sweeping for ever
     person = SimulatedPerson(SCENE, STEADY, np.random.default_rng(0))
-    person.phase = "keep_off"
+    person.start_in(PersonPhase.KEEP_OFF)
     _still_robot(person, Pose2D(0.5, 0.5, -0.75 * math.pi), STEADY.max_wait_s + 4.0)
     assert [e for _, e, _ in person.codes] == [Event.NEXT]
     assert (
@@ -315,7 +315,7 @@ def test_keep_off_dot_lies_well_inside_a_small_area_near_the_robot() -> None:
     person = SimulatedPerson(
         replace(room(), ground_truth=(small,)), STEADY, np.random.default_rng(0)
     )
-    person.phase = "keep_off"
+    person.start_in(PersonPhase.KEEP_OFF)
     _turning_robot(person, Pose2D(1.05, 1.0, 0.0), 6.0)
     assert [e for _, e, _ in person.codes] == [Event.NEXT]
     spot = person.held_spot

@@ -4,7 +4,8 @@ A code is the pointer schedule of :func:`~virtual_borders.interaction.events.bli
 (a lead-in with the dot on, then the off-pulses), with the person's timing jitter and, for
 novices, the odd wrong pulse count. Once it is made the person watches the LED: when it shows
 the state the code should lead to, they act on it ``reaction_time_s`` later; when it has not
-changed ``repeat_after_s`` after the code, they make the code again. Times in seconds.
+changed ``repeat_after_s`` after the code, they make the code again. Times in seconds; the
+person's habits are :class:`~virtual_borders.sim.person.tuning.CodeTuning`.
 """
 
 from __future__ import annotations
@@ -73,7 +74,8 @@ class CodeMaker:
         """Begin a code for ``event`` at ``now_s``; ``expect`` is the LED state that answers it."""
         p, cfg = self.profile, self.profile.blink
         n = self._pulse_count(event)
-        schedule: list[tuple[bool, float]] = [(True, cfg.lead_in_s + 0.1)]
+        extra = p.tuning.code.lead_in_extra_s
+        schedule: list[tuple[bool, float]] = [(True, cfg.lead_in_s + extra)]
         if not p.uses_buttons:
             nominal = blink_schedule(event, cfg)
             pulse = nominal[0][1]
@@ -95,14 +97,17 @@ class CodeMaker:
         if p.uses_buttons or self.rng.random() >= p.miscount_rate:
             return n
         meaning = (cfg.pulses(Event.PREVIOUS), cfg.pulses(Event.NEXT))
-        wrong = [k for k in (n - 1, n + 2) if k >= 1 and k not in meaning] or [n + 3]
+        t = p.tuning.code
+        tries = (n + d for d in t.wrong_counts)
+        wrong = [k for k in tries if k >= 1 and k not in meaning] or [n + t.wrong_fallback]
         return int(self.rng.choice(wrong))
 
     def _jitter(self, nominal: float, lo: float, hi: float) -> float:
         if self.profile.blink_jitter_s == 0:
             return nominal
         value = nominal + self.profile.blink_jitter_s * float(self.rng.standard_normal())
-        return min(max(value, lo + 0.03), hi - 0.03)
+        margin = self.profile.tuning.code.jitter_margin_s
+        return min(max(value, lo + margin), hi - margin)
 
     def in_schedule(self, now_s: float) -> bool:
         """Whether the active code's pointer schedule is still being made at ``now_s``."""

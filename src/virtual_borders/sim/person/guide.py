@@ -15,7 +15,12 @@ border's continuation until the robot has reached the end, then make ``next``.
 then where the robot sees it (:meth:`~virtual_borders.sim.person.view.Floor.toward`: nearer
 on the same bearing, or a dot at the side of its view so that it turns on the spot first),
 then adapted to a robot that has ignored the dot (nearer and more central, and away from the
-dots it ignored before). Map-frame metres, radians, seconds.
+dots it ignored before). Map-frame metres, radians, seconds; every threshold is a field of
+:class:`~virtual_borders.sim.person.tuning.GuideTuning` (``profile.tuning.guide``).
+
+The approach's two halves are the person's phases ``LEAD_BEHIND`` (:meth:`BorderGuide.lead_behind`)
+and ``LEAD_ONTO_START`` (:meth:`BorderGuide.lead_onto_start`) of
+:mod:`~virtual_borders.sim.person.phases`.
 """
 
 from __future__ import annotations
@@ -30,20 +35,20 @@ from virtual_borders.sim.path import Polyline
 from virtual_borders.sim.person.leading import toward
 from virtual_borders.sim.person.profile import PersonProfile
 from virtual_borders.sim.person.view import Floor, polar, relative
-from virtual_borders.sim.person.watch import LEARNT_STOP_DISTANCE_M, Patience
+from virtual_borders.sim.person.watch import Patience, PatienceLevel
 from virtual_borders.sim.scenario import GroundTruthBorder
 
-__all__ = ["BorderGuide"]
+__all__ = ["BorderGuide", "find_corners"]
 
 XY = tuple[float, float]
+#: Rounding allowances (m), far below any tolerance: a direction from a zero-length offset;
+#: the tangent just before a vertex; a dot pulled back by less than this was not pulled back.
+_EPS_M = 1e-9
+_BEFORE_VERTEX_M = 1e-6
+_PULLED_BACK_M = 1e-6
 
-#: Where a person first leads the robot: this far behind a border's start, on its extension (m).
-_APPROACH_BACK_M = 0.5
-#: A robot this near a border's start that gets no nearer is close enough to start there (m).
-_CLOSE_ENOUGH_M = 0.6
 
-
-def find_corners(path: Polyline, min_turn_rad: float = 0.45) -> list[float]:
+def find_corners(path: Polyline, min_turn_rad: float) -> list[float]:
     """Arc lengths (m) of the path's inner vertices that turn by more than ``min_turn_rad``."""
     pts = path.points
     out = []
@@ -66,19 +71,24 @@ class BorderGuide:
         rng: np.random.Generator,
     ) -> None:
         self.profile = profile
+        self.tuning = profile.tuning.guide
         self.floor = floor
         self.patience = patience
         self.rng = rng
         self.border: GroundTruthBorder | None = None
         self.path = Polyline([[0.0, 0.0], [1.0, 0.0]])
         self.progress_m = 0.0
-        self.approach_stage = 0
         self.early = False
         self._corners: list[float] = []
         self._corners_done: set[int] = set()
-        self._corner_active, self._corner_since = -1, 0.0
+        #: the corner the person is making the robot reach (index into _corners), since when
+        self._corner_active: int | None = None
+        self._corner_since = 0.0
         self._finishing, self._finishing_since = False, 0.0
-        self._hold_until = self._lost_until = -1.0
+        #: the dot is held still until then (s; None: not held) ...
+        self._hold_until: float | None = None
+        #: ... and lost (pointer off the floor) until then (s; None: not lost)
+        self._lost_until: float | None = None
         self._skip_anchor: XY | None = None
         self._skipped_m = 0.0
         self._turn_sign = 0.0
@@ -89,8 +99,7 @@ class BorderGuide:
         early (a novice's mistake)."""
         self.border = border
         self.path = Polyline(border.path())
-        self._corners = find_corners(self.path)
-        self.approach_stage = 0
+        self._corners = find_corners(self.path, self.tuning.corner_turn_rad)
         self.early = early
         self.begin_record()
 
@@ -98,33 +107,35 @@ class BorderGuide:
         """The LED turned green: record from the border's start."""
         self.progress_m = 0.0
         self._corners_done = set()
-        self._corner_active = -1
+        self._corner_active = None
         self._finishing = False
-        self._hold_until = -1.0
+        self._hold_until = None
 
-    def hold(self, until_s: float) -> None:
-        """Keep the dot where it is until ``until_s`` (s): while a code is made."""
-        self._hold_until = until_s
+    def release(self) -> None:
+        """Stop holding the dot still (a code has been answered)."""
+        self._hold_until = None
 
     # -- showing a target ----------------------------------------------------------------
     def show(self, target: XY, robot: Pose2D) -> XY:
         """The dot the robot can follow towards ``target`` (before patience adapts it)."""
         target = self.floor.out_of_sun(target)
-        spot, sign = toward(self.floor, robot, target, self._turn_sign)
+        spot, sign = toward(self.floor, robot, target, self._turn_sign, self.profile.tuning.lead)
         self._turn_sign = sign
         return target if spot is None else spot
 
     def adapt(self, aim: XY, robot: Pose2D) -> XY:
         """``aim`` adapted to a robot that has ignored the dot: nearer the robot and the
-        middle of its view (patience level 1), nearer still (level 2); and away from the
-        dots it ignored before."""
-        level = self.patience.level
-        if level > 0:
+        middle of its view (patience ``NEARER``), nearer still (less patience); and away from
+        the dots it ignored before."""
+        level, t = self.patience.level, self.tuning
+        if level is not PatienceLevel.FULL:
+            first = level is PatienceLevel.NEARER
             reach, bearing = relative(aim, robot)
-            reach = min(reach, 0.95 if level == 1 else 0.85)
-            bearing = max(-0.3, min(0.3, bearing)) * (1.0 if level == 1 else 0.5)
+            reach = min(reach, t.nearer_reach_m if first else t.nearest_reach_m)
+            edge = t.central_bearing_rad
+            bearing = max(-edge, min(edge, bearing)) * (1.0 if first else t.nearest_bearing_factor)
             xy = polar(robot, bearing, reach)
-            if self.floor.sees(robot, xy, 0.05):
+            if self.floor.sees(robot, xy, t.view_margin_m):
                 aim = xy
         return self._avoid_blind(aim, robot)
 
@@ -133,14 +144,15 @@ class BorderGuide:
         ignored before (a person learns where the robot cannot see the dot)."""
         if not self.patience.blind or not self.patience.is_blind(aim):
             return aim
+        t = self.tuning
         best: tuple[float, XY] | None = None
-        for r in (0.3, 0.45, 0.6, 0.8):
-            for k in range(12):
-                a = k * math.pi / 6.0
+        for r in t.blind_detour_radii_m:
+            for k in range(t.blind_detour_directions):
+                a = k * (2.0 * math.pi) / t.blind_detour_directions
                 xy = (aim[0] + r * math.cos(a), aim[1] + r * math.sin(a))
-                if not self.floor.sees(robot, xy, 0.05) or self.patience.is_blind(xy):
+                if not self.floor.sees(robot, xy, t.view_margin_m) or self.patience.is_blind(xy):
                     continue
-                cost = r + 0.3 * abs(relative(xy, robot)[1])
+                cost = r + t.blind_bearing_cost_m_per_rad * abs(relative(xy, robot)[1])
                 if best is None or cost < best[0]:
                     best = (cost, xy)
             if best is not None:
@@ -148,51 +160,68 @@ class BorderGuide:
         return aim
 
     # -- Start: the approach -------------------------------------------------------------
-    def approach(
+    def lead_behind(
+        self, now_s: float, robot: Pose2D, still: bool, phase_since_s: float
+    ) -> XY | None:
+        """Phase ``LEAD_BEHIND``: the target a little behind the border's start, on its
+        extension, where the robot fits; None once it is there (or cannot get there: no room
+        behind the start, it stopped, or the person has lost patience)."""
+        p, t = self.profile, self.tuning
+        start = self.path.point_at(0.0)
+        tx, ty = self.path.tangent_at(0.0)
+        back = t.approach_back_m
+        # the robot must fit there: keep a robot radius and a margin from obstacles
+        while (
+            back > 0
+            and self.floor.clearance_at(start[0] - back * tx, start[1] - back * ty)
+            < t.robot_fit_clearance_m
+        ):
+            back -= t.approach_back_step_m
+        behind = (start[0] - back * tx, start[1] - back * ty)
+        here = (robot.x, robot.y)
+        gap = math.dist(here, behind)
+        stuck = still and now_s - phase_since_s > p.settle_s
+        giving_up = self.patience.level is PatienceLevel.GIVING_UP
+        if back > 0 and gap > t.behind_reached_m and not stuck and not giving_up:
+            stop = self.profile.tuning.watch.learnt_stop_distance_m
+            return self._beyond(behind, here, stop + t.behind_overshoot_m)
+        return None
+
+    def lead_onto_start(
         self, now_s: float, robot: Pose2D, still: bool, phase_since_s: float
     ) -> tuple[XY, Event | None]:
-        """The target in Start, and ``next`` once the robot stands on the border's start."""
-        p = self.profile
+        """Phase ``LEAD_ONTO_START``: the target past the start along the first edge, and
+        ``next`` once the robot stands on the border's start."""
+        p, t = self.profile, self.tuning
         start = self.path.point_at(0.0)
         tx, ty = self.path.tangent_at(0.0)
         here = (robot.x, robot.y)
-        if self.approach_stage == 0:
-            back = _APPROACH_BACK_M
-            # the robot must fit there: keep a robot radius and a margin from obstacles
-            while (
-                back > 0
-                and self.floor.clearance_at(start[0] - back * tx, start[1] - back * ty) < 0.25
-            ):
-                back -= 0.05
-            behind = (start[0] - back * tx, start[1] - back * ty)
-            gap = math.dist(here, behind)
-            stuck = still and now_s - phase_since_s > p.settle_s
-            if back > 0 and gap > 0.3 and not stuck and self.patience.level < 3:
-                return self._beyond(behind, here, LEARNT_STOP_DISTANCE_M + 0.1), None
-            self.approach_stage = 1
-        aim = self._beyond(start, (start[0] - tx, start[1] - ty), LEARNT_STOP_DISTANCE_M + 0.15)
+        stop = self.profile.tuning.watch.learnt_stop_distance_m
+        aim = self._beyond(start, (start[0] - tx, start[1] - ty), stop + t.start_overshoot_m)
         close = math.dist(here, start) < p.start_tolerance_m
-        early = self.early and math.dist(here, start) < 1.2
+        early = self.early and math.dist(here, start) < t.early_within_m
         # close enough when it will not get nearer, or after max_wait_s; never far off the
         # start (it would record from elsewhere) unless the person has waited ever so long
-        near = math.dist(here, start) < _CLOSE_ENOUGH_M
+        near = math.dist(here, start) < t.close_enough_m
         waited = now_s - phase_since_s > p.max_wait_s
-        given_up = self.patience.level >= 3 and still
+        given_up = self.patience.level is PatienceLevel.GIVING_UP and still
         ready = early or (still and close) or (near and (waited or given_up))
-        ready = ready or now_s - phase_since_s > 3.0 * p.max_wait_s
+        ready = ready or now_s - phase_since_s > t.give_up_waits * p.max_wait_s
         return aim, Event.NEXT if ready else None
 
     def _beyond(self, target: XY, origin: XY, extra_m: float) -> XY:
         """A point ``extra_m`` beyond ``target`` on the line from ``origin``, pulled back out
         of obstacles (the dot must land on the floor)."""
-        d = max(math.dist(origin, target), 1e-9)
+        t = self.tuning
+        d = max(math.dist(origin, target), _EPS_M)
         ux, uy = (target[0] - origin[0]) / d, (target[1] - origin[1]) / d
         extra = extra_m
         while (
             extra > 0
-            and self.floor.clearance_at(target[0] + ux * extra, target[1] + uy * extra) < 0.03
+            and self.floor.clearance_at(target[0] + ux * extra, target[1] + uy * extra)
+            < t.floor_clearance_m
         ):
-            extra -= 0.05
+            extra -= t.beyond_step_m
         return target[0] + ux * max(extra, 0.0), target[1] + uy * max(extra, 0.0)
 
     # -- Record --------------------------------------------------------------------------
@@ -207,19 +236,20 @@ class BorderGuide:
         held: XY | None,
     ) -> tuple[XY | None, Event | None]:
         """The target while recording (None: the dot is lost), and ``next`` at the end."""
-        p, path = self.profile, self.path
+        p, t, path = self.profile, self.tuning, self.path
         here = (robot.x, robot.y)
-        lo, hi = self.progress_m - 0.2, self.progress_m + max(p.lead_m, 0.5) + 0.3
+        lo = self.progress_m - t.record_window_back_m
+        hi = self.progress_m + max(p.lead_m, t.record_window_min_lead_m) + t.record_window_ahead_m
         self.progress_m = max(self.progress_m, path.project(here, lo, hi))
-        if self.patience.level >= 3:
+        if self.patience.level is PatienceLevel.GIVING_UP:
             self._skip_ahead(robot)
         s_aim = self.progress_m + p.lead_m
         # at corners the border folds back towards the robot: look further along it until
         # the aim point is lead_m away, or the robot would stop short of it and stay there
-        cap = min(self.progress_m + 2.0 * p.lead_m, path.length_m)
+        cap = min(self.progress_m + t.aim_search_leads * p.lead_m, path.length_m)
         while s_aim < cap and math.dist(path.point_at(s_aim), here) < p.lead_m:
-            s_aim += 0.05
-        far_from_end = path.length_m - self.progress_m > 1.0
+            s_aim += t.aim_search_step_m
+        far_from_end = path.length_m - self.progress_m > t.no_mistakes_near_end_m
         if far_from_end and self.rng.random() < p.hesitation_rate_hz * dt:
             self._hold_until = now_s + p.hesitation_duration_s
         if far_from_end and self.rng.random() < p.spot_loss_rate_hz * dt:
@@ -228,7 +258,7 @@ class BorderGuide:
         if not self._finishing:
             corner = self._corner_aim(now_s, robot, s_aim, still, still_since_s)
         event = None
-        if now_s < self._hold_until and held is not None:
+        if self._holding(now_s) and held is not None:
             aim = held
         elif corner is not None:
             aim = corner
@@ -236,22 +266,27 @@ class BorderGuide:
             aim = self._biased(s_aim)
         else:
             aim, event = self._finish(now_s, s_aim, still)
-        if now_s < self._lost_until:
+        if self._lost_until is not None and now_s < self._lost_until:
             return None, None
         return aim, event
 
+    def _holding(self, now_s: float) -> bool:
+        return self._hold_until is not None and now_s < self._hold_until
+
     def _skip_ahead(self, robot: Pose2D) -> None:
         """The robot will not go where the person points: close enough, they give up the
-        corner they were making it reach, or skip 0.3 m of the border."""
+        corner they were making it reach, or skip ``skip_step_m`` of the border."""
+        t = self.tuning
         here = (robot.x, robot.y)
-        if self._skip_anchor is None or math.dist(self._skip_anchor, here) > 0.3:
+        if self._skip_anchor is None or math.dist(self._skip_anchor, here) > t.skip_anchor_m:
             self._skip_anchor, self._skipped_m = here, 0.0
-        if self._corner_active >= 0 and self._corner_active not in self._corners_done:
-            self._corners_done.add(self._corner_active)
-        elif self._skipped_m < 0.9:  # not past what the robot can still be led back to
-            self.progress_m = min(self.progress_m + 0.3, self.path.length_m)
-            self._skipped_m += 0.3
-        self.patience.level = 1
+        active = self._corner_active
+        if active is not None and active not in self._corners_done:
+            self._corners_done.add(active)
+        elif self._skipped_m < t.skip_max_m:  # not past what the robot can be led back to
+            self.progress_m = min(self.progress_m + t.skip_step_m, self.path.length_m)
+            self._skipped_m += t.skip_step_m
+        self.patience.calm_to(PatienceLevel.NEARER)
 
     def _finish(self, now_s: float, s_aim: float, still: bool) -> tuple[XY, Event | None]:
         """Past the end: keep the dot on the border's continuation, so the robot drives on
@@ -265,11 +300,11 @@ class BorderGuide:
         aim = self._beyond(end, (end[0] - tx, end[1] - ty), beyond)
         # A wall right behind the end leaves no floor to point at: the robot stops short,
         # and the person accepts that (the border is extended to the wall anyway).
-        blocked = math.dist(aim, end) < beyond - 1e-6 and still
+        blocked = math.dist(aim, end) < beyond - _PULLED_BACK_M and still
         reached = self.progress_m >= path.length_m - p.end_tolerance_m or blocked
         timeout = now_s - self._finishing_since > p.max_wait_s
         if reached or timeout:
-            self._hold_until = now_s + 1e9
+            self._hold_until = math.inf  # held there until the LED answers the code
             return aim, Event.NEXT
         return aim, None
 
@@ -279,13 +314,15 @@ class BorderGuide:
         """Past a corner the robot would cut it: until it stands within
         ``corner_tolerance_m`` of the corner (or has stopped: a wall is in the way), aim
         straight on along the incoming edge."""
+        t = self.tuning
         here = (robot.x, robot.y)
         lead = self.profile.lead_m
         for k, s_v in enumerate(self._corners):
-            if k in self._corners_done or s_v <= self.progress_m - 0.3 or s_v >= s_aim:
+            passed = s_v <= self.progress_m - t.corner_behind_m
+            if k in self._corners_done or passed or s_v >= s_aim:
                 continue
             vertex = self.path.point_at(s_v)
-            tx, ty = self.path.tangent_at(s_v - 1e-6)
+            tx, ty = self.path.tangent_at(s_v - _BEFORE_VERTEX_M)
             stalled = still and k == self._corner_active and still_since_s > self._corner_since
             # a robot beside the edge never comes within the tolerance: once it is level
             # with the corner, it is there
@@ -295,17 +332,18 @@ class BorderGuide:
                 continue
             if k != self._corner_active:
                 self._corner_active, self._corner_since = k, now_s
-            extra = 0.05
+            step = t.corner_step_m
+            extra = step
             while (
-                extra < 2.0 * lead
+                extra < t.corner_search_leads * lead
                 and self.floor.clearance_at(
-                    vertex[0] + tx * (extra + 0.05), vertex[1] + ty * (extra + 0.05)
+                    vertex[0] + tx * (extra + step), vertex[1] + ty * (extra + step)
                 )
-                >= 0.05
+                >= t.corner_clearance_m
             ):
                 if math.dist(here, (vertex[0] + tx * extra, vertex[1] + ty * extra)) >= lead:
                     break
-                extra += 0.05
+                extra += step
             return vertex[0] + tx * extra, vertex[1] + ty * extra
         return None
 

@@ -17,6 +17,9 @@ from virtual_borders.sim.person.profile import PersonProfile
 
 __all__ = ["Hand"]
 
+#: Rounding allowance (m): a person this near where they want to stand does not move.
+_EPS_M = 1e-9
+
 
 class Hand:
     """Where the person stands and the tremor of their pointing hand."""
@@ -49,7 +52,7 @@ class Hand:
             return
         gap = math.dist(want, self.position_xy)
         step = min(gap, self.profile.walking_speed_mps * dt)
-        if gap > 1e-9:
+        if gap > _EPS_M:
             f = step / gap
             px, py = self.position_xy
             self.position_xy = (px + f * (want[0] - px), py + f * (want[1] - py))

@@ -6,7 +6,8 @@ after it), holds it there for ``keep_off_dwell_s`` and then makes ``next``. When
 stops turning short of the point (a wall leaves no floor to lead it round), any dot in its view
 on the keep-off side will do; with none, the person sweeps the other way. After
 ``max_wait_s`` they make the code on the last such dot they showed (if the robot still sees
-it), else where they are. Map-frame metres, radians, seconds.
+it), else where they are. Map-frame metres, radians, seconds; the thresholds are
+:class:`~virtual_borders.sim.person.tuning.KeepOffTuning` (``profile.tuning.keep_off``).
 """
 
 from __future__ import annotations
@@ -23,9 +24,6 @@ from virtual_borders.sim.person.watch import Patience
 from virtual_borders.sim.scenario import GroundTruthBorder
 
 __all__ = ["KeepOffGuide", "on_keep_off_side"]
-
-#: A dot for the keep-off side is at least this far inside it, clear of the taught line (m).
-_INSET_M = 0.15
 
 
 def on_keep_off_side(border: GroundTruthBorder, path: Polyline, xy: tuple[float, float]) -> bool:
@@ -57,6 +55,7 @@ class KeepOffGuide:
 
     def __init__(self, profile: PersonProfile, floor: Floor, patience: Patience) -> None:
         self.profile = profile
+        self.tuning = profile.tuning.keep_off
         self.floor = floor
         self.patience = patience
         self.border: GroundTruthBorder | None = None
@@ -86,12 +85,12 @@ class KeepOffGuide:
         ko = (float(self.border.keep_off[0]), float(self.border.keep_off[1]))
         moved = self.floor.out_of_sun(ko)
         target = moved if self.on_side(moved) else ko
-        near = self.floor.view.min_reach_m + 0.05
+        near = self.floor.view.min_reach_m + self.tuning.near_margin_m
         if math.dist(target, (robot.x, robot.y)) >= near:
             return target
         bearing = math.atan2(target[1] - robot.y, target[0] - robot.x) - robot.yaw
         ahead = polar(robot, bearing, near)
-        if self._inside_by(ahead) >= _INSET_M:
+        if self._inside_by(ahead) >= self.tuning.inset_m:
             return ahead
         return self._deep_spot(robot, target) or ahead
 
@@ -103,13 +102,15 @@ class KeepOffGuide:
         return depth if self.on_side(xy) else -depth
 
     def _deep_spot(self, robot: Pose2D, target: tuple[float, float]) -> tuple[float, float] | None:
-        """The dot in the robot's view at least ``_INSET_M`` inside the keep-off side that
+        """The dot in the robot's view at least ``inset_m`` inside the keep-off side that
         is nearest ``target``; None if there is none."""
+        t = self.tuning
         best: tuple[float, tuple[float, float]] | None = None
-        for k in range(-8, 9):
-            for j in range(8):
-                xy = polar(robot, 0.05 * k, self.floor.view.min_reach_m + 0.1 * j)
-                if self._inside_by(xy) < _INSET_M or not self.floor.sees(robot, xy):
+        for k in range(-t.deep_bearing_steps, t.deep_bearing_steps + 1):
+            for j in range(t.deep_reach_steps):
+                reach = self.floor.view.min_reach_m + t.deep_reach_step_m * j
+                xy = polar(robot, t.deep_bearing_step_rad * k, reach)
+                if self._inside_by(xy) < t.inset_m or not self.floor.sees(robot, xy):
                     continue
                 cost = math.dist(xy, target)
                 if best is None or cost < best[0]:
@@ -120,12 +121,12 @@ class KeepOffGuide:
         self, now_s: float, robot: Pose2D, dt: float, still_since_s: float
     ) -> tuple[tuple[float, float], bool]:
         """The dot to show at ``now_s``, and whether to make ``next`` now."""
-        p = self.profile
+        p, t = self.profile, self.tuning
         kx, ky = self._target(robot)
         bearing = math.atan2(ky - robot.y, kx - robot.x)
-        reach = min(math.dist((robot.x, robot.y), (kx, ky)), 2.0)
+        reach = min(math.dist((robot.x, robot.y), (kx, ky)), t.sweep_max_reach_m)
         if self._sweep is None:
-            self._sweep = (robot.yaw, 1.0)
+            self._sweep = (robot.yaw, t.sweep_start_reach_m)
             self._sign = self._direction(robot, bearing)
             self._since = self._mark = now_s
             self._fixed, self._good = None, None
@@ -134,7 +135,8 @@ class KeepOffGuide:
         else:
             spot = self._sweep_spot(robot, bearing, reach, dt)
             angle, dist = self._sweep
-            there = abs(wrap_angle(bearing - angle)) < 0.02 and abs(reach - dist) < 0.02
+            aligned = abs(wrap_angle(bearing - angle)) < t.arrived_rad
+            there = aligned and abs(reach - dist) < t.arrived_m
         if self.floor.sees(robot, spot) and self.on_side(spot):
             self._good = spot
         if not there and now_s - max(still_since_s, self._mark) >= p.stuck_after_s:
@@ -157,15 +159,17 @@ class KeepOffGuide:
 
     def _direction(self, robot: Pose2D, bearing: float) -> float:
         """+1 (counter-clockwise) or -1: the way round from the robot's heading to
-        ``bearing`` (rad, map) with the least wall in the way of a dot 0.9 m out (ties: the
-        shorter way)."""
+        ``bearing`` (rad, map) with the least wall in the way of a dot ``direction_reach_m``
+        out (ties: the shorter way)."""
+        t = self.tuning
+        r = t.direction_reach_m
         best: tuple[int, float, float] | None = None
         for sign in (1.0, -1.0):
             span = (sign * (bearing - robot.yaw)) % (2.0 * math.pi)
-            steps = max(int(span / 0.1), 1)
+            steps = max(int(span / t.direction_step_rad), 1)
             angles = robot.yaw + sign * span * np.arange(steps + 1) / steps
-            pts = np.stack([robot.x + 0.9 * np.cos(angles), robot.y + 0.9 * np.sin(angles)], 1)
-            blocked = int(np.count_nonzero(~self.floor.usable(pts, 0.05)))
+            pts = np.stack([robot.x + r * np.cos(angles), robot.y + r * np.sin(angles)], 1)
+            blocked = int(np.count_nonzero(~self.floor.usable(pts, t.direction_margin_m)))
             if best is None or (blocked, span) < best[:2]:
                 best = (blocked, span, sign)
         assert best is not None
@@ -177,15 +181,17 @@ class KeepOffGuide:
         """The sweep's next dot towards ``bearing`` (rad, map) and ``reach`` (m): never
         further round than the robot's view, on the floor."""
         assert self._sweep is not None
+        t = self.tuning
         angle, dist = self._sweep
         left = (self._sign * (bearing - angle)) % (2.0 * math.pi)
-        if left > 2.0 * math.pi - 0.1:  # just past it
+        if left > 2.0 * math.pi - t.just_past_rad:  # just past it
             left = 0.0
         angle += self._sign * min(left, self.profile.sweep_rate_radps * dt)
         # never sweep faster than the robot turns after the dot: keep it in the camera's view
-        limit = self.floor.view.far_half_angle_rad - 0.05
+        limit = self.floor.view.far_half_angle_rad - t.view_edge_margin_rad
         angle = robot.yaw + max(-limit, min(limit, wrap_angle(angle - robot.yaw)))
-        dist += max(-0.5 * dt, min(0.5 * dt, reach - dist))
+        rate = t.reach_rate_mps
+        dist += max(-rate * dt, min(rate * dt, reach - dist))
         angle, dist = self._on_floor(robot, angle, dist)
         self._sweep = (angle, dist)
         return robot.x + dist * math.cos(angle), robot.y + dist * math.sin(angle)
@@ -193,10 +199,10 @@ class KeepOffGuide:
     def _on_floor(self, robot: Pose2D, angle: float, dist: float) -> tuple[float, float]:
         """(angle rad map, reach m) of a dot the robot sees: ``angle`` with a shorter reach,
         or (by a wall) the nearest direction in view that has floor."""
-        view = self.floor.view
-        span = view.far_half_angle_rad - 0.05
+        view, n = self.floor.view, self.tuning.floor_directions
+        span = view.far_half_angle_rad - self.tuning.view_edge_margin_rad
         offsets = sorted(
-            (k * span / 4.0 for k in range(-4, 5)),
+            (k * span / float(n) for k in range(-n, n + 1)),
             key=lambda o: abs(wrap_angle(angle - (robot.yaw + o))),
         )
         for candidate in (angle, *(robot.yaw + o for o in offsets)):
@@ -207,18 +213,21 @@ class KeepOffGuide:
 
     def side_spot(self, robot: Pose2D) -> tuple[float, float] | None:
         """The dot in the robot's view on the keep-off side nearest the middle of the view
-        (and about 1 m out), away from dots it ignored before; None if there is none."""
+        (and about ``side_preferred_reach_m`` out), away from dots it ignored before; None if
+        there is none."""
+        t = self.tuning
         best: tuple[float, tuple[float, float]] | None = None
-        for k in range(-8, 9):
-            offset = 0.05 * k
-            for j in range(11):
-                reach = 0.5 + 0.1 * j
+        for k in range(-t.side_bearing_steps, t.side_bearing_steps + 1):
+            offset = t.side_bearing_step_rad * k
+            for j in range(t.side_reach_steps):
+                reach = t.side_min_reach_m + t.side_reach_step_m * j
                 xy = polar(robot, offset, reach)
-                if not self.floor.sees(robot, xy, 0.05) or not self.on_side(xy):
+                if not self.floor.sees(robot, xy, t.side_margin_m) or not self.on_side(xy):
                     continue
                 if self.patience.is_blind(xy):
                     continue
-                cost = abs(offset) + 0.5 * abs(reach - 1.0)
+                far = abs(reach - t.side_preferred_reach_m)
+                cost = abs(offset) + t.side_reach_cost_rad_per_m * far
                 if best is None or cost < best[0]:
                     best = (cost, xy)
         return None if best is None else best[1]

@@ -1,16 +1,17 @@
 """The simulated person: teaches the ground-truth borders with a laser pointer.
 
-The plan per border follows the paper's protocol (the details are in the modules named):
-in Start the person leads the robot onto the border's first point and makes ``next``
-(:mod:`~virtual_borders.sim.person.guide`); in Record they lead it along the border and make
-``next`` at its end; in Keep Off they sweep the dot to the border's keep-off point, hold it
-there and make ``next``, which commits the border (:mod:`~virtual_borders.sim.person.keep_off`).
-A code is a blink code or a button press; whenever the LED has not changed
-``repeat_after_s`` after a code, it is repeated, and after ``code_retries`` repeats on a
-fresh dot in the middle of the robot's view (:mod:`~virtual_borders.sim.person.codes`).
-Mistakes (novices): a code with a wrong pulse count, and starting to record too early,
-noticed after ``notice_mistake_s`` and undone with ``previous``. After the last border the
-person is ``done``.
+The plan per border follows the paper's protocol (the details are in the modules named); its
+phases and the one table that moves between them are :mod:`~virtual_borders.sim.person.phases`.
+In Start the person leads the robot to a point behind the border's first point and then onto
+it, and makes ``next`` (:mod:`~virtual_borders.sim.person.guide`); in Record they lead it along
+the border and make ``next`` at its end; in Keep Off they sweep the dot to the border's
+keep-off point, hold it there and make ``next``, which commits the border
+(:mod:`~virtual_borders.sim.person.keep_off`). A code is a blink code or a button press;
+whenever the LED has not changed ``repeat_after_s`` after a code, it is repeated, and after
+``code_retries`` repeats on a fresh dot in the middle of the robot's view
+(:mod:`~virtual_borders.sim.person.codes`). Mistakes (novices): a code with a wrong pulse
+count, and starting to record too early, noticed after ``notice_mistake_s`` and undone with
+``previous``. After the last border the person is ``done``.
 
 The person sees what a human sees: the robot's true pose and motion, its LED colour, the
 room (walls, sunlit floor); never the robot's internal state.
@@ -31,6 +32,13 @@ from virtual_borders.sim.person.codes import Code, CodeMaker
 from virtual_borders.sim.person.guide import BorderGuide
 from virtual_borders.sim.person.hand import Hand
 from virtual_borders.sim.person.keep_off import KeepOffGuide
+from virtual_borders.sim.person.phases import (
+    Cue,
+    PersonMachine,
+    PersonPhase,
+    PhaseAction,
+    PhaseTransition,
+)
 from virtual_borders.sim.person.profile import PersonProfile
 from virtual_borders.sim.person.view import Floor, polar
 from virtual_borders.sim.person.watch import Patience, RobotWatch
@@ -50,11 +58,21 @@ class PersonAction:
     buttons: tuple[Event, ...] = ()
 
 
+def _cue_for(code: Code) -> Cue:
+    """What the LED answering ``code`` tells the person."""
+    if code.expect is TeachingState.RECORD:
+        return Cue.RECORD_SHOWN
+    if code.expect is TeachingState.KEEP_OFF:
+        return Cue.KEEP_OFF_SHOWN
+    return Cue.START_SHOWN if code.event is Event.PREVIOUS else Cue.COMMITTED
+
+
 class SimulatedPerson:
     """Teaches ``borders`` (names or indices of ``scenario.ground_truth``; default all) in
     order, following the plan of the module docstring. Call :meth:`update` every frame.
 
-    ``phase`` is ``approach`` (Start), ``record``, ``keep_off`` or ``done``.
+    :attr:`phase` is a :class:`~virtual_borders.sim.person.phases.PersonPhase`, moved on only
+    through the validated table of :attr:`machine`.
     """
 
     def __init__(
@@ -69,10 +87,10 @@ class SimulatedPerson:
         self.rng = rng or np.random.default_rng(0)
         self.borders = _select(scenario, borders)
         self.border_index = 0
-        self.phase = "approach"
-        self.done = False
-        self.floor = Floor(scenario, self.profile.sun_margin_m)
-        self.watch = RobotWatch(self.profile.settle_s)
+        self.machine = PersonMachine()
+        tuning = self.profile.tuning
+        self.floor = Floor(scenario, self.profile.sun_margin_m, tuning=tuning.floor)
+        self.watch = RobotWatch(self.profile.settle_s, tuning.watch)
         self.patience = Patience(self.profile)
         self.hand = Hand(self.profile, self.rng)
         self.coder = CodeMaker(self.profile, self.rng)
@@ -87,6 +105,16 @@ class SimulatedPerson:
         self._begin_border()
 
     # -- what others see -----------------------------------------------------------------
+    @property
+    def phase(self) -> PersonPhase:
+        """What the person is doing now."""
+        return self.machine.phase
+
+    @property
+    def done(self) -> bool:
+        """Every border has been taught."""
+        return self.machine.done
+
     @property
     def held_spot(self) -> XY | None:
         """Where the person last aimed (map metres, before hand tremor), or None."""
@@ -117,38 +145,42 @@ class SimulatedPerson:
         """The code being made or waited on (None when none is)."""
         return self.coder.active
 
+    def start_in(self, phase: PersonPhase) -> None:
+        """Begin the current border in ``phase`` rather than in Start, as if the LED had
+        shown it already (for tests and demonstrations of one phase)."""
+        if phase is PersonPhase.DONE:
+            raise ConfigError("a person cannot start done")
+        self.machine.phase = phase
+
     # -- set-up and acknowledgements -----------------------------------------------------
     def _begin_border(self) -> None:
-        self.phase = "approach"
         self.guide.begin(self.border, bool(self.rng.random() < self.profile.early_next_rate))
 
-    def _start_code(self, now_s: float, event: Event, expect: TeachingState) -> None:
-        self.coder.start(now_s, event, expect)
-
     def _acknowledged(self, now_s: float, code: Code) -> None:
-        """The LED shows what ``code`` asked for: move on to the next phase."""
+        """The LED shows what ``code`` asked for: take the table's transition and do its
+        actions."""
         self._phase_since = now_s
-        self.guide.hold(-1.0)
+        self.guide.release()
         self.patience.reset(now_s)
-        if code.expect is TeachingState.RECORD:
+        last = self.border_index + 1 >= len(self.borders)
+        row = self.machine.fire(_cue_for(code), last_border=last)
+        for action in row.actions:
+            self._do(action, now_s, row)
+
+    def _do(self, action: PhaseAction, now_s: float, row: PhaseTransition) -> None:
+        if action is PhaseAction.BEGIN_RECORD:
             if self.guide.early and self._early_undo_s is None:
                 self._early_undo_s = now_s + self.profile.notice_mistake_s
-            self.phase = "record"
             self.guide.begin_record()
-        elif code.expect is TeachingState.KEEP_OFF:
-            self.phase = "keep_off"
+        elif action is PhaseAction.BEGIN_KEEP_OFF:
             self.keep_off.begin(self.border, self.guide.path)
-        elif code.event is Event.PREVIOUS:
-            self.phase = "approach"
-            self.guide.approach_stage = 0
+        elif action is PhaseAction.FORGET_EARLY_START:
             self.guide.early = False
-        else:  # committed
+        elif action is PhaseAction.NEXT_BORDER:
             self.border_index += 1
-            if self.border_index >= len(self.borders):
-                self.phase = "done"
-                self.done = True
-            else:
-                self._begin_border()
+            self._begin_border()
+        else:  # FINISH
+            self.border_index += 1
 
     # -- one frame -----------------------------------------------------------------------
     def update(
@@ -193,12 +225,13 @@ class SimulatedPerson:
     def _plan(self, now_s: float, robot: Pose2D, still: bool, dt: float) -> XY | None:
         """The phase's dot for this frame (None: lost), starting a code where it asks."""
         event: Event | None = None
+        aim: XY | None
         expect = TeachingState.START
-        if self.phase == "approach":
-            target, event = self.guide.approach(now_s, robot, still, self._phase_since)
-            aim: XY | None = self.guide.show(target, robot)
+        phase = self.phase
+        if phase.in_start:
+            aim, event = self._approach(now_s, robot, still)
             expect = TeachingState.RECORD
-        elif self.phase == "record":
+        elif phase is PersonPhase.RECORD:
             aim, event = self._record(now_s, robot, still, dt)
             expect = TeachingState.KEEP_OFF if event is Event.NEXT else TeachingState.START
         else:
@@ -207,10 +240,10 @@ class SimulatedPerson:
             aim, ready = self.keep_off.step(now_s, robot, dt, self.watch.still_since_s)
             event = Event.NEXT if ready else None
         if event is not None:
-            self._start_code(now_s, event, expect)
+            self.coder.start(now_s, event, expect)
             return aim if aim is not None else self._held_aim
         if aim is not None:
-            turn_only = self.phase == "keep_off"
+            turn_only = self.phase is PersonPhase.KEEP_OFF
             self.patience.update(
                 now_s,
                 robot,
@@ -223,6 +256,17 @@ class SimulatedPerson:
                 aim = self.guide.adapt(aim, robot)
             self._shown = aim
         return aim
+
+    def _approach(self, now_s: float, robot: Pose2D, still: bool) -> tuple[XY, Event | None]:
+        """Start: behind the border's start first, then onto it (the same frame once the
+        robot is behind it)."""
+        if self.phase is PersonPhase.LEAD_BEHIND:
+            behind = self.guide.lead_behind(now_s, robot, still, self._phase_since)
+            if behind is not None:
+                return self.guide.show(behind, robot), None
+            self.machine.fire(Cue.BEHIND_REACHED)
+        target, event = self.guide.lead_onto_start(now_s, robot, still, self._phase_since)
+        return self.guide.show(target, robot), event
 
     def _record(
         self, now_s: float, robot: Pose2D, still: bool, dt: float
@@ -245,13 +289,14 @@ class SimulatedPerson:
     def _fresh_spot(self, robot: Pose2D, attempt: int) -> XY:
         """A dot in the middle of the robot's view for a code (in Keep Off on the keep-off
         side); each attempt tries another one."""
+        t = self.profile.tuning.code
         options = []
-        for reach in (1.0, 0.85, 1.2, 0.7, 0.55):
-            for offset in (0.0, 0.2, -0.2, 0.35, -0.35):
+        for reach in t.fresh_reaches_m:
+            for offset in t.fresh_bearings_rad:
                 xy = polar(robot, offset, reach)
-                if not self.floor.sees(robot, xy, 0.05):
+                if not self.floor.sees(robot, xy, t.fresh_margin_m):
                     continue
-                if self.phase == "keep_off" and not self.keep_off.on_side(xy):
+                if self.phase is PersonPhase.KEEP_OFF and not self.keep_off.on_side(xy):
                     continue
                 options.append(xy)
         if not options:

@@ -10,8 +10,44 @@ import numpy as np
 
 from virtual_borders.errors import ConfigError
 from virtual_borders.interaction.events import BlinkCodeConfig
+from virtual_borders.sim.person.tuning import PersonTuning
 
-__all__ = ["PersonProfile"]
+__all__ = ["NovicePopulation", "PersonProfile"]
+
+
+@dataclass(frozen=True, slots=True)
+class NovicePopulation:
+    """How first-time users differ around :meth:`PersonProfile.novice`: the log-normal spread
+    (sigma of the log, no unit) of each drawn value and the limits a participant stays in.
+
+    Attributes:
+        default_sigma: spread of a value without its own (none today).
+        lead_sigma: people lead by about the same distance (the robot's view sets it) ...
+        lead_min_m, lead_max_m: ... and nobody leads by less than this or more than this (m).
+        tremor_sigma: hands differ a lot (a factor of about 1.5 either way).
+        bias_std_m: std of the constant aim offset, either side (m).
+        walking_sigma: walking speed differs less.
+        rate_sigma: how often people hesitate, lose the dot or make mistakes differs most
+            (a factor of about 2).
+        jitter_sigma: blink timing differs by a factor of about 1.5 ...
+        jitter_max_s: ... but nobody jitters by more than this (s), or the codes would
+            never be understood and the participant would have stopped.
+        reaction_sigma: reaction time and patience differ by about a third.
+        mistake_max: no participant makes a mistake more often than every other time.
+    """
+
+    default_sigma: float = 0.35
+    lead_sigma: float = 0.15
+    lead_min_m: float = 0.8
+    lead_max_m: float = 1.5
+    tremor_sigma: float = 0.4
+    bias_std_m: float = 0.04
+    walking_sigma: float = 0.2
+    rate_sigma: float = 0.6
+    jitter_sigma: float = 0.4
+    jitter_max_s: float = 0.08
+    reaction_sigma: float = 0.3
+    mistake_max: float = 0.5
 
 
 @dataclass(frozen=True, slots=True)
@@ -39,8 +75,9 @@ class PersonProfile:
             the code (s).
         start_tolerance_m, end_tolerance_m: how close to the border's first / last point the
             robot must be (m).
-        corner_tolerance_m: at a corner (a turn of more than 0.45 rad) the person keeps
-            aiming straight on until the robot is this close to it (m), so it is not cut.
+        corner_tolerance_m: at a corner (a turn of more than
+            ``tuning.guide.corner_turn_rad``) the person keeps aiming straight on until the
+            robot is this close to it (m), so it is not cut.
         keep_off_dwell_s: how long the spot is held on the keep-off point (s).
         sweep_rate_radps: angular speed of the keep-off sweep around the robot (rad/s).
         max_wait_s: the person gives up waiting for the robot and makes the code anyway (s).
@@ -58,6 +95,8 @@ class PersonProfile:
             the person keeps the dot at least this far outside it (m).
         uses_buttons: press the robot's buttons instead of making blink codes.
         blink: the blink code timing (shared with the decoder).
+        tuning: the habits every person shares (thresholds with their reasons:
+            :mod:`~virtual_borders.sim.person.tuning`).
     """
 
     lead_m: float = 1.0
@@ -89,6 +128,7 @@ class PersonProfile:
     sun_margin_m: float = 0.08
     uses_buttons: bool = False
     blink: BlinkCodeConfig = field(default_factory=BlinkCodeConfig)
+    tuning: PersonTuning = field(default_factory=PersonTuning)
 
     def __post_init__(self) -> None:
         rates = (self.miscount_rate, self.early_next_rate)
@@ -156,27 +196,30 @@ class PersonProfile:
         )
 
     @classmethod
-    def sample(cls, rng: np.random.Generator) -> PersonProfile:
+    def sample(
+        cls, rng: np.random.Generator, population: NovicePopulation | None = None
+    ) -> PersonProfile:
         """A first-time user drawn around :meth:`novice` (log-normal spreads, random bias
-        side; rates and jitter vary by a factor of about 2)."""
-        base = cls.novice()
+        side; rates and jitter vary by a factor of about 2): see :class:`NovicePopulation`."""
+        base, n = cls.novice(), population or NovicePopulation()
 
-        def spread(value: float, sigma: float = 0.35) -> float:
+        def spread(value: float, sigma: float = n.default_sigma) -> float:
             return float(value * math.exp(sigma * rng.standard_normal()))
 
+        # keyword arguments are evaluated in order: the draws from rng keep this order
         return replace(
             base,
-            lead_m=min(max(spread(base.lead_m, 0.15), 0.8), 1.5),
-            tremor_rad=spread(base.tremor_rad, 0.4),
-            bias_m=float(rng.normal(0.0, 0.04)),
-            walking_speed_mps=spread(base.walking_speed_mps, 0.2),
-            hesitation_rate_hz=spread(base.hesitation_rate_hz, 0.6),
-            spot_loss_rate_hz=spread(base.spot_loss_rate_hz, 0.6),
-            blink_jitter_s=min(spread(base.blink_jitter_s, 0.4), 0.08),
-            reaction_time_s=spread(base.reaction_time_s, 0.3),
-            stuck_after_s=spread(base.stuck_after_s, 0.3),
-            miscount_rate=min(spread(base.miscount_rate, 0.6), 0.5),
-            early_next_rate=min(spread(base.early_next_rate, 0.6), 0.5),
+            lead_m=min(max(spread(base.lead_m, n.lead_sigma), n.lead_min_m), n.lead_max_m),
+            tremor_rad=spread(base.tremor_rad, n.tremor_sigma),
+            bias_m=float(rng.normal(0.0, n.bias_std_m)),
+            walking_speed_mps=spread(base.walking_speed_mps, n.walking_sigma),
+            hesitation_rate_hz=spread(base.hesitation_rate_hz, n.rate_sigma),
+            spot_loss_rate_hz=spread(base.spot_loss_rate_hz, n.rate_sigma),
+            blink_jitter_s=min(spread(base.blink_jitter_s, n.jitter_sigma), n.jitter_max_s),
+            reaction_time_s=spread(base.reaction_time_s, n.reaction_sigma),
+            stuck_after_s=spread(base.stuck_after_s, n.reaction_sigma),
+            miscount_rate=min(spread(base.miscount_rate, n.rate_sigma), n.mistake_max),
+            early_next_rate=min(spread(base.early_next_rate, n.rate_sigma), n.mistake_max),
         )
 
     @classmethod

@@ -19,12 +19,15 @@ import numpy.typing as npt
 from scipy.ndimage import distance_transform_edt
 
 from virtual_borders.frames import Pose2D, wrap_angle
+from virtual_borders.sim.person.tuning import FloorTuning
 from virtual_borders.sim.scenario import Scenario
 
 __all__ = ["Floor", "RobotView", "polar", "relative"]
 
 FloatArray = npt.NDArray[np.float64]
 BoolArray = npt.NDArray[np.bool_]
+#: Rounding allowance for comparing lengths (m) and angles (rad), far below any tolerance.
+_EPS = 1e-9
 
 
 def relative(xy: tuple[float, float], robot: Pose2D) -> tuple[float, float]:
@@ -62,8 +65,8 @@ class RobotView:
 
     def contains(self, reach_m: float, bearing_rad: float) -> bool:
         """Whether a dot at ``reach_m`` and ``bearing_rad`` is in the robot's view."""
-        inside = self.min_reach_m - 1e-9 <= reach_m <= self.max_reach_m + 1e-9
-        return inside and abs(bearing_rad) <= self.half_angle_rad(reach_m) + 1e-9
+        inside = self.min_reach_m - _EPS <= reach_m <= self.max_reach_m + _EPS
+        return inside and abs(bearing_rad) <= self.half_angle_rad(reach_m) + _EPS
 
 
 class Floor:
@@ -73,10 +76,16 @@ class Floor:
         scenario: the world (its prior map and lighting).
         sun_margin_m: how far outside a sunlit patch the person keeps the dot (m).
         view: the robot's view as the person knows it.
+        tuning: how the person judges floor (margins, steps); a ``margin_m`` of None below
+            is ``tuning.dot_margin_m``.
     """
 
     def __init__(
-        self, scenario: Scenario, sun_margin_m: float = 0.08, view: RobotView | None = None
+        self,
+        scenario: Scenario,
+        sun_margin_m: float = 0.08,
+        view: RobotView | None = None,
+        tuning: FloorTuning | None = None,
     ) -> None:
         grid = scenario.prior
         self._grid = grid
@@ -89,6 +98,7 @@ class Floor:
         )
         self.sun_margin_m = sun_margin_m
         self.view = view or RobotView()
+        self.tuning = tuning or FloorTuning()
 
     # -- the floor -----------------------------------------------------------------------
     def clearance(self, xy: npt.ArrayLike) -> FloatArray:
@@ -113,12 +123,13 @@ class Floor:
             out |= _inside(pts, poly) | (_edge_distance(pts, poly) < self.sun_margin_m)
         return out
 
-    def usable(self, xy: npt.ArrayLike, margin_m: float = 0.03) -> BoolArray:
+    def usable(self, xy: npt.ArrayLike, margin_m: float | None = None) -> BoolArray:
         """Map points (N, 2) on the floor, ``margin_m`` clear of obstacles, out of the sun."""
         pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
-        return (self.clearance(pts) >= margin_m) & ~self.sunlit(pts)
+        margin = self.tuning.dot_margin_m if margin_m is None else margin_m
+        return (self.clearance(pts) >= margin) & ~self.sunlit(pts)
 
-    def usable_at(self, xy: tuple[float, float], margin_m: float = 0.03) -> bool:
+    def usable_at(self, xy: tuple[float, float], margin_m: float | None = None) -> bool:
         """:meth:`usable` of one point."""
         return bool(self.usable([xy], margin_m)[0])
 
@@ -126,7 +137,7 @@ class Floor:
         """``xy``, or the nearest point just outside the sunlit patches (the person moves the
         dot off the bright floor); unchanged where no such point is found nearby."""
         p = np.asarray(xy, dtype=np.float64)
-        for _ in range(3):
+        for _ in range(self.tuning.sun_tries):
             if not self.sunlit([p])[0]:
                 return float(p[0]), float(p[1])
             best: FloatArray | None = None
@@ -134,9 +145,9 @@ class Floor:
                 q = _nearest_on_edges(p, poly)
                 away = q - p if _inside(p[None], poly)[0] else p - q
                 norm = float(np.hypot(*away))
-                if norm < 1e-9:
+                if norm < _EPS:
                     continue
-                cand = q + away / norm * (self.sun_margin_m + 0.01)
+                cand = q + away / norm * (self.sun_margin_m + self.tuning.sun_step_out_m)
                 if best is None or np.hypot(*(cand - p)) < np.hypot(*(best - p)):
                     best = cand
             if best is None:
@@ -146,13 +157,13 @@ class Floor:
 
     def clear_line(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
         """No wall between map points ``a`` and ``b`` (the camera sees over the floor)."""
-        n = max(int(math.dist(a, b) / 0.05), 1)
+        n = max(int(math.dist(a, b) / self.tuning.line_step_m), 1)
         f = np.linspace(0.0, 1.0, n + 1)[:, None]
         pts = np.asarray(a) + f * (np.asarray(b) - np.asarray(a))
         return bool(np.all(self.clearance(pts) > 0.0))
 
     # -- the robot's view ----------------------------------------------------------------
-    def sees(self, robot: Pose2D, xy: tuple[float, float], margin_m: float = 0.03) -> bool:
+    def sees(self, robot: Pose2D, xy: tuple[float, float], margin_m: float | None = None) -> bool:
         """Whether the robot would see a dot at ``xy``: in its view, on usable floor, with
         no wall in between."""
         reach, bearing = relative(xy, robot)
@@ -163,17 +174,21 @@ class Floor:
         )
 
     def along_ray(
-        self, robot: Pose2D, bearing_rad: float, reach_m: float, margin_m: float = 0.03
+        self,
+        robot: Pose2D,
+        bearing_rad: float,
+        reach_m: float,
+        margin_m: float | None = None,
     ) -> tuple[float, float] | None:
         """The farthest dot the robot sees at ``bearing_rad``, no farther than ``reach_m``
-        (shortened from there in 5 cm steps); None if there is none."""
+        (shortened from there in ``ray_step_m`` steps); None if there is none."""
         view = self.view
         reach = min(max(reach_m, view.min_reach_m), view.max_reach_m)
-        while reach >= view.min_reach_m - 1e-9:
+        while reach >= view.min_reach_m - _EPS:
             xy = polar(robot, bearing_rad, reach)
             if self.sees(robot, xy, margin_m):
                 return xy
-            reach -= 0.05
+            reach -= self.tuning.ray_step_m
         return None
 
 
