@@ -244,7 +244,9 @@ def test_a_robot_that_ignores_the_spot_gets_another_one_in_its_view() -> None:
     for x, y in shown:
         assert VIEW.contains(*relative((x, y), pose))
         assert 0.05 <= x <= 3.95 and 0.05 <= y <= 2.95  # on the floor
-    assert person.phase is PersonPhase.RECORD and person._code is None  # still trying, not giving up
+    assert (
+        person.phase is PersonPhase.RECORD and person._code is None
+    )  # still trying, not giving up
 
 
 def test_profiles_document_their_adaptation() -> None:

@@ -116,11 +116,13 @@ def test_the_person_starts_behind_the_start_and_leads_onto_it_in_one_frame() -> 
     from virtual_borders.interaction.feedback import TeachingState
 
     person = SimulatedPerson(room(), rng=np.random.default_rng(0))
-    assert person.phase is _P.LEAD_BEHIND and not person.done
+    phases = [person.phase]
+    assert not person.done
     # standing on the square's first vertex: no point behind it leads anywhere nearer
     person.update(0.0, Pose2D(1.0, 1.0, 0.0), TeachingState.START)
     person.update(2.0, Pose2D(1.0, 1.0, 0.0), TeachingState.START)
-    assert person.phase is _P.LEAD_ONTO_START
+    phases.append(person.phase)
+    assert phases == [_P.LEAD_BEHIND, _P.LEAD_ONTO_START]
     assert [t.cue for t in person.machine.history] == [_C.BEHIND_REACHED]
     with pytest.raises(ConfigError):
         person.start_in(_P.DONE)
