@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from virtual_borders.borders.model import BorderKind
 from virtual_borders.frames import Pose2D
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.sim.scenario import GroundTruthBorder, Scenario
@@ -18,7 +19,10 @@ def room(width_m: float = 4.0, height_m: float = 3.0, appearance: str = "tiles")
     cells[2:-2, 2:-2] = 0
     grid = OccupancyGrid(cells, RES, Pose2D(-2 * RES, -2 * RES, 0.0))
     square = GroundTruthBorder(
-        "square", "polygon", np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]), (1.5, 1.5)
+        "square",
+        BorderKind.POLYGON,
+        np.array([[1.0, 1.0], [2.0, 1.0], [2.0, 2.0], [1.0, 2.0]]),
+        (1.5, 1.5),
     )
     starts = tuple(Pose2D(0.5 + 0.5 * i, 0.5, 0.0) for i in range(5))
     return Scenario(

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from tests.sim.helpers import room
+from virtual_borders.borders.model import BorderKind
 from virtual_borders.errors import ConfigError
 from virtual_borders.evaluation.runs import RunSpec, teach
 from virtual_borders.frames import Pose2D
@@ -260,7 +261,9 @@ def test_profiles_document_their_adaptation() -> None:
 def _bay_scene() -> Scenario:
     """The room with a separating curve cutting off its bottom-left corner (keep-off side:
     x + y < 0.9)."""
-    bay = GroundTruthBorder("bay", "separating", np.array([[0.0, 0.9], [0.9, 0.0]]), (0.15, 0.15))
+    bay = GroundTruthBorder(
+        "bay", BorderKind.SEPARATING, np.array([[0.0, 0.9], [0.9, 0.0]]), (0.15, 0.15)
+    )
     return replace(room(), ground_truth=(bay,))
 
 
@@ -310,7 +313,7 @@ def test_keep_off_dot_lies_well_inside_a_small_area_near_the_robot() -> None:
     # side (the keep-off side came out inverted). Now it is held at least 0.15 m inside.
     small = GroundTruthBorder(
         "small",
-        "polygon",
+        BorderKind.POLYGON,
         np.array([[1.0, 1.0], [1.6, 1.0], [1.6, 1.45], [1.0, 1.45]]),
         (1.3, 1.22),
     )

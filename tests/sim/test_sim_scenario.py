@@ -12,8 +12,16 @@ from hypothesis import strategies as st
 from shapely.geometry import Point, Polygon
 
 from tests.paths import SHARED_MAPS
+from virtual_borders.borders.model import BorderKind
 from virtual_borders.errors import ScenarioError
-from virtual_borders.sim.scenario import DATA_DIR, GroundTruthBorder, load_scenario, scenario_names
+from virtual_borders.sim.scenario import (
+    BORDER_KINDS,
+    DATA_DIR,
+    GroundTruthBorder,
+    load_scenario,
+    resolve_scenario,
+    scenario_names,
+)
 from virtual_borders.sim.world import World
 
 LABS = [f"lab-{i:02d}" for i in range(1, 11)]
@@ -49,13 +57,13 @@ def test_lab_maps_grow_in_complexity_and_mix_kinds() -> None:
     lengths = [load_scenario(n).total_border_length_m for n in LABS]
     assert lengths[0] < lengths[-1]
     kinds = {b.kind for n in LABS for b in load_scenario(n).ground_truth}
-    assert kinds == {"polygon", "separating"}
+    assert kinds == set(BorderKind)
 
 
 def test_carpet_is_two_by_one_and_a_quarter_metres() -> None:
     sc = load_scenario("carpet")
     (carpet,) = sc.ground_truth
-    assert carpet.kind == "polygon"
+    assert carpet.kind is BorderKind.POLYGON
     assert Polygon(carpet.points).area == pytest.approx(2.5, abs=1e-9)
     assert carpet.length_m == pytest.approx(6.5, abs=1e-9)
 
@@ -83,7 +91,9 @@ def test_borders_and_starts_are_reachable(name: str) -> None:
 
 
 def test_ground_truth_length_of_a_separating_curve() -> None:
-    b = GroundTruthBorder("l", "separating", np.array([[0, 0], [3, 4], [3, 5]]), (1.0, 0.0))
+    b = GroundTruthBorder(
+        "l", BorderKind.SEPARATING, np.array([[0, 0], [3, 4], [3, 5]]), (1.0, 0.0)
+    )
     assert b.length_m == pytest.approx(6.0)
     assert b.path().shape == (3, 2)
 
@@ -91,7 +101,7 @@ def test_ground_truth_length_of_a_separating_curve() -> None:
 @given(st.floats(0.1, 10), st.floats(0.1, 10), st.floats(-50, 50), st.floats(-50, 50))
 def test_rectangle_perimeter(w: float, h: float, x: float, y: float) -> None:
     pts = np.array([[x, y], [x + w, y], [x + w, y + h], [x, y + h]])
-    b = GroundTruthBorder("r", "polygon", pts, (x + w / 2, y + h / 2))
+    b = GroundTruthBorder("r", BorderKind.POLYGON, pts, (x + w / 2, y + h / 2))
     assert math.isclose(b.length_m, 2 * (w + h), rel_tol=1e-9)
     assert b.path()[0].tolist() == b.path()[-1].tolist()
 
@@ -102,7 +112,8 @@ def test_rectangle_perimeter(w: float, h: float, x: float, y: float) -> None:
 )
 def test_bad_ground_truth(kind: str, points: list[list[float]]) -> None:
     with pytest.raises(ScenarioError):
-        GroundTruthBorder("b", kind, np.array(points, dtype=float), (0.5, 0.5))
+        real = BorderKind(kind) if kind in BORDER_KINDS else kind
+        GroundTruthBorder("b", real, np.array(points, dtype=float), (0.5, 0.5))  # type: ignore[arg-type]
 
 
 def test_minimal_file_loads(tmp_path: Path) -> None:
@@ -119,7 +130,11 @@ def test_minimal_file_loads(tmp_path: Path) -> None:
     ("old", "new", "message"),
     [
         ("kind: polygon", "kind: circle", "kind"),
-        ("[1.5, 0.8, 1]]", "]", "at least 5 start poses"),
+        (
+            "start_poses: [[0.3, 0.3, 0], [1.7, 0.3, 0], [1.7, 1.2, 0], [0.3, 1.2, 0], [1.5, 0.8, 1]]",  # noqa: E501
+            "start_poses: []",
+            r"at least one start pose: start_poses: \[\[x, y, yaw\], ...\]",
+        ),
         ("[0.3, 0.3, 0],", "[-0.02, 0.3, 0],", "not on a free cell"),
         ("name: tiny", "name: tiny\nfloor: {appearance: marble}", "appearance"),
         ("name: tiny", "name: tiny\ndistractors: [{kind: cat, xy: [1, 1]}]", "distractor"),
@@ -152,3 +167,40 @@ def test_unknown_name_lists_the_known_ones() -> None:
 def test_missing_file() -> None:
     with pytest.raises(ScenarioError, match="cannot read"):
         load_scenario(Path("/nonexistent/dir/x.yaml"))
+
+
+def test_one_start_pose_is_enough(tmp_path: Path) -> None:
+    path = tmp_path / "one.yaml"
+    text = MINIMAL.replace(
+        "[[0.3, 0.3, 0], [1.7, 0.3, 0], [1.7, 1.2, 0], [0.3, 1.2, 0], [1.5, 0.8, 1]]",
+        "[[0.3, 0.3, 0]]",
+    )
+    path.write_text(text)
+    sc = load_scenario(path)
+    assert [(p.x, p.y, p.yaw) for p in sc.start_poses] == [(0.3, 0.3, 0.0)]
+
+
+def test_a_folder_named_like_a_scenario_does_not_hide_it(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # what "vborders demo --out demo" leaves behind in the current folder
+    (tmp_path / "demo").mkdir()
+    (tmp_path / "carpet").mkdir()
+    monkeypatch.chdir(tmp_path)
+    assert resolve_scenario("demo") == DATA_DIR / "demo.yaml"
+    assert load_scenario("carpet").name == load_scenario(DATA_DIR / "carpet.yaml").name
+    # named as a path, the folder is what was meant: a clear error, not "cannot read"
+    with pytest.raises(ScenarioError, match="is a folder, not a scenario YAML; shipped"):
+        load_scenario(Path("demo"))
+    with pytest.raises(ScenarioError, match="is a folder"):
+        load_scenario("./demo")
+
+
+def test_a_file_beside_a_shipped_name_is_loaded_by_path(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    (tmp_path / "mine.yaml").write_text(MINIMAL)
+    monkeypatch.chdir(tmp_path)
+    assert load_scenario("mine.yaml").name == "tiny"
+    with pytest.raises(ScenarioError, match="unknown scenario 'mine'"):
+        load_scenario("mine")

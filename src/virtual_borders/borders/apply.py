@@ -22,7 +22,7 @@ from functools import cached_property
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig, BorderKind
+from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig
 from virtual_borders.borders.raster import (
     Window,
     chain_cells,
@@ -216,8 +216,8 @@ def apply_border(
     """
     colrow = _chain_colrow(grid, border)
     seed_col, seed_row = _keep_off_cell(grid, border)
-    closed = border.kind is BorderKind.POLYGON
-    rays = [] if closed else _rays(grid, colrow, config)
+    closed = border.kind.closed
+    rays = _rays(grid, colrow, config) if border.kind.extends_to_obstacles else []
     rows, cols = _line_cells(colrow, closed, rays)
     if bool(np.any((rows == seed_row) & (cols == seed_col))):
         x, y = border.keep_off

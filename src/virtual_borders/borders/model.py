@@ -33,9 +33,11 @@ from virtual_borders.errors import BorderError, ConfigError
 
 __all__ = [
     "DEFAULT_CONFIG",
+    "KIND_TRAITS",
     "Border",
     "BorderConfig",
     "BorderKind",
+    "KindTraits",
     "chain_length_m",
     "classify_chain",
     "make_border",
@@ -47,10 +49,74 @@ FloatArray = npt.NDArray[np.float64]
 
 
 class BorderKind(enum.Enum):
-    """How a chain divides the map: a closed ``POLYGON`` or an open ``SEPARATING`` curve."""
+    """How a chain divides the map: a closed ``POLYGON`` or an open ``SEPARATING`` curve.
+
+    What differs between kinds is in :data:`KIND_TRAITS` (one row per kind), read through the
+    properties below: a new kind is a member and a row, and the code that draws, measures,
+    checks and exports borders follows from them.
+    """
 
     POLYGON = "polygon"
     SEPARATING = "separating"
+
+    @property
+    def closed(self) -> bool:
+        """The chain's last point joins its first (the closing segment is implicit)."""
+        return KIND_TRAITS[self].closed
+
+    @property
+    def min_points(self) -> int:
+        """Fewest distinct points a border of this kind has."""
+        return KIND_TRAITS[self].min_points
+
+    @property
+    def extends_to_obstacles(self) -> bool:
+        """The ends are extended as rays until they meet an obstacle or the map's edge."""
+        return KIND_TRAITS[self].extends_to_obstacles
+
+    @property
+    def geojson_type(self) -> str:
+        """The GeoJSON geometry type of a border of this kind."""
+        return KIND_TRAITS[self].geojson_type
+
+    @property
+    def label(self) -> str:
+        """A short human name ("polygon", "separating curve")."""
+        return KIND_TRAITS[self].label
+
+    def length_m(self, chain: npt.ArrayLike) -> float:
+        """Length in metres of ``chain`` (N, 2) as a border of this kind (a closed kind's
+        includes the closing segment)."""
+        return chain_length_m(chain, closed=self.closed)
+
+    @classmethod
+    def from_geojson_type(cls, geometry_type: str) -> BorderKind | None:
+        """The kind whose GeoJSON geometry is ``geometry_type`` (None for none)."""
+        return next((k for k in cls if k.geojson_type == geometry_type), None)
+
+
+@dataclass(frozen=True, slots=True)
+class KindTraits:
+    """What one :class:`BorderKind` means (see its properties)."""
+
+    closed: bool
+    min_points: int
+    extends_to_obstacles: bool
+    geojson_type: str
+    label: str
+
+
+#: One row per border kind.
+KIND_TRAITS: dict[BorderKind, KindTraits] = {
+    BorderKind.POLYGON: KindTraits(
+        closed=True, min_points=3, extends_to_obstacles=False, geojson_type="Polygon",
+        label="polygon",
+    ),
+    BorderKind.SEPARATING: KindTraits(
+        closed=False, min_points=2, extends_to_obstacles=True, geojson_type="LineString",
+        label="separating curve",
+    ),
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -197,7 +263,7 @@ class Border:
         if not isinstance(self.kind, BorderKind):
             raise BorderError(f"border kind must be a BorderKind, got {self.kind!r}")
         pts = _as_points(self.points, f"border {self.id} points")[:, :2].copy()
-        need = 3 if self.kind is BorderKind.POLYGON else 2
+        need = self.kind.min_points
         if len(pts) < need:
             raise BorderError(
                 f"a {self.kind.value} border needs at least {need} points, got {len(pts)}"
@@ -221,7 +287,7 @@ class Border:
     @property
     def length_m(self) -> float:
         """Chain length in metres; a polygon's includes the closing segment."""
-        return chain_length_m(self.points, closed=self.kind is BorderKind.POLYGON)
+        return self.kind.length_m(self.points)
 
     def same_as(self, other: Border) -> bool:
         """True when every field is equal (points exactly)."""

@@ -4,12 +4,20 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from pathlib import Path
+from typing import TYPE_CHECKING
 
-__all__ = ["register"]
+if TYPE_CHECKING:
+    from virtual_borders.interaction import TeachingState
+    from virtual_borders.teaching import TeachingLog
+
+__all__ = ["DemoProgress", "register"]
 
 DEFAULT_SCENARIO = "demo"
+#: Without a terminal, a progress line at least every this much simulated time (s).
+PLAIN_PROGRESS_EVERY_S = 10.0
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -42,11 +50,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
 def _demo(args: argparse.Namespace) -> int:
     from virtual_borders.evaluation.demo import run_demo
     from virtual_borders.sim import load_scenario
-    from virtual_borders.teaching import TeachingLog
 
     scenario = load_scenario(args.scenario)  # fail early, before any work, on a bad name
-    show = not args.json and sys.stderr.isatty()
-    if show:
+    progress = DemoProgress(len(scenario.ground_truth))
+    if args.json:
+        result = run_demo(args.scenario, args.seed, args.out)
+    elif sys.stderr.isatty():
         from rich.progress import BarColumn, Progress, TextColumn
 
         with Progress(
@@ -58,15 +67,18 @@ def _demo(args: argparse.Namespace) -> int:
             task = bar.add_task(scenario.name, total=None, state="")
 
             def on_frame(log: TeachingLog) -> None:
-                if log.states and len(log.states) % 15 == 0:
-                    state, t = log.states[-1].value, log.times_s[-1]
-                    bar.update(task, state=f"{state:<9} t={t:6.1f} s (simulated)")
+                if progress.update(log) or len(log.states) % 15 == 0:
+                    bar.update(task, state=progress.line())
 
             result = run_demo(args.scenario, args.seed, args.out, on_frame)
     else:
-        if not args.json:
-            print(f"teaching {scenario.name} in simulation ...", file=sys.stderr)
-        result = run_demo(args.scenario, args.seed, args.out)
+        print(f"teaching {scenario.name} in simulation ...", file=sys.stderr)
+
+        def on_frame_plain(log: TeachingLog) -> None:
+            if progress.update(log):
+                print("  " + progress.line(), file=sys.stderr, flush=True)
+
+        result = run_demo(args.scenario, args.seed, args.out, on_frame_plain)
     if args.json:
         print(json.dumps(result.as_json()))
         return 0
@@ -87,7 +99,7 @@ def _print_summary(result: object) -> None:
         print("  none")
     for b in result.borders:
         print(
-            f"  {b.kind:<10} {b.length_m:5.2f} m  {b.teaching_time_s:5.1f} s in Record  "
+            f"  {b.kind.value:<10} {b.length_m:5.2f} m  {b.teaching_time_s:5.1f} s in Record  "
             f"keep-off {b.keep_off_area_m2:5.2f} m²  Jaccard {100 * b.jaccard:5.1f} %"
         )
     print(f"overall Jaccard index against the ground truth: {100 * result.jaccard:.1f} %")
@@ -99,3 +111,48 @@ def _print_summary(result: object) -> None:
         print("note: the simulated person did not finish within the time limit")
     out = {p.parent for p in result.files.values()}
     print("wrote " + ", ".join(sorted(p.name for p in result.files.values())) + f" in {out.pop()}")
+
+
+class DemoProgress:
+    """What the demo shows while it runs: simulated time, the teaching state and the borders
+    committed so far, from the teaching log (read incrementally: each frame is looked at once).
+
+    :meth:`update` says whether there is news worth a line: the state changed, or
+    ``every_s`` of simulated time passed since the last line.
+    """
+
+    def __init__(self, borders_expected: int, every_s: float = PLAIN_PROGRESS_EVERY_S) -> None:
+        from virtual_borders.interaction import TeachingState
+
+        self.expected = borders_expected
+        self.every_s = every_s
+        self.committed = 0
+        self.state: TeachingState | None = None
+        self.time_s = 0.0
+        self._seen = 0
+        self._last_line_s = -math.inf
+        self._keep_off, self._start = TeachingState.KEEP_OFF, TeachingState.START
+
+    def update(self, log: TeachingLog) -> bool:
+        """Read the frames added to ``log`` since the last call; True when there is news."""
+        changed = False
+        for state in log.states[self._seen :]:
+            if self.state is self._keep_off and state is self._start:
+                self.committed += 1  # Keep Off -> Start is a commit (Keep Off -> Record is not)
+            changed = changed or state is not self.state
+            self.state = state
+        self._seen = len(log.states)
+        if log.times_s:
+            self.time_s = log.times_s[-1]
+        if changed or self.time_s - self._last_line_s >= self.every_s:
+            self._last_line_s = self.time_s
+            return True
+        return False
+
+    def line(self) -> str:
+        """One line: ``t=  12.3 s (simulated)  Record     borders 1/2``."""
+        state = self.state.value if self.state is not None else "-"
+        return (
+            f"t={self.time_s:6.1f} s (simulated)  {state:<9}  "
+            f"borders {self.committed}/{self.expected}"
+        )

@@ -41,7 +41,7 @@ class BorderSummary:
     """One taught border: kind, length (m), time in Record (s), Jaccard against its truth."""
 
     id: str
-    kind: str
+    kind: BorderKind
     length_m: float
     teaching_time_s: float
     jaccard: float
@@ -72,7 +72,7 @@ class DemoResult:
             "borders": [
                 {
                     "id": b.id,
-                    "kind": b.kind,
+                    "kind": b.kind.value,
                     "length_m": round(b.length_m, 3),
                     "teaching_time_s": round(b.teaching_time_s, 2),
                     "jaccard": round(b.jaccard, 4),
@@ -126,7 +126,7 @@ def _border_summaries(taught: TaughtRun) -> tuple[BorderSummary, ...]:
         out.append(
             BorderSummary(
                 id=committed.border.id,
-                kind=committed.border.kind.value,
+                kind=committed.border.kind,
                 length_m=committed.border.length_m,
                 teaching_time_s=committed.record_time_s,
                 jaccard=jac,
@@ -164,7 +164,7 @@ def _teaching_figure(path: Path, taught: TaughtRun) -> None:
     ax.imshow(rgb, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
     for k, gt in enumerate(taught.scenario.ground_truth):
         pts = np.asarray(gt.points)
-        if gt.kind == "polygon":
+        if gt.closed:
             pts = np.vstack([pts, pts[:1]])
         ax.plot(
             pts[:, 0],
@@ -245,7 +245,7 @@ def _navigation_figure(path: Path, taught: TaughtRun) -> tuple[PlanResult, PlanR
     before = plan_path(prior_cm, start, goal)
     after = plan_path(post_cm, start, goal)
     outlines = [
-        Outline(np.asarray(r.extended_points), closed=r.border.kind.value == "polygon")
+        Outline(np.asarray(r.extended_points), closed=r.border.kind.closed)
         for r in layer.results
     ]
     save_plan_figure(

@@ -18,6 +18,7 @@ import numpy as np
 import numpy.typing as npt
 import yaml
 
+from virtual_borders.borders.model import BorderKind
 from virtual_borders.errors import ScenarioError
 from virtual_borders.frames import Pose2D
 from virtual_borders.maps.grid import OccupancyGrid
@@ -35,23 +36,20 @@ __all__ = [
     "Scenario",
     "SunPatch",
     "load_scenario",
+    "resolve_scenario",
     "scenario_names",
 ]
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
 #: Floor looks the renderer knows.
 APPEARANCES = ("wood", "tiles", "carpet", "rug", "concrete")
-BORDER_KINDS = ("polygon", "separating")
+#: The ``kind`` values a scenario's border may have (:class:`BorderKind` values).
+BORDER_KINDS = tuple(k.value for k in BorderKind)
 #: ``red_object``: a flat red thing on the floor; ``standby_led``: a tiny very bright red
 #: light at ``height_m``; ``glossy``: a white specular highlight on the floor.
 DISTRACTOR_KINDS = ("red_object", "standby_led", "glossy")
 
 FloatArray = npt.NDArray[np.float64]
-
-
-def _polyline_length(points: FloatArray, closed: bool) -> float:
-    pts = np.vstack([points, points[:1]]) if closed else points
-    return float(np.sum(np.hypot(*np.diff(pts, axis=0).T)))
 
 
 @dataclass(frozen=True, eq=False)
@@ -60,15 +58,16 @@ class GroundTruthBorder:
 
     Attributes:
         name: a label.
-        kind: ``"polygon"`` (``points`` are the vertices, the first not repeated; the inside
-            is kept off) or ``"separating"`` (``points`` is the curve; its ends meet walls or
-            stop short of them, and the taught border is extended to obstacles).
+        kind: ``POLYGON`` (``points`` are the vertices, the first not repeated; the inside
+            is kept off) or ``SEPARATING`` (``points`` is the curve; its ends meet walls or
+            stop short of them, and the taught border is extended to obstacles); the YAML
+            gives the kind's value (``polygon``, ``separating``).
         points: (N, 2) metres, N >= 3 for a polygon, >= 2 for a separating curve.
         keep_off: a point strictly inside the area to keep off (metres).
     """
 
     name: str
-    kind: str
+    kind: BorderKind
     points: FloatArray
     keep_off: tuple[float, float]
 
@@ -76,11 +75,15 @@ class GroundTruthBorder:
         pts = np.asarray(self.points, dtype=np.float64)
         if pts.ndim != 2 or pts.shape[1] != 2 or not np.all(np.isfinite(pts)):
             raise ScenarioError(f"border {self.name!r}: points must be finite (N, 2) metres")
-        if self.kind not in BORDER_KINDS:
-            raise ScenarioError(f"border {self.name!r}: kind must be one of {BORDER_KINDS}")
-        need = 3 if self.kind == "polygon" else 2
+        if not isinstance(self.kind, BorderKind):
+            raise ScenarioError(
+                f"border {self.name!r}: kind must be a BorderKind, got {self.kind!r}"
+            )
+        need = self.kind.min_points
         if len(pts) < need:
-            raise ScenarioError(f"border {self.name!r}: a {self.kind} needs >= {need} points")
+            raise ScenarioError(
+                f"border {self.name!r}: a {self.kind.label} needs >= {need} points"
+            )
         if not all(math.isfinite(v) for v in self.keep_off):
             raise ScenarioError(f"border {self.name!r}: keep_off must be finite")
         pts = pts.copy()
@@ -90,13 +93,13 @@ class GroundTruthBorder:
 
     @property
     def closed(self) -> bool:
-        """True for a polygon."""
-        return self.kind == "polygon"
+        """True for a closed kind (a polygon)."""
+        return self.kind.closed
 
     @property
     def length_m(self) -> float:
         """Length in metres (a polygon's perimeter including the closing edge)."""
-        return _polyline_length(self.points, self.closed)
+        return self.kind.length_m(self.points)
 
     def path(self) -> FloatArray:
         """The points to walk along: a polygon's first vertex is repeated at the end."""
@@ -156,7 +159,8 @@ class Scenario:
         floor_appearance: the base floor look; ``floor_regions`` are painted over it in order.
         lighting, distractors: see :class:`Lighting` and :class:`Distractor`.
         ground_truth: the borders the person teaches, in order.
-        start_poses: the robot's start poses (map frame), at least 5.
+        start_poses: the robot's start poses (map frame), at least one; runs cycle through
+            them (run k starts from pose k modulo their number).
         wall_height_m: height walls are extruded to.
         texture_seed: seed of the procedural floor textures.
         source: the YAML the scenario came from, if any.
@@ -187,19 +191,40 @@ def scenario_names() -> list[str]:
     return sorted(p.stem for p in DATA_DIR.glob("*.yaml"))
 
 
-def load_scenario(name_or_path: str | Path) -> Scenario:
-    """Load a shipped scenario by name, or any scenario YAML by path.
+def resolve_scenario(name_or_path: str | Path) -> Path:
+    """The YAML file of a shipped scenario's name, or of a path.
+
+    A bare name (a string without suffix or folder, such as ``demo``) is a shipped scenario
+    when one has that name, whatever the current folder holds: a folder ``demo`` left by
+    ``vborders demo --out demo`` does not hide it. Anything else is a path to a file.
 
     Raises:
-        ScenarioError: unknown name, unreadable or malformed file.
+        ScenarioError: an unknown name, or a path that is a folder.
     """
+    text = str(name_or_path)
     path = Path(name_or_path)
+    bare = isinstance(name_or_path, str) and not path.suffix and path.name == text
+    shipped = DATA_DIR / f"{text}.yaml"
+    if bare and shipped.is_file():
+        return shipped
+    if path.is_dir():
+        raise ScenarioError(
+            f"{path}: is a folder, not a scenario YAML; "
+            f"shipped scenarios: {', '.join(scenario_names())}"
+        )
     if not path.suffix and not path.exists():
-        path = DATA_DIR / f"{name_or_path}.yaml"
-        if not path.is_file():
-            raise ScenarioError(
-                f"unknown scenario {str(name_or_path)!r}; known: {', '.join(scenario_names())}"
-            )
+        raise ScenarioError(f"unknown scenario {text!r}; known: {', '.join(scenario_names())}")
+    return path
+
+
+def load_scenario(name_or_path: str | Path) -> Scenario:
+    """Load a shipped scenario by name, or any scenario YAML by path
+    (:func:`resolve_scenario`).
+
+    Raises:
+        ScenarioError: unknown name, a folder, unreadable or malformed file.
+    """
+    path = resolve_scenario(name_or_path)
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as exc:
@@ -276,9 +301,12 @@ def _parse_border(item: Any, index: int) -> GroundTruthBorder:
     if not isinstance(item, dict):
         raise ScenarioError(f"border {index} must be a mapping")
     name = str(item.get("name", f"border-{index + 1}"))
+    kind = _get(item, "kind", str)
+    if kind not in BORDER_KINDS:
+        raise ScenarioError(f"border {name!r}: kind must be one of {BORDER_KINDS}, got {kind!r}")
     return GroundTruthBorder(
         name=name,
-        kind=_get(item, "kind", str),
+        kind=BorderKind(kind),
         points=_points(item.get("points"), f"border {name!r}", 2),
         keep_off=_xy(item.get("keep_off"), f"border {name!r} keep_off"),
     )
@@ -347,8 +375,11 @@ def _parse(data: Mapping[str, Any], path: Path) -> Scenario:
         if len(vals) != 3 or not all(math.isfinite(v) for v in vals):
             raise ScenarioError(f"start pose {i} must be [x, y, yaw]")
         starts.append(Pose2D(*vals))
-    if len(starts) < 5:
-        raise ScenarioError("a scenario needs at least 5 start poses")
+    if not starts:
+        raise ScenarioError(
+            "a scenario needs at least one start pose: start_poses: [[x, y, yaw], ...] "
+            "(map metres, radians; runs cycle through them, so five give five different starts)"
+        )
     for pose in starts:
         cell = prior.cell_at(pose.x, pose.y)
         if cell is None or prior.cells[cell[1], cell[0]] != 0:

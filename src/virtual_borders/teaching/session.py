@@ -20,6 +20,7 @@ from virtual_borders.borders import (
     BorderConfig,
     BorderLayer,
     apply_border,
+    chain_length_m,
     make_border,
     polygonal_chain,
 )
@@ -256,9 +257,7 @@ class TeachingSession:
         if len(self._recording) < 2:
             return 0.0
         chain = polygonal_chain(self.recording[:, 1:3], self._layer.prior.resolution)
-        if len(chain) < 2:
-            return 0.0
-        return float(np.sum(np.hypot(*np.diff(chain, axis=0).T)))
+        return chain_length_m(chain)
 
     def _candidate_border(self) -> Border | None:
         if self._keep_off_spot is None or len(self._recording) < 2:
