@@ -130,7 +130,7 @@ def test_diagonal_line_is_8_connected() -> None:
     ("keep_off", "match"),
     [
         ((-1.0, 5.0), "outside the map"),
-        ((0.5, 5.0), "on an obstacle"),
+        ((0.5, 5.0), "on an occupied cell"),
         ((8.5, 5.0), "on the border itself"),
     ],
 )

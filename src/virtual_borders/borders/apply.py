@@ -117,7 +117,30 @@ def _chain_colrow(grid: OccupancyGrid, border: Border) -> npt.NDArray[np.float64
     return colrow
 
 
-def _keep_off_cell(grid: OccupancyGrid, border: Border) -> tuple[int, int]:
+def _occupied_reason(grid: OccupancyGrid, prior: OccupancyGrid | None, col: int, row: int) -> str:
+    """Where an L* on the occupied cell (col, row) of ``grid`` lies, as far as ``prior`` (the
+    map before any border) tells: on an obstacle of the map, or on an earlier border."""
+    value = int(grid.cells[row, col])
+    if prior is None or prior.cells.shape != grid.cells.shape:
+        return (
+            f"lies on an occupied cell (cell {col}, {row}, value {value}: an obstacle of the "
+            "map, or the line or keep-off area of an earlier border)"
+        )
+    before = int(prior.cells[row, col])
+    if before >= OCCUPIED_THRESHOLD:
+        return (
+            f"lies on an obstacle of the map (cell {col}, {row}, value {before}: a wall or "
+            "furniture)"
+        )
+    return (
+        f"lies on an earlier border (cell {col}, {row} is free in the map but taken by an "
+        "earlier border's line or keep-off area)"
+    )
+
+
+def _keep_off_cell(
+    grid: OccupancyGrid, border: Border, prior: OccupancyGrid | None = None
+) -> tuple[int, int]:
     x, y = border.keep_off
     cell = grid.cell_at(x, y)
     if cell is None:
@@ -127,11 +150,11 @@ def _keep_off_cell(grid: OccupancyGrid, border: Border) -> tuple[int, int]:
             f"({w:.2f} x {h:.2f} m)"
         )
     col, row = cell
-    value = int(grid.cells[row, col])
-    if value >= OCCUPIED_THRESHOLD:
+    if int(grid.cells[row, col]) >= OCCUPIED_THRESHOLD:
         raise BorderError(
-            f"border {border.id}: L* ({x:.3f}, {y:.3f}) m lies on an obstacle "
-            f"(cell {col}, {row} has value {value}: a wall or an earlier border's keep-off area)"
+            f"border {border.id}: L* ({x:.3f}, {y:.3f}) m "
+            f"{_occupied_reason(grid, prior, col, row)}; point at a free cell on the side "
+            "to keep off"
         )
     return cell
 
@@ -206,16 +229,21 @@ def _fill(
 
 
 def apply_border(
-    grid: OccupancyGrid, border: Border, config: BorderConfig = DEFAULT_CONFIG
+    grid: OccupancyGrid,
+    border: Border,
+    config: BorderConfig = DEFAULT_CONFIG,
+    *,
+    prior: OccupancyGrid | None = None,
 ) -> BorderResult:
     """Draw ``border`` into ``grid`` and fill its keep-off side from L* (see module doc).
 
     Raises :class:`BorderError` when a chain point or L* lies outside the map, when L* lies on
-    an obstacle (value >= 65, walls and earlier borders alike), or on the border's own line.
-    ``config.max_extension_m`` limits the rays of a separating curve.
+    an occupied cell (value >= 65, walls and earlier borders alike: given the ``prior`` the
+    borders were taught on, the error says which of the two it is), or on the border's own
+    line. ``config.max_extension_m`` limits the rays of a separating curve.
     """
     colrow = _chain_colrow(grid, border)
-    seed_col, seed_row = _keep_off_cell(grid, border)
+    seed_col, seed_row = _keep_off_cell(grid, border, prior)
     closed = border.kind.closed
     rays = _rays(grid, colrow, config) if border.kind.extends_to_obstacles else []
     rows, cols = _line_cells(colrow, closed, rays)

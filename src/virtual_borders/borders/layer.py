@@ -85,7 +85,7 @@ class BorderLayer:
         """
         if border.id in self.ids():
             raise BorderError(f"a border with id {border.id} is already in the layer")
-        result = apply_border(self.posterior, border, self._config)
+        result = apply_border(self.posterior, border, self._config, prior=self.prior)
         self._results = (*self._results, result)
         return result
 
@@ -146,7 +146,7 @@ class BorderLayer:
             if border.id in seen:
                 raise BorderError(f"two borders have the id {border.id}")
             seen.add(border.id)
-            result = apply_border(grid, border, self._config)
+            result = apply_border(grid, border, self._config, prior=self.prior)
             results.append(result)
             grid = result.posterior
         return tuple(results)

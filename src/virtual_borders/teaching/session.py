@@ -269,7 +269,9 @@ class TeachingSession:
                 self._layer.prior.resolution,
                 self.config.borders,
             )
-            apply_border(self._layer.posterior, border, self.config.borders)
+            apply_border(
+                self._layer.posterior, border, self.config.borders, prior=self._layer.prior
+            )
         except BorderError as exc:
             self._border_problem = str(exc)
             return None
