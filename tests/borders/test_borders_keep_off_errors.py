@@ -23,7 +23,7 @@ def _border(border_id: str, points: list[list[float]], keep_off: tuple[float, fl
 def test_keep_off_on_an_earlier_borders_line_says_so() -> None:
     layer = BorderLayer(boxed_room(), [_border("carpet", RECT, (6.0, 5.0))])
     # L* on the carpet's edge (row 2 is its line), taught as part of a new curve
-    with pytest.raises(BorderError, match="lies on an earlier border .*line or keep-off area"):
+    with pytest.raises(BorderError, match=r"lies on an earlier border .*line or keep-off area"):
         layer.add(_border("cut", CUT, (3.6, 2.4)))
     with pytest.raises(BorderError) as info:
         layer.add(_border("cut", CUT, (3.6, 2.4)))
