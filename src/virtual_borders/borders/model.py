@@ -42,6 +42,7 @@ __all__ = [
     "classify_chain",
     "make_border",
     "new_border_id",
+    "open_loop_gap_m",
     "polygonal_chain",
 ]
 
@@ -236,6 +237,30 @@ def classify_chain(chain: npt.ArrayLike, config: BorderConfig = BorderConfig()) 
     if gap < config.close_distance_m and chain_length_m(pts) >= config.min_polygon_length_m:
         return BorderKind.POLYGON
     return BorderKind.SEPARATING
+
+
+#: A separating curve whose ends are at most this share of its length apart went round
+#: something, as a polygon's recording does ...
+OPEN_LOOP_MAX_GAP_SHARE = 0.25
+#: ... and one whose ends missed by less than this many ``close_distance_m`` was most likely
+#: meant to close (a U round a rug against a wall leaves a wider gap).
+OPEN_LOOP_MAX_GAP_CLOSE_DISTANCES = 2.0
+
+
+def open_loop_gap_m(chain: npt.ArrayLike, config: BorderConfig = DEFAULT_CONFIG) -> float | None:
+    """The first-to-last gap (m) of a chain that nearly closed but is a separating curve
+    because the gap is not below ``close_distance_m``: long enough for a polygon, the gap
+    under ``OPEN_LOOP_MAX_GAP_CLOSE_DISTANCES`` close distances and at most
+    ``OPEN_LOOP_MAX_GAP_SHARE`` of its length. None for any other chain."""
+    pts = _as_points(chain, "chain")[:, :2]
+    if len(pts) < 3 or classify_chain(pts, config) is not BorderKind.SEPARATING:
+        return None
+    gap = float(np.hypot(*(pts[-1] - pts[0])))
+    length = chain_length_m(pts)
+    near = gap < OPEN_LOOP_MAX_GAP_CLOSE_DISTANCES * config.close_distance_m
+    if length < config.min_polygon_length_m or not near or gap > OPEN_LOOP_MAX_GAP_SHARE * length:
+        return None
+    return gap
 
 
 @dataclass(frozen=True, eq=False)

@@ -102,6 +102,8 @@ def _print_summary(result: object) -> None:
             f"  {b.kind.value:<10} {b.length_m:5.2f} m  {b.teaching_time_s:5.1f} s in Record  "
             f"keep-off {b.keep_off_area_m2:5.2f} m²  Jaccard {100 * b.jaccard:5.1f} %"
         )
+        if b.warning:
+            print(f"    warning: {b.warning}")
     print(f"overall Jaccard index against the ground truth: {100 * result.jaccard:.1f} %")
     print(
         f"navigation to one goal: {result.plan_before_m:.2f} m before, "

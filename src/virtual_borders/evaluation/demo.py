@@ -20,7 +20,7 @@ import numpy.typing as npt
 from matplotlib.figure import Figure
 
 from virtual_borders.atomic import write_bytes_atomic
-from virtual_borders.borders import export_layer
+from virtual_borders.borders import BorderKind, export_layer
 from virtual_borders.evaluation.metrics import jaccard_index
 from virtual_borders.evaluation.runs import RunSpec, TaughtRun, ground_truth_layer, teach
 from virtual_borders.navigation import (
@@ -46,6 +46,7 @@ class BorderSummary:
     teaching_time_s: float
     jaccard: float
     keep_off_area_m2: float
+    warning: str | None = None
 
 
 @dataclass(frozen=True)
@@ -77,6 +78,7 @@ class DemoResult:
                     "teaching_time_s": round(b.teaching_time_s, 2),
                     "jaccard": round(b.jaccard, 4),
                     "keep_off_area_m2": round(b.keep_off_area_m2, 3),
+                    "warning": b.warning,
                 }
                 for b in self.borders
             ],
@@ -131,13 +133,17 @@ def _border_summaries(taught: TaughtRun) -> tuple[BorderSummary, ...]:
                 teaching_time_s=committed.record_time_s,
                 jaccard=jac,
                 keep_off_area_m2=results[i].keep_off_area_m2,
+                warning=committed.warning,
             )
         )
     return tuple(out)
 
 
 def _events(taught: TaughtRun) -> tuple[tuple[float, str, str, str], ...]:
-    beeps = {round(t, 3): b.value for t, b in taught.feedback.beeps}
+    beeps: dict[float, str] = {}
+    for t, b in taught.feedback.beeps:  # two at one instant (commit, then a warning): both
+        key = round(t, 3)
+        beeps[key] = f"{beeps[key]}, {b.value}" if key in beeps else b.value
     rows = []
     for t, state, led in taught.feedback.states:
         rows.append((t, state.value, led.name, beeps.get(round(t, 3), "")))

@@ -51,6 +51,9 @@ class Beep(enum.Enum):
     BACK = "long-short"  # a step back (Record -> Start, Keep Off -> Record)
     UNDO = "long-long"  # previous in Start removed the last border
     ERROR = "low-low-low"  # an event that could not be carried out
+    # after COMMIT: the path nearly closed but ended more than close_distance_m from its start,
+    # so the border is a separating curve extended to the walls, not a polygon
+    NOT_CLOSED = "long-short-short"
 
 
 class Feedback(Protocol):

@@ -9,6 +9,7 @@ command for each frame. The simulator and the ROS 2 node both drive this same co
 
 from __future__ import annotations
 
+import logging
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
@@ -18,12 +19,14 @@ import numpy.typing as npt
 from virtual_borders.borders import (
     Border,
     BorderConfig,
+    BorderKind,
     BorderLayer,
     apply_border,
     chain_length_m,
     make_border,
     polygonal_chain,
 )
+from virtual_borders.borders.model import open_loop_gap_m
 from virtual_borders.control import STOP, FollowerConfig, SpotFollower, VelocityCommand
 from virtual_borders.detection import (
     DetectorConfig,
@@ -34,6 +37,7 @@ from virtual_borders.detection import (
 from virtual_borders.errors import BorderError, ConfigError
 from virtual_borders.interaction import (
     Action,
+    Beep,
     BlinkCodeConfig,
     BlinkDecoder,
     Event,
@@ -52,7 +56,10 @@ __all__ = [
     "SpotObservation",
     "TeachingConfig",
     "TeachingSession",
+    "not_closed_warning",
 ]
+
+_LOG = logging.getLogger(__name__)
 
 
 @dataclass(frozen=True)
@@ -97,11 +104,29 @@ class SpotObservation:
 
 @dataclass(frozen=True, slots=True)
 class CommittedBorder:
-    """A border this session committed, with the time spent teaching it in Record (s)."""
+    """A border this session committed, with the time spent teaching it in Record (s), and
+    a warning when it did not come out as the person most likely meant (else None)."""
 
     border: Border
     record_time_s: float
     committed_at_s: float
+    warning: str | None = None
+
+
+def not_closed_warning(border: Border, config: BorderConfig) -> str | None:
+    """The warning for a separating curve whose recording nearly closed (see
+    :func:`~virtual_borders.borders.open_loop_gap_m`), or None."""
+    if border.kind is not BorderKind.SEPARATING:
+        return None
+    gap = open_loop_gap_m(border.points, config)
+    if gap is None:
+        return None
+    return (
+        f"border {border.id}: the recording ended {gap:.2f} m from its start (a polygon must "
+        f"end within close_distance_m = {config.close_distance_m:.2f} m), so it became a "
+        "separating curve extended to the walls; if a polygon was meant, undo it (previous "
+        "in Start) and end the recording nearer its start"
+    )
 
 
 class TeachingSession:
@@ -324,7 +349,11 @@ class TeachingSession:
         if border is None:  # guarded against; kept for safety if the map changed meanwhile
             return
         self._layer.add(border)
-        self.committed.append(CommittedBorder(border, self._record_time_s, now_s))
+        warning = not_closed_warning(border, self.config.borders)
+        if warning is not None:
+            _LOG.warning(warning)
+            self._feedback.beep(Beep.NOT_CLOSED)
+        self.committed.append(CommittedBorder(border, self._record_time_s, now_s, warning))
         self._recording.clear()
         self._keep_off_spot = None
         self._notify()

@@ -1,0 +1,57 @@
+"""A polygon's recording that ends too far from its start is warned about (issue 16): it
+becomes a separating curve extended to the walls, and the person is told by a beep, the log
+and the committed border's warning."""
+
+from __future__ import annotations
+
+import logging
+import math
+
+import numpy as np
+import pytest
+
+from tests.teaching.scripted import Recorder, ScriptedCamera, ahead, rectangle_poses
+from virtual_borders.borders import BorderConfig, BorderKind
+from virtual_borders.borders.model import open_loop_gap_m
+from virtual_borders.frames import Pose2D
+from virtual_borders.interaction import Beep, Event
+from virtual_borders.teaching import TeachingSession
+
+
+def test_the_gap_of_a_nearly_closed_chain() -> None:
+    ring = np.array([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0], [0.0, 0.7]])
+    assert open_loop_gap_m(ring) == pytest.approx(0.7)  # 0.7 of 4.7 m: meant to close
+    assert open_loop_gap_m(ring[:-1]) is None  # a U 1 m wide: 2 close distances, a curve
+    closed = np.vstack([ring[:-1], [[0.0, 0.3]]])
+    assert open_loop_gap_m(closed) is None  # 0.3 m < close_distance_m: a polygon
+    ell = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0]])
+    assert open_loop_gap_m(ell) is None  # 1.41 m apart on 2 m: a curve, not a loop
+    assert open_loop_gap_m(ring, BorderConfig(close_distance_m=0.8)) is None
+
+
+def test_an_open_rectangle_is_committed_with_a_warning(caplog: pytest.LogCaptureFixture) -> None:
+    camera = ScriptedCamera()
+    feedback = Recorder()
+    session = TeachingSession(camera.scenario.prior, feedback)
+    # once round lab-01's rectangle, but stopping 0.7 m before the start
+    path = [p for p in rectangle_poses(2.2, 1.3, 3.6, 2.1) if not (p.x < 2.21 and p.y < 2.0)]
+    assert math.dist((path[-1].x, path[-1].y), (2.2, 1.3)) == pytest.approx(0.75, abs=0.06)
+    session.process_frame(camera.frame(path[0], ahead(path[0], 1.0)))
+    session.handle_event(Event.NEXT, camera.clock_s)
+    for pose in path:
+        session.process_frame(camera.frame(pose, ahead(pose, 1.0)))
+    session.handle_event(Event.NEXT, camera.clock_s)
+    last = path[-1]
+    facing = Pose2D(last.x, last.y, math.atan2(1.7 - last.y, 2.9 - last.x))
+    for _ in range(5):
+        session.process_frame(camera.frame(facing, (2.9, 1.7)))
+    with caplog.at_level(logging.WARNING, logger="virtual_borders.teaching.session"):
+        session.handle_event(Event.NEXT, camera.clock_s)
+    (committed,) = session.committed
+    assert committed.border.kind is BorderKind.SEPARATING
+    assert feedback.beeps[-2:] == [Beep.COMMIT, Beep.NOT_CLOSED]
+    assert committed.warning is not None
+    assert "from its start (a polygon must end within close_distance_m = 0.50 m)" in (
+        committed.warning
+    )
+    assert "separating curve extended to the walls" in caplog.text
