@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from virtual_borders.atomic import write_bytes_atomic
 from virtual_borders.control.command import STOP
@@ -13,7 +14,11 @@ from virtual_borders.sim.scenario import load_scenario, scenario_names
 from virtual_borders.sim.simulation import Simulation
 from virtual_borders.sim.topview import depth_false_color, encode_png, top_view
 
-__all__ = ["register"]
+if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
+__all__ = ["depth_millimetres", "register"]
 
 
 def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -36,10 +41,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     names.set_defaults(handler=_scenarios)
     render = sub.add_parser(
         "render",
-        help="write colour.png, depth.png and top.png of a scenario",
+        help="write colour.png, depth.png, depth-preview.png and top.png of a scenario",
         description="Render what the robot's camera sees at a start pose of a scenario, with "
-        "the person's laser spot in view: colour.png (BGR frame), depth.png (false colour, "
-        "holes black) and top.png (map, ground-truth borders, robot, person, spot).",
+        "the person's laser spot in view: colour.png (BGR frame), depth.png (the registered "
+        "depth as a 16-bit PNG in millimetres, 0 for holes: what 'vborders detect --depth' "
+        "reads), depth-preview.png (the depth in false colour, near red, far blue, holes "
+        "black) and top.png (map, ground-truth borders, robot, person, spot).",
     )
     render.add_argument(
         "--scenario", default="carpet", help="a shipped scenario name or a scenario YAML path"
@@ -95,12 +102,40 @@ def _render(args: argparse.Namespace) -> int:
         person_xy=sim.person.position_xy,
         path_xy=sim.true_path[:, 1:],
     )
+    depth_mm = depth_millimetres(frame.depth)
     files = {
         "colour.png": encode_png(frame.bgr),
-        "depth.png": encode_png(depth_false_color(frame.depth)),  # type: ignore[arg-type]
+        "depth.png": _png16(depth_mm),
+        "depth-preview.png": encode_png(depth_false_color(depth_mm)),
         "top.png": encode_png(top),
     }
     for name, data in files.items():
         write_bytes_atomic(out / name, data)
         print(out / name)
     return 0
+
+
+def depth_millimetres(
+    depth: npt.NDArray[np.uint16] | npt.NDArray[np.float32],
+) -> npt.NDArray[np.uint16]:
+    """A frame's depth as uint16 millimetres, 0 for holes: uint16 is taken as it is; float
+    metres are rounded to mm, with NaN, infinite, non-positive and over-range (> 65.535 m)
+    values as holes."""
+    import numpy as np
+
+    if depth.dtype == np.uint16:
+        return np.asarray(depth, dtype=np.uint16)
+    metres = np.asarray(depth, dtype=np.float64)
+    mm = np.rint(np.where(np.isfinite(metres), metres, 0.0) * 1000.0)
+    mm[(mm <= 0) | (mm > np.iinfo(np.uint16).max)] = 0
+    return mm.astype(np.uint16)
+
+
+def _png16(image: npt.NDArray[np.uint16]) -> bytes:
+    """PNG bytes of a 16-bit single-channel image (values kept exactly)."""
+    import cv2
+
+    ok, buf = cv2.imencode(".png", image)
+    if not ok:  # pragma: no cover - OpenCV can always encode a uint16 PNG
+        raise ConfigError("cannot encode the depth PNG")
+    return bytes(buf.tobytes())
