@@ -204,3 +204,20 @@ def test_a_file_beside_a_shipped_name_is_loaded_by_path(
     assert load_scenario("mine.yaml").name == "tiny"
     with pytest.raises(ScenarioError, match="unknown scenario 'mine'"):
         load_scenario("mine")
+
+
+def test_the_readmes_minimal_custom_scenario_loads_on_a_users_map(tmp_path: Path) -> None:
+    import shutil
+
+    from tests.paths import REPO_ROOT
+
+    readme = (REPO_ROOT / "README.md").read_text(encoding="utf-8")
+    block = "# my-room.yaml" + readme.split("```yaml\n# my-room.yaml", 1)[1].split("```", 1)[0]
+    for name in ("map.yaml", "map.pgm"):
+        shutil.copy(SHARED_MAPS / "aws_small_house" / name, tmp_path / name)
+    (tmp_path / "my-room.yaml").write_text(block, encoding="utf-8")
+    sc = load_scenario(tmp_path / "my-room.yaml")
+    assert sc.name == "my-room" and len(sc.start_poses) == 1
+    (rug,) = sc.ground_truth
+    assert rug.kind is BorderKind.POLYGON and rug.length_m == pytest.approx(5.4)
+    World(sc)  # the simulator builds its world from it
