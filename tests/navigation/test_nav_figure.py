@@ -20,6 +20,7 @@ from virtual_borders.navigation import (
     render_plan_png,
     save_plan_figure,
 )
+from virtual_borders.navigation.figure import legend_entries
 
 PATH_RGB = np.array([0x1F, 0x4F, 0xD8])
 BORDER_RGB = np.array([0xB0, 0x17, 0x9C])
@@ -70,3 +71,38 @@ def test_rotated_map_is_drawn_without_error() -> None:
     assert result.found
     img = pixels(render_plan_png([PlanPanel("rotated", cm, result)], a, b))
     assert count_colour(img, PATH_RGB) > 20
+
+
+def _labels(panels: list[PlanPanel]) -> list[str]:
+    return [str(e.get_label()) for e in legend_entries(panels)]
+
+
+def test_the_legend_names_every_costmap_colour_shown() -> None:
+    layer = BorderLayer(depot(), [carpet()])
+    prior_cm = build_costmap(depot())
+    cm = build_costmap(layer.posterior, keep_off=layer.keep_off_mask())
+    outline = Outline(layer.borders[0].points, closed=True)
+    before = PlanPanel("without", prior_cm, plan_path(prior_cm, START, GOAL))
+    after = PlanPanel("with", cm, plan_path(cm, START, GOAL), [outline])
+    costs = [
+        "free (cost 0)",
+        "inflated (cost 1..252)",
+        "inscribed: robot touches (253)",
+        "lethal: obstacle (254)",
+        "unknown (255)",
+    ]
+    assert _labels([before]) == [*costs, "path", "start", "goal"]
+    assert _labels([before, after]) == [
+        *costs,
+        "keep-off",
+        "virtual border",
+        "path",
+        "start",
+        "goal",
+    ]
+    assert "path" not in _labels([PlanPanel("p", prior_cm, None)])
+    # the legend is drawn under the panels: the bottom strip, below the map and the axis
+    # labels, holds the inscribed cells' light-blue swatch
+    light_blue = np.array([140, 204, 242])
+    img = pixels(render_plan_png([before], START, GOAL))
+    assert count_colour(img[int(0.93 * img.shape[0]) :], light_blue) > 20
