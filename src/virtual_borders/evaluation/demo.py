@@ -33,7 +33,7 @@ from virtual_borders.navigation import (
 )
 from virtual_borders.teaching import TeachingLog
 
-__all__ = ["BorderSummary", "DemoResult", "navigation_endpoints", "run_demo"]
+__all__ = ["BorderSummary", "DemoResult", "navigation_endpoints", "run_demo", "view_box"]
 
 
 @dataclass(frozen=True)
@@ -156,11 +156,54 @@ def _extent(taught: TaughtRun) -> tuple[float, float, float, float]:
     return (corners[0, 0], corners[1, 0], corners[0, 1], corners[1, 1])
 
 
+#: The teaching picture shows the taught area with this much map around it (m) ...
+VIEW_MARGIN_M = 1.0
+#: ... unless that is nearly the whole map anyway (this share of its width and height).
+VIEW_WHOLE_MAP_SHARE = 0.8
+
+
+def view_box(
+    points_xy: npt.NDArray[np.float64],
+    extent: tuple[float, float, float, float],
+    margin_m: float = VIEW_MARGIN_M,
+    whole_share: float = VIEW_WHOLE_MAP_SHARE,
+) -> tuple[float, float, float, float]:
+    """(x0, x1, y0, y1) metres to show: the box round ``points_xy`` (N, 2; NaN rows ignored)
+    widened by ``margin_m`` and kept inside ``extent`` (the map's); the whole ``extent`` when
+    there are no points or the box covers ``whole_share`` of both the map's sides."""
+    pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    if len(pts) == 0:
+        return extent
+    x0, x1, y0, y1 = extent
+    lo, hi = pts.min(axis=0) - margin_m, pts.max(axis=0) + margin_m
+    box = (
+        max(x0, float(lo[0])),
+        min(x1, float(hi[0])),
+        max(y0, float(lo[1])),
+        min(y1, float(hi[1])),
+    )
+    wide = box[1] - box[0] >= whole_share * (x1 - x0)
+    tall = box[3] - box[2] >= whole_share * (y1 - y0)
+    return extent if wide and tall else box
+
+
+def _taught_points(taught: TaughtRun) -> npt.NDArray[np.float64]:
+    """Every point the teaching picture draws: ground truth, taught borders, path, spots."""
+    parts = [np.asarray(gt.points, dtype=np.float64) for gt in taught.scenario.ground_truth]
+    parts += [np.asarray(r.extended_points, dtype=np.float64) for r in taught.session.layer.results]
+    parts.append(np.asarray(taught.simulation.estimated_path, dtype=np.float64)[:, 1:3])
+    parts.append(taught.log.spots_array())
+    return np.vstack([p.reshape(-1, 2) for p in parts])
+
+
 def _teaching_figure(path: Path, taught: TaughtRun) -> None:
-    """Map, ground truth (dashed), taught keep-off areas, robot path and spot positions."""
+    """Map, ground truth (dashed), taught keep-off areas, robot path and spot positions; on a
+    large map zoomed to the taught area (:func:`view_box`)."""
     grid = taught.scenario.prior
     layer = taught.session.layer
-    fig = Figure(figsize=(8.0, 8.0 * grid.height / grid.width + 1.0))
+    vx0, vx1, vy0, vy1 = view_box(_taught_points(taught), _extent(taught))
+    fig = Figure(figsize=(8.0, 8.0 * (vy1 - vy0) / (vx1 - vx0) + 1.0))
     ax = fig.subplots()
     base = np.where(grid.obstacle_mask(), 0.15, np.where(grid.unknown_mask(), 0.6, 0.97))
     rgb = np.repeat(base[..., None], 3, axis=2)
@@ -197,8 +240,8 @@ def _teaching_figure(path: Path, taught: TaughtRun) -> None:
     spots = taught.log.spots_array()
     ok = np.isfinite(spots[:, 0])
     ax.scatter(spots[ok, 0][::3], spots[ok, 1][::3], s=2, color="#fd8d3c", label="laser spot seen")
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
+    ax.set_xlim(vx0, vx1)
+    ax.set_ylim(vy0, vy1)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, map frame)")
     ax.set_ylabel("y (m)")
@@ -251,8 +294,7 @@ def _navigation_figure(path: Path, taught: TaughtRun) -> tuple[PlanResult, PlanR
     before = plan_path(prior_cm, start, goal)
     after = plan_path(post_cm, start, goal)
     outlines = [
-        Outline(np.asarray(r.extended_points), closed=r.border.kind.closed)
-        for r in layer.results
+        Outline(np.asarray(r.extended_points), closed=r.border.kind.closed) for r in layer.results
     ]
     save_plan_figure(
         path,
