@@ -10,7 +10,6 @@ import io
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -22,7 +21,13 @@ from matplotlib.figure import Figure
 from virtual_borders.atomic import write_bytes_atomic
 from virtual_borders.borders import BorderKind, export_layer
 from virtual_borders.evaluation.metrics import jaccard_index
-from virtual_borders.evaluation.runs import RunSpec, TaughtRun, ground_truth_layer, teach
+from virtual_borders.evaluation.runs import (
+    JSONValue,
+    RunSpec,
+    TaughtRun,
+    ground_truth_layer,
+    teach,
+)
 from virtual_borders.navigation import (
     Outline,
     PlanPanel,
@@ -63,7 +68,7 @@ class DemoResult:
     plan_before_m: float
     plan_after_m: float
 
-    def as_json(self) -> dict[str, Any]:
+    def as_json(self) -> dict[str, JSONValue]:
         return {
             "scenario": self.scenario,
             "simulated": True,

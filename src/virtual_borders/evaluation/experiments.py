@@ -139,15 +139,15 @@ def run_specs(
     results: list[RunResult | None] = [None] * len(specs)
     if jobs == 1:
         for i, spec in enumerate(specs):
-            results[i] = run_once(spec)
+            result = results[i] = run_once(spec)
             if progress:
-                progress(i + 1, len(specs), results[i])  # type: ignore[arg-type]
+                progress(i + 1, len(specs), result)
     else:
         with ProcessPoolExecutor(max_workers=jobs) as pool:
             futures = {pool.submit(run_once, spec): i for i, spec in enumerate(specs)}
             for done, future in enumerate(as_completed(futures), start=1):
                 i = futures[future]
-                results[i] = future.result()
+                result = results[i] = future.result()
                 if progress:
-                    progress(done, len(specs), results[i])  # type: ignore[arg-type]
+                    progress(done, len(specs), result)
     return [r for r in results if r is not None]

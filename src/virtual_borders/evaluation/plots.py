@@ -87,11 +87,11 @@ def plot_sweep(
     groups = [runs[i * per_value : (i + 1) * per_value] for i in range(len(values))]
     xs = np.asarray(values, dtype=float)
     fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(8.4, 3.4))
-    for ax, key, label, scale in (
-        (ax1, "jaccard", "Jaccard index (%)", 100.0),
-        (ax2, "teaching_time_s", "teaching time (s)", 1.0),
+    for ax, label, per_run in (
+        (ax1, "Jaccard index (%)", [[100.0 * r.jaccard for r in g] for g in groups]),
+        (ax2, "teaching time (s)", [[r.teaching_time_s for r in g] for g in groups]),
     ):
-        data = [np.array([scale * getattr(r, key) for r in g]) for g in groups]
+        data = [np.array(values, dtype=np.float64) for values in per_run]
         mean = np.array([d.mean() for d in data])
         sd = np.array([d.std(ddof=1) if d.size > 1 else 0.0 for d in data])
         ax.plot(xs, mean, marker="o", color="#08519c")

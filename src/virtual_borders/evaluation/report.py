@@ -6,15 +6,15 @@ import csv
 import io
 import json
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from virtual_borders.atomic import write_text_atomic
-from virtual_borders.evaluation.runs import RunResult
+from virtual_borders.evaluation.runs import JSONValue, ParamValue, RunResult
 
 __all__ = [
     "PAPER",
@@ -80,7 +80,7 @@ class Summary:
     wall_time_per_run_s: float
 
 
-def _sd(values: np.ndarray[Any, np.dtype[np.float64]]) -> float:
+def _sd(values: npt.NDArray[np.float64]) -> float:
     return float(np.std(values, ddof=1)) if values.size > 1 else 0.0
 
 
@@ -132,17 +132,21 @@ def write_runs_csv(path: Path, runs: Sequence[RunResult]) -> None:
     write_text_atomic(path, buffer.getvalue())
 
 
-def _cell(value: Any) -> str:
+def _cell(value: ParamValue | object) -> str:
     if isinstance(value, float):
         return f"{value:.6g}"
     return str(value)
 
 
 def write_summary_json(
-    path: Path, experiment: str, summary: Summary, extra: dict[str, Any] | None = None
+    path: Path,
+    experiment: str,
+    summary: Summary,
+    extra: Mapping[str, JSONValue] | None = None,
 ) -> None:
     """``summary.json``: the summary's fields, the paper's figures and anything extra."""
-    payload: dict[str, Any] = {"experiment": experiment, "simulated": True, **asdict(summary)}
+    fields: dict[str, JSONValue] = dict(asdict(summary))
+    payload: dict[str, JSONValue] = {"experiment": experiment, "simulated": True, **fields}
     if experiment in PAPER:
         payload["paper"] = asdict(PAPER[experiment])
     if extra:

@@ -11,7 +11,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field, replace
-from typing import Any
+from typing import TypeAlias
 
 import numpy as np
 import numpy.typing as npt
@@ -29,6 +29,8 @@ from virtual_borders.teaching import (
 )
 
 __all__ = [
+    "JSONValue",
+    "ParamValue",
     "RunResult",
     "RunSpec",
     "TaughtRun",
@@ -37,6 +39,12 @@ __all__ = [
     "run_once",
     "teach",
 ]
+
+
+#: One flattened parameter of a run (a ``runs.csv`` cell before formatting).
+ParamValue: TypeAlias = bool | int | float | str | None
+#: A value ``json.dumps`` writes: scalars, lists and string-keyed objects of them.
+JSONValue: TypeAlias = "ParamValue | list[JSONValue] | dict[str, JSONValue]"
 
 
 @dataclass(frozen=True)
@@ -81,7 +89,7 @@ class RunResult:
     borders_taught: int
     completed: bool
     wall_time_s: float
-    parameters: dict[str, Any] = field(default_factory=dict)
+    parameters: dict[str, ParamValue] = field(default_factory=dict)
 
 
 @dataclass(frozen=True, eq=False)
@@ -168,11 +176,11 @@ def run_once(spec: RunSpec) -> RunResult:
     return teach(spec).result
 
 
-def spec_parameters(spec: RunSpec) -> dict[str, Any]:
+def spec_parameters(spec: RunSpec) -> dict[str, ParamValue]:
     """Every scalar parameter that produced a run, flattened as ``group.name``."""
     from dataclasses import asdict, is_dataclass
 
-    flat: dict[str, Any] = {"max_duration_s": spec.max_duration_s}
+    flat: dict[str, ParamValue] = {"max_duration_s": spec.max_duration_s}
     for group, value in (
         ("profile", spec.profile),
         ("robot", spec.robot),
@@ -183,7 +191,7 @@ def spec_parameters(spec: RunSpec) -> dict[str, Any]:
     return flat
 
 
-def _flatten(prefix: str, value: Any, out: dict[str, Any]) -> None:
+def _flatten(prefix: str, value: object, out: dict[str, ParamValue]) -> None:
     if isinstance(value, dict):
         for key, inner in value.items():
             _flatten(f"{prefix}.{key}", inner, out)
