@@ -81,9 +81,7 @@ class GroundTruthBorder:
             )
         need = self.kind.min_points
         if len(pts) < need:
-            raise ScenarioError(
-                f"border {self.name!r}: a {self.kind.label} needs >= {need} points"
-            )
+            raise ScenarioError(f"border {self.name!r}: a {self.kind.label} needs >= {need} points")
         if not all(math.isfinite(v) for v in self.keep_off):
             raise ScenarioError(f"border {self.name!r}: keep_off must be finite")
         pts = pts.copy()
