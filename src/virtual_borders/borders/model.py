@@ -33,6 +33,7 @@ from virtual_borders.errors import BorderError, ConfigError
 
 __all__ = [
     "DEFAULT_CONFIG",
+    "KIND_TRAITS",
     "MAX_CREATED_S",
     "MAX_ID_CHARS",
     "MAX_NAME_CHARS",
@@ -40,10 +41,12 @@ __all__ = [
     "Border",
     "BorderConfig",
     "BorderKind",
+    "KindTraits",
     "chain_length_m",
     "classify_chain",
     "make_border",
     "new_border_id",
+    "open_loop_gap_m",
     "polygonal_chain",
 ]
 
@@ -51,10 +54,74 @@ FloatArray = npt.NDArray[np.float64]
 
 
 class BorderKind(enum.Enum):
-    """How a chain divides the map: a closed ``POLYGON`` or an open ``SEPARATING`` curve."""
+    """How a chain divides the map: a closed ``POLYGON`` or an open ``SEPARATING`` curve.
+
+    What differs between kinds is in :data:`KIND_TRAITS` (one row per kind), read through the
+    properties below: a new kind is a member and a row, and the code that draws, measures,
+    checks and exports borders follows from them.
+    """
 
     POLYGON = "polygon"
     SEPARATING = "separating"
+
+    @property
+    def closed(self) -> bool:
+        """The chain's last point joins its first (the closing segment is implicit)."""
+        return KIND_TRAITS[self].closed
+
+    @property
+    def min_points(self) -> int:
+        """Fewest distinct points a border of this kind has."""
+        return KIND_TRAITS[self].min_points
+
+    @property
+    def extends_to_obstacles(self) -> bool:
+        """The ends are extended as rays until they meet an obstacle or the map's edge."""
+        return KIND_TRAITS[self].extends_to_obstacles
+
+    @property
+    def geojson_type(self) -> str:
+        """The GeoJSON geometry type of a border of this kind."""
+        return KIND_TRAITS[self].geojson_type
+
+    @property
+    def label(self) -> str:
+        """A short human name ("polygon", "separating curve")."""
+        return KIND_TRAITS[self].label
+
+    def length_m(self, chain: npt.ArrayLike) -> float:
+        """Length in metres of ``chain`` (N, 2) as a border of this kind (a closed kind's
+        includes the closing segment)."""
+        return chain_length_m(chain, closed=self.closed)
+
+    @classmethod
+    def from_geojson_type(cls, geometry_type: str) -> BorderKind | None:
+        """The kind whose GeoJSON geometry is ``geometry_type`` (None for none)."""
+        return next((k for k in cls if k.geojson_type == geometry_type), None)
+
+
+@dataclass(frozen=True, slots=True)
+class KindTraits:
+    """What one :class:`BorderKind` means (see its properties)."""
+
+    closed: bool
+    min_points: int
+    extends_to_obstacles: bool
+    geojson_type: str
+    label: str
+
+
+#: One row per border kind.
+KIND_TRAITS: dict[BorderKind, KindTraits] = {
+    BorderKind.POLYGON: KindTraits(
+        closed=True, min_points=3, extends_to_obstacles=False, geojson_type="Polygon",
+        label="polygon",
+    ),
+    BorderKind.SEPARATING: KindTraits(
+        closed=False, min_points=2, extends_to_obstacles=True, geojson_type="LineString",
+        label="separating curve",
+    ),
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -212,6 +279,30 @@ def classify_chain(chain: npt.ArrayLike, config: BorderConfig = BorderConfig()) 
     return BorderKind.SEPARATING
 
 
+#: A separating curve whose ends are at most this share of its length apart went round
+#: something, as a polygon's recording does ...
+OPEN_LOOP_MAX_GAP_SHARE = 0.25
+#: ... and one whose ends missed by less than this many ``close_distance_m`` was most likely
+#: meant to close (a U round a rug against a wall leaves a wider gap).
+OPEN_LOOP_MAX_GAP_CLOSE_DISTANCES = 2.0
+
+
+def open_loop_gap_m(chain: npt.ArrayLike, config: BorderConfig = DEFAULT_CONFIG) -> float | None:
+    """The first-to-last gap (m) of a chain that nearly closed but is a separating curve
+    because the gap is not below ``close_distance_m``: long enough for a polygon, the gap
+    under ``OPEN_LOOP_MAX_GAP_CLOSE_DISTANCES`` close distances and at most
+    ``OPEN_LOOP_MAX_GAP_SHARE`` of its length. None for any other chain."""
+    pts = _as_points(chain, "chain")[:, :2]
+    if len(pts) < 3 or classify_chain(pts, config) is not BorderKind.SEPARATING:
+        return None
+    gap = float(np.hypot(*(pts[-1] - pts[0])))
+    length = chain_length_m(pts)
+    near = gap < OPEN_LOOP_MAX_GAP_CLOSE_DISTANCES * config.close_distance_m
+    if length < config.min_polygon_length_m or not near or gap > OPEN_LOOP_MAX_GAP_SHARE * length:
+        return None
+    return gap
+
+
 @dataclass(frozen=True, eq=False)
 class Border:
     """One taught virtual border.
@@ -245,7 +336,7 @@ class Border:
         if not isinstance(self.kind, BorderKind):
             raise BorderError(f"border kind must be a BorderKind, got {self.kind!r}")
         pts = _as_points(self.points, f"border {self.id} points")[:, :2].copy()
-        need = 3 if self.kind is BorderKind.POLYGON else 2
+        need = self.kind.min_points
         if len(pts) < need:
             raise BorderError(
                 f"a {self.kind.value} border needs at least {need} points, got {len(pts)}"
@@ -276,7 +367,7 @@ class Border:
     @property
     def length_m(self) -> float:
         """Chain length in metres; a polygon's includes the closing segment."""
-        return chain_length_m(self.points, closed=self.kind is BorderKind.POLYGON)
+        return self.kind.length_m(self.points)
 
     def same_as(self, other: Border) -> bool:
         """True when every field is equal (points exactly)."""

@@ -10,7 +10,6 @@ import io
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import matplotlib
 
@@ -20,9 +19,15 @@ import numpy.typing as npt
 from matplotlib.figure import Figure
 
 from virtual_borders.atomic import write_bytes_atomic
-from virtual_borders.borders import export_layer
+from virtual_borders.borders import BorderKind, export_layer
 from virtual_borders.evaluation.metrics import jaccard_index
-from virtual_borders.evaluation.runs import RunSpec, TaughtRun, ground_truth_layer, teach
+from virtual_borders.evaluation.runs import (
+    JSONValue,
+    RunSpec,
+    TaughtRun,
+    ground_truth_layer,
+    teach,
+)
 from virtual_borders.navigation import (
     Outline,
     PlanPanel,
@@ -33,7 +38,7 @@ from virtual_borders.navigation import (
 )
 from virtual_borders.teaching import TeachingLog
 
-__all__ = ["BorderSummary", "DemoResult", "navigation_endpoints", "run_demo"]
+__all__ = ["BorderSummary", "DemoResult", "navigation_endpoints", "run_demo", "view_box"]
 
 
 @dataclass(frozen=True)
@@ -41,11 +46,12 @@ class BorderSummary:
     """One taught border: kind, length (m), time in Record (s), Jaccard against its truth."""
 
     id: str
-    kind: str
+    kind: BorderKind
     length_m: float
     teaching_time_s: float
     jaccard: float
     keep_off_area_m2: float
+    warning: str | None = None
 
 
 @dataclass(frozen=True)
@@ -62,7 +68,7 @@ class DemoResult:
     plan_before_m: float
     plan_after_m: float
 
-    def as_json(self) -> dict[str, Any]:
+    def as_json(self) -> dict[str, JSONValue]:
         return {
             "scenario": self.scenario,
             "simulated": True,
@@ -72,11 +78,12 @@ class DemoResult:
             "borders": [
                 {
                     "id": b.id,
-                    "kind": b.kind,
+                    "kind": b.kind.value,
                     "length_m": round(b.length_m, 3),
                     "teaching_time_s": round(b.teaching_time_s, 2),
                     "jaccard": round(b.jaccard, 4),
                     "keep_off_area_m2": round(b.keep_off_area_m2, 3),
+                    "warning": b.warning,
                 }
                 for b in self.borders
             ],
@@ -126,18 +133,22 @@ def _border_summaries(taught: TaughtRun) -> tuple[BorderSummary, ...]:
         out.append(
             BorderSummary(
                 id=committed.border.id,
-                kind=committed.border.kind.value,
+                kind=committed.border.kind,
                 length_m=committed.border.length_m,
                 teaching_time_s=committed.record_time_s,
                 jaccard=jac,
                 keep_off_area_m2=results[i].keep_off_area_m2,
+                warning=committed.warning,
             )
         )
     return tuple(out)
 
 
 def _events(taught: TaughtRun) -> tuple[tuple[float, str, str, str], ...]:
-    beeps = {round(t, 3): b.value for t, b in taught.feedback.beeps}
+    beeps: dict[float, str] = {}
+    for t, b in taught.feedback.beeps:  # two at one instant (commit, then a warning): both
+        key = round(t, 3)
+        beeps[key] = f"{beeps[key]}, {b.value}" if key in beeps else b.value
     rows = []
     for t, state, led in taught.feedback.states:
         rows.append((t, state.value, led.name, beeps.get(round(t, 3), "")))
@@ -150,11 +161,54 @@ def _extent(taught: TaughtRun) -> tuple[float, float, float, float]:
     return (corners[0, 0], corners[1, 0], corners[0, 1], corners[1, 1])
 
 
+#: The teaching picture shows the taught area with this much map around it (m) ...
+VIEW_MARGIN_M = 1.0
+#: ... unless that is nearly the whole map anyway (this share of its width and height).
+VIEW_WHOLE_MAP_SHARE = 0.8
+
+
+def view_box(
+    points_xy: npt.NDArray[np.float64],
+    extent: tuple[float, float, float, float],
+    margin_m: float = VIEW_MARGIN_M,
+    whole_share: float = VIEW_WHOLE_MAP_SHARE,
+) -> tuple[float, float, float, float]:
+    """(x0, x1, y0, y1) metres to show: the box round ``points_xy`` (N, 2; NaN rows ignored)
+    widened by ``margin_m`` and kept inside ``extent`` (the map's); the whole ``extent`` when
+    there are no points or the box covers ``whole_share`` of both the map's sides."""
+    pts = np.asarray(points_xy, dtype=np.float64).reshape(-1, 2)
+    pts = pts[np.all(np.isfinite(pts), axis=1)]
+    if len(pts) == 0:
+        return extent
+    x0, x1, y0, y1 = extent
+    lo, hi = pts.min(axis=0) - margin_m, pts.max(axis=0) + margin_m
+    box = (
+        max(x0, float(lo[0])),
+        min(x1, float(hi[0])),
+        max(y0, float(lo[1])),
+        min(y1, float(hi[1])),
+    )
+    wide = box[1] - box[0] >= whole_share * (x1 - x0)
+    tall = box[3] - box[2] >= whole_share * (y1 - y0)
+    return extent if wide and tall else box
+
+
+def _taught_points(taught: TaughtRun) -> npt.NDArray[np.float64]:
+    """Every point the teaching picture draws: ground truth, taught borders, path, spots."""
+    parts = [np.asarray(gt.points, dtype=np.float64) for gt in taught.scenario.ground_truth]
+    parts += [np.asarray(r.extended_points, dtype=np.float64) for r in taught.session.layer.results]
+    parts.append(np.asarray(taught.simulation.estimated_path, dtype=np.float64)[:, 1:3])
+    parts.append(taught.log.spots_array())
+    return np.vstack([p.reshape(-1, 2) for p in parts])
+
+
 def _teaching_figure(path: Path, taught: TaughtRun) -> None:
-    """Map, ground truth (dashed), taught keep-off areas, robot path and spot positions."""
+    """Map, ground truth (dashed), taught keep-off areas, robot path and spot positions; on a
+    large map zoomed to the taught area (:func:`view_box`)."""
     grid = taught.scenario.prior
     layer = taught.session.layer
-    fig = Figure(figsize=(8.0, 8.0 * grid.height / grid.width + 1.0))
+    vx0, vx1, vy0, vy1 = view_box(_taught_points(taught), _extent(taught))
+    fig = Figure(figsize=(8.0, 8.0 * (vy1 - vy0) / (vx1 - vx0) + 1.0))
     ax = fig.subplots()
     base = np.where(grid.obstacle_mask(), 0.15, np.where(grid.unknown_mask(), 0.6, 0.97))
     rgb = np.repeat(base[..., None], 3, axis=2)
@@ -164,7 +218,7 @@ def _teaching_figure(path: Path, taught: TaughtRun) -> None:
     ax.imshow(rgb, origin="lower", extent=(x0, x1, y0, y1), interpolation="nearest")
     for k, gt in enumerate(taught.scenario.ground_truth):
         pts = np.asarray(gt.points)
-        if gt.kind == "polygon":
+        if gt.closed:
             pts = np.vstack([pts, pts[:1]])
         ax.plot(
             pts[:, 0],
@@ -191,8 +245,8 @@ def _teaching_figure(path: Path, taught: TaughtRun) -> None:
     spots = taught.log.spots_array()
     ok = np.isfinite(spots[:, 0])
     ax.scatter(spots[ok, 0][::3], spots[ok, 1][::3], s=2, color="#fd8d3c", label="laser spot seen")
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
+    ax.set_xlim(vx0, vx1)
+    ax.set_ylim(vy0, vy1)
     ax.set_aspect("equal")
     ax.set_xlabel("x (m, map frame)")
     ax.set_ylabel("y (m)")
@@ -245,8 +299,7 @@ def _navigation_figure(path: Path, taught: TaughtRun) -> tuple[PlanResult, PlanR
     before = plan_path(prior_cm, start, goal)
     after = plan_path(post_cm, start, goal)
     outlines = [
-        Outline(np.asarray(r.extended_points), closed=r.border.kind.value == "polygon")
-        for r in layer.results
+        Outline(np.asarray(r.extended_points), closed=r.border.kind.closed) for r in layer.results
     ]
     save_plan_figure(
         path,
