@@ -5,7 +5,6 @@ from __future__ import annotations
 import math
 import struct
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 import pytest
@@ -18,6 +17,7 @@ from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image
 from visualization_msgs.msg import Marker
 
+from virtual_borders.borders import Border, BorderKind
 from virtual_borders.control.command import VelocityCommand
 from virtual_borders.detection.camera import kinect_camera_info
 from virtual_borders.errors import (
@@ -280,17 +280,14 @@ def test_twist_and_feedback_messages() -> None:
 
 
 def test_border_markers() -> None:
-    closed = SimpleNamespace(
-        id="a",
-        kind=SimpleNamespace(value="polygon"),
-        points=np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
+    closed = Border(
+        "a",
+        BorderKind.POLYGON,
+        np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]]),
         keep_off=(0.5, 0.5),
     )
-    curve = SimpleNamespace(
-        id="b",
-        kind=SimpleNamespace(value="separating"),
-        points=np.array([[2.0, 0.0], [2.0, 3.0]]),
-        keep_off=(3.0, 1.0),
+    curve = Border(
+        "b", BorderKind.SEPARATING, np.array([[2.0, 0.0], [2.0, 3.0]]), keep_off=(3.0, 1.0)
     )
     markers = conv.borders_to_markers([closed, curve], "map", 2.0).markers
     assert [m.action for m in markers] == [Marker.DELETEALL] + [Marker.ADD] * 4

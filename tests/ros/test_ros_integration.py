@@ -1,13 +1,16 @@
-"""Both nodes as separate processes over real DDS: the simulated person teaches the carpet.
+"""Both nodes as separate processes over real DDS: the simulated person teaches the carpet
+with the sim publishing as a Nav2 robot does (odometry at 50 Hz with drift, ``amcl_pose`` only
+after 0.25 m / 0.2 rad, camera latency).
 
 ``vborders ros teach`` and ``vborders ros sim --scenario carpet`` run as subprocesses in a
-private ROS_DOMAIN_ID with localhost-only discovery. The sim runs in real time (speed 1: the
-carpet takes well under a minute to teach), stamps its frames with simulated time mapped onto
-the wall clock, and the test watches the graph from a third participant: the state goes
-start -> record -> keep_off -> start, ``virtual_borders/map`` and ``keepout_filter_mask`` then
-carry the carpet's keep-off area (Jaccard >= 0.8 against the ground truth), the borders file
-holds the border, and the teach node publishes a zero velocity when the sim node is killed
-and again when it is shut down itself.
+private ROS_DOMAIN_ID with localhost-only discovery, in real time, and the test watches the
+graph from a third participant: the state goes start -> record -> keep_off -> start,
+``virtual_borders/map`` and ``keepout_filter_mask`` then carry the carpet's keep-off area
+(Jaccard >= 0.8 against the ground truth), the borders file holds the border, ``amcl_pose``
+came at most twice a second, and no command came before the sim's operator activated the
+node. Then, by the messages' stamps against this host's clock: a fault injected into a frame
+callback gives a zero within 0.35 s of that frame and silence while inactive; killing the sim
+gives a zero within 0.35 s of its last frame and odometry; SIGINT gives a last zero.
 """
 
 from __future__ import annotations
@@ -23,16 +26,22 @@ from typing import IO, Any
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import Twist
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
+from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
+from rcl_interfaces.srv import SetParameters
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
-from std_msgs.msg import String
+from sensor_msgs.msg import CameraInfo as CameraInfoMsg
+from std_msgs.msg import Bool, String
+from std_srvs.srv import Trigger
 
 from virtual_borders.borders import load_borders
 from virtual_borders.evaluation.metrics import jaccard_index
 from virtual_borders.evaluation.runs import ground_truth_mask
 from virtual_borders.ros import conversions as conv
-from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS
+from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
+from virtual_borders.ros.teach_node import CMD_TOPIC, ODOM_QOS
 from virtual_borders.sim.scenario import load_scenario
 
 from .conftest import Graph
@@ -52,14 +61,18 @@ VBORDERS = [
 
 
 class Watcher:
-    """What a third participant sees of the graph."""
+    """What a third participant sees of the graph (receipt times: this host's clock)."""
 
     def __init__(self, graph: Graph) -> None:
         node = graph.probe
+        self.graph = graph
         self.states: list[str] = []
         self.posterior: list[OccupancyGridMsg] = []
         self.masks: list[OccupancyGridMsg] = []
         self.cmds: list[tuple[float, Twist]] = []
+        self.active: list[tuple[float, bool]] = []
+        self.amcl: list[float] = []  # stamps
+        self.odom_s = self.frame_s = 0.0  # newest stamps
         node.create_subscription(
             String, "virtual_borders/state", lambda m: self.states.append(m.data), STATES_QOS
         )
@@ -70,8 +83,28 @@ class Watcher:
             OccupancyGridMsg, "keepout_filter_mask", self.masks.append, LATCHED_QOS
         )
         node.create_subscription(
-            Twist, "cmd_vel", lambda m: self.cmds.append((time.monotonic(), m)), COMMAND_QOS
+            Twist, CMD_TOPIC, lambda m: self.cmds.append((time.time(), m)), COMMAND_QOS
         )
+        node.create_subscription(
+            Bool,
+            "virtual_borders/active",
+            lambda m: self.active.append((time.time(), m.data)),
+            STATES_QOS,
+        )
+        node.create_subscription(
+            PoseWithCovarianceStamped,
+            "amcl_pose",
+            lambda m: self.amcl.append(conv.stamp_to_s(m.header.stamp)),
+            STATES_QOS,
+        )
+        node.create_subscription(Odometry, "odom", self._odom, ODOM_QOS)
+        node.create_subscription(CameraInfoMsg, "camera/color/camera_info", self._info, SENSOR_QOS)
+
+    def _odom(self, msg: Odometry) -> None:
+        self.odom_s = max(self.odom_s, conv.stamp_to_s(msg.header.stamp))
+
+    def _info(self, msg: CameraInfoMsg) -> None:
+        self.frame_s = max(self.frame_s, conv.stamp_to_s(msg.header.stamp))
 
     def taught(self) -> bool:
         cycle = _collapse(self.states)
@@ -82,6 +115,30 @@ class Watcher:
 
     def cmds_after(self, t: float) -> list[Twist]:
         return [c for s, c in self.cmds if s > t]
+
+    def first_after(self, t: float) -> tuple[float, Twist] | None:
+        return next(((s, c) for s, c in self.cmds if s > t), None)
+
+    def call(self, service: str) -> Any:
+        client = self.graph.probe.create_client(Trigger, f"virtual_borders/{service}")
+        assert self.graph.spin_until(client.service_is_ready, 5.0)
+        future = client.call_async(Trigger.Request())
+        assert self.graph.spin_until(future.done, 5.0)
+        return future.result()
+
+    def inject_fault(self) -> None:
+        """Set ``fault_at_frame`` to 1: the teach node raises in its next frame callback."""
+        client = self.graph.probe.create_client(SetParameters, "virtual_borders/set_parameters")
+        assert self.graph.spin_until(client.service_is_ready, 5.0)
+        value = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=1)
+        request = SetParameters.Request(parameters=[Parameter(name="fault_at_frame", value=value)])
+        future = client.call_async(request)
+        assert self.graph.spin_until(future.done, 5.0)
+        assert future.result().results[0].successful
+
+
+def _is_zero(cmd: Twist) -> bool:
+    return cmd.linear.x == 0.0 and cmd.angular.z == 0.0
 
 
 def _collapse(states: list[str]) -> list[str]:
@@ -136,32 +193,62 @@ def test_teach_the_carpet_over_dds(
         diagnosis = _diagnosis(watcher, tmp_path)
         assert ok, diagnosis
         graph.spin_for(0.5)  # the last map and mask of the commit
+        _check_the_taught_carpet(watcher, borders_file, diagnosis)
 
-        scenario = load_scenario(SCENARIO)
-        truth = ground_truth_mask(scenario)
-        mask = _cells(watcher.masks[-1])
-        assert set(np.unique(mask).tolist()) <= {0, 100}
-        assert jaccard_index(mask == 100, truth) >= 0.8, diagnosis
-        posterior = conv.grid_from_msg(watcher.posterior[-1])
-        assert posterior.same_geometry(scenario.prior)
-        added = posterior.obstacle_mask() & ~scenario.prior.obstacle_mask()
-        assert jaccard_index(added, truth & ~scenario.prior.obstacle_mask()) >= 0.8
-        assert len(load_borders(borders_file)) == 1
+        # AMCL as Nav2 runs it: the first (initial) pose, then only after motion, <= 2 Hz
+        assert len(watcher.amcl) >= 5, diagnosis
+        assert float(np.min(np.diff(watcher.amcl))) >= 0.5 - 1e-6
+        # nothing on the velocity topic before the operator activated the node
+        activated = min(t for t, a in watcher.active if a)
+        assert watcher.cmds, diagnosis
+        assert min(t for t, _ in watcher.cmds) >= activated - 0.05
 
-        killed_at = time.monotonic()
+        # a fault in a frame callback: a zero within 0.35 s of that frame, then silence
+        asked = time.time()
+        watcher.inject_fault()
+        assert graph.spin_until(lambda: watcher.active[-1][1] is False, 3.0), diagnosis
+        last = watcher.cmds[-1]
+        assert _is_zero(last[1])
+        assert last[0] > asked
+        frame_before = watcher.frame_s
+        assert last[0] - frame_before <= 0.35, diagnosis
+        quiet_from = time.time()
+        graph.spin_for(1.0)
+        assert watcher.cmds_after(quiet_from) == [], "published while inactive"
+
+        # frames and odometry stop (the sim is killed): a zero within 0.35 s of both
+        assert watcher.call("activate").success
+        graph.spin_for(1.0)
+        assert watcher.cmds_after(quiet_from), diagnosis
         sim.kill()
+        killed_at = time.time()
         sim.wait(timeout=10)
-        assert graph.spin_until(lambda: bool(watcher.cmds_after(killed_at + 0.2)), 3.0), diagnosis
-        assert all(
-            c.linear.x == 0.0 and c.angular.z == 0.0 for c in watcher.cmds_after(killed_at + 0.2)
-        )
+        graph.spin_for(1.0)
+        last_input = max(watcher.odom_s, watcher.frame_s)
+        assert last_input < killed_at
+        late = [(t, c) for t, c in watcher.cmds if t > last_input + 0.2]
+        assert len(late) == 1, diagnosis
+        assert _is_zero(late[0][1])
+        assert late[0][0] - last_input <= 0.35, diagnosis
 
-        stopped_at = time.monotonic()
+        stopped_at = time.time()
         teach.send_signal(signal.SIGINT)
         assert graph.spin_until(lambda: bool(watcher.cmds_after(stopped_at)), 5.0)
         assert teach.wait(timeout=10) == 0
-        last = watcher.cmds_after(stopped_at)[-1]
-        assert (last.linear.x, last.angular.z) == (0.0, 0.0)
+        assert _is_zero(watcher.cmds_after(stopped_at)[-1])
     finally:
         _stop(sim)
         _stop(teach)
+
+
+def _check_the_taught_carpet(watcher: Watcher, borders_file: Path, diagnosis: str) -> None:
+    scenario = load_scenario(SCENARIO)
+    truth = ground_truth_mask(scenario)
+    mask = _cells(watcher.masks[-1])
+    assert set(np.unique(mask).tolist()) <= {0, 100}
+    assert jaccard_index(mask == 100, truth) >= 0.8, diagnosis
+    posterior = conv.grid_from_msg(watcher.posterior[-1])
+    assert posterior.same_geometry(scenario.prior)
+    added = posterior.obstacle_mask() & ~scenario.prior.obstacle_mask()
+    assert jaccard_index(added, truth & ~scenario.prior.obstacle_mask()) >= 0.8
+    assert len(load_borders(borders_file)) == 1

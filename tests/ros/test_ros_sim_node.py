@@ -25,11 +25,7 @@ from .conftest import Graph
 pytestmark = pytest.mark.ros
 
 
-@dataclass
-class Scene:
-    prior: OccupancyGrid = field(
-        default_factory=lambda: OccupancyGrid(np.zeros((40, 40), np.int8), 0.05)
-    )
+PRIOR = OccupancyGrid(np.zeros((40, 40), np.int8), 0.05)
 
 
 @dataclass
@@ -38,6 +34,8 @@ class ScriptedSim:
 
     clock_s: float = 0.0
     done: bool = False
+    true_pose: Pose2D = field(default_factory=lambda: Pose2D(1.0, 1.0))
+    estimated_pose: Pose2D = field(default_factory=lambda: Pose2D(1.0, 1.0))
     commands: list[VelocityCommand] = field(default_factory=list)
     states: list[TeachingState] = field(default_factory=list)
     beeps: list[Beep] = field(default_factory=list)
@@ -69,14 +67,13 @@ class ScriptedSim:
 def test_sim_node_drives_the_teach_node_and_presses_its_buttons(graph: Graph) -> None:
     sim = ScriptedSim()
     teach = graph.add(TeachNode(context=graph.context))
-    node = graph.add(
-        SimNode(SimNodeConfig(scenario="scripted"), Scene(), sim, context=graph.context)
-    )
+    node = graph.add(SimNode(SimNodeConfig(scenario="scripted"), PRIOR, sim, context=graph.context))
     assert graph.spin_until(lambda: TeachingState.RECORD in sim.states, 10.0)
     assert sim.states[0] is TeachingState.START
     assert graph.spin_until(lambda: Beep.START_RECORD in sim.beeps, 2.0)
     assert teach.session is not None
     assert teach.session.state is TeachingState.RECORD
+    assert graph.spin_until(lambda: teach.active, 2.0)  # the simulated operator activated it
     assert graph.spin_until(lambda: sim.clock_s > 1.0, 5.0)
     assert len(sim.commands) >= 15
     assert all(c.is_stop for c in sim.commands)  # no spot in the frames: the robot stays put
@@ -88,6 +85,9 @@ def test_sim_node_config_and_mount_arguments() -> None:
         SimNodeConfig(speed=0.0)
     with pytest.raises(ConfigError, match="positive"):
         SimNodeConfig(cmd_timeout_s=0.0)
+    with pytest.raises(ConfigError, match="--ideal"):
+        SimNodeConfig(speed=2.0)
+    assert SimNodeConfig(speed=2.0, realistic=False).speed == 2.0
     args = mount_arguments(CameraMount(z_m=0.4, pitch_rad=0.5))
     assert "-p mount.z_m:=0.4" in args
     assert "-p mount.pitch_rad:=0.5" in args

@@ -1,30 +1,33 @@
 """The teach node in-process over DDS: map in, posterior and mask out, persistence, services,
-bad frames dropped, the frame watchdog."""
+bad frames dropped, activation, and the zero velocity when each input stops (by stamps)."""
 
 from __future__ import annotations
 
 import time
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 import pytest
-from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
+from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image
-from std_msgs.msg import String
+from std_msgs.msg import Bool, String
 from std_srvs.srv import Trigger
 
 from virtual_borders.borders import Border, BorderKind, load_borders, save_borders
+from virtual_borders.control.command import VelocityCommand
 from virtual_borders.detection.camera import kinect_camera_info
 from virtual_borders.detection.config import DetectorConfig
 from virtual_borders.frames import Pose2D
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
-from virtual_borders.ros.teach_node import TeachNode
+from virtual_borders.ros.teach_node import CMD_TOPIC, ODOM_QOS, TeachNode
 
 from .conftest import Graph
 
@@ -40,24 +43,42 @@ def _room() -> OccupancyGrid:
     return OccupancyGrid(cells, RES_M, Pose2D(-0.5, -0.5, 0.0))
 
 
+@dataclass
+class Sent:
+    """Stamps of the last frame and the last odometry a stream sent (s)."""
+
+    frame_s: float = 0.0
+    odom_s: float = 0.0
+
+
 class Probe:
     """Publishers of a robot's drivers and recorders of the node's outputs."""
 
-    def __init__(self, graph: Graph) -> None:
+    def __init__(self, graph: Graph, *, stamped: bool = False) -> None:
         node = graph.probe
         self.graph = graph
         self.map = node.create_publisher(OccupancyGridMsg, "map", LATCHED_QOS)
         self.color = node.create_publisher(Image, "camera/color/image_raw", SENSOR_QOS)
         self.depth = node.create_publisher(Image, "camera/depth/image_raw", SENSOR_QOS)
         self.info = node.create_publisher(CameraInfoMsg, "camera/color/camera_info", SENSOR_QOS)
-        self.pose = node.create_publisher(PoseWithCovarianceStamped, "pose", SENSOR_QOS)
+        self.odom = node.create_publisher(Odometry, "odom", ODOM_QOS)
+        self.amcl = node.create_publisher(PoseWithCovarianceStamped, "amcl_pose", LATCHED_QOS)
         self.cmds: list[tuple[float, Twist]] = []
+        self.stamped: list[tuple[float, TwistStamped]] = []
         self.states: list[str] = []
+        self.active: list[bool] = []
         self.posterior: list[OccupancyGridMsg] = []
         self.masks: list[OccupancyGridMsg] = []
-        node.create_subscription(Twist, "cmd_vel", self._cmd, COMMAND_QOS)
+        self.amcl_sent = False
+        if stamped:
+            node.create_subscription(TwistStamped, CMD_TOPIC, self._stamped, COMMAND_QOS)
+        else:
+            node.create_subscription(Twist, CMD_TOPIC, self._cmd, COMMAND_QOS)
         node.create_subscription(
             String, "virtual_borders/state", lambda m: self.states.append(m.data), LATCHED_QOS
+        )
+        node.create_subscription(
+            Bool, "virtual_borders/active", lambda m: self.active.append(m.data), LATCHED_QOS
         )
         node.create_subscription(
             OccupancyGridMsg, "virtual_borders/map", self.posterior.append, LATCHED_QOS
@@ -69,6 +90,17 @@ class Probe:
     def _cmd(self, msg: Twist) -> None:
         self.cmds.append((time.monotonic(), msg))
 
+    def _stamped(self, msg: TwistStamped) -> None:
+        self.stamped.append((conv.stamp_to_s(msg.header.stamp), msg))
+
+    def send_odom(self, t_s: float) -> None:
+        """Odometry at ``t_s`` (the robot stands at odom (0, 0)); the first one also sends
+        AMCL's initial pose: the robot is at map (1, 1)."""
+        self.odom.publish(conv.odometry_to_msg(Pose2D(), VelocityCommand(), t_s))
+        if not self.amcl_sent:
+            self.amcl.publish(conv.pose_to_msg(Pose2D(1.0, 1.0, 0.0), "map", t_s))
+            self.amcl_sent = True
+
     def send_frame(self, t_s: float, *, encoding: str = "bgr8", depth_px: int = 120) -> None:
         info = kinect_camera_info(160, 120)
         bgr = np.full((120, 160, 3), 70, np.uint8)
@@ -76,9 +108,23 @@ class Probe:
         color.encoding = encoding
         depth = np.full((depth_px, 160), 1500, np.uint16)
         self.info.publish(conv.camera_info_to_msg(info, t_s))
-        self.pose.publish(conv.pose_to_msg(Pose2D(1.0, 1.0, 0.0), "map", t_s))
         self.depth.publish(conv.depth_to_image(depth, info.frame_id, t_s))
         self.color.publish(color)
+
+    def stream(self, duration_s: float, *, frames: bool = True, odom: bool = True) -> Sent:
+        """Odometry at 50 Hz and frames at 15 Hz, stamped now, for ``duration_s``."""
+        end = time.time() + duration_s
+        sent = Sent()
+        next_odom = next_frame = time.time()
+        while (now := time.time()) < end:
+            if odom and now >= next_odom:
+                self.send_odom(now)
+                next_odom, sent.odom_s = now + 0.02, now
+            if frames and now >= next_frame:
+                self.send_frame(now)
+                next_frame, sent.frame_s = now + 1 / 15, now
+            self.graph.executor.spin_once(timeout_sec=0.002)
+        return sent
 
     def call(self, service: str) -> Any:
         client = self.graph.probe.create_client(Trigger, f"virtual_borders/{service}")
@@ -165,26 +211,100 @@ def test_services_move_the_state_machine(graph: Graph) -> None:
     assert graph.spin_until(lambda: probe.states[-1:] == ["start"])
 
 
-def test_bad_frames_are_dropped_good_frames_drive_and_the_watchdog_stops(graph: Graph) -> None:
-    probe = Probe(graph)
-    node = _teach(graph)
+def _started(graph: Graph, probe: Probe, **params: Any) -> TeachNode:
+    node = _teach(graph, **params)
     probe.map.publish(conv.grid_to_msg(_room()))
     assert graph.spin_until(lambda: bool(probe.states))
+    return node
+
+
+def test_bad_frames_are_dropped_good_frames_drive(graph: Graph) -> None:
+    probe = Probe(graph)
+    node = _started(graph, probe)
+    assert probe.call("activate").success
     t0 = time.time()
     for i in range(5):  # an unknown encoding, then a depth image of the wrong size
+        probe.send_odom(t0 + 0.05 * i)
         probe.send_frame(t0 + 0.05 * i, encoding="yuv422")
         graph.spin_for(0.05)
     for i in range(5, 10):
+        probe.send_odom(t0 + 0.05 * i)
         probe.send_frame(t0 + 0.05 * i, depth_px=100)
         graph.spin_for(0.05)
-    graph.spin_for(0.5)
     assert probe.cmds == []
     assert node.session is not None
-    for i in range(10, 20):
-        probe.send_frame(t0 + 0.05 * i)
-        graph.spin_for(0.05)
-    last_frame = time.monotonic()
-    assert graph.spin_until(lambda: bool(probe.cmds) and probe.cmds[-1][0] > last_frame + 0.2)
+    probe.stream(0.7)
+    assert len(probe.cmds) >= 5
     assert all(c.linear.x == 0.0 and c.angular.z == 0.0 for _, c in probe.cmds)  # no spot
-    late = [t for t, _ in probe.cmds if t > last_frame + 0.2]
-    assert len(late) == 1  # the watchdog's one zero, 0.3 s after the last frame
+
+
+def test_frames_without_amcl_pose_are_dropped(graph: Graph) -> None:
+    probe = Probe(graph)
+    _started(graph, probe)
+    probe.call("activate")
+    probe.amcl_sent = True  # never send AMCL's pose: no map -> odom
+    probe.stream(0.6)
+    assert probe.cmds == []
+
+
+def test_inactive_publishes_nothing_and_deactivation_sends_one_zero(graph: Graph) -> None:
+    probe = Probe(graph)
+    _started(graph, probe)
+    probe.stream(0.6)
+    assert probe.cmds == []
+    assert probe.active[-1:] == [False]
+    assert probe.call("activate").success
+    probe.stream(0.6)
+    assert graph.spin_until(lambda: probe.active[-1:] == [True])
+    assert len(probe.cmds) >= 5
+    assert probe.call("deactivate").success
+    graph.spin_for(0.1)
+    count = len(probe.cmds)
+    probe.stream(0.8)
+    assert len(probe.cmds) == count  # nothing more while inactive
+    assert probe.active[-1:] == [False]
+
+
+def test_first_next_activates_when_allowed(graph: Graph) -> None:
+    probe = Probe(graph)
+    node = _started(graph, probe, activate_on_next=True)
+    assert not node.active
+    assert probe.call("next").success
+    assert node.active
+
+
+@pytest.mark.parametrize("killed", ["frames", "odometry", "fault"])
+def test_zero_velocity_comes_within_0_35_s_of_the_last_input(graph: Graph, killed: str) -> None:
+    """Frames and odometry flow and the node commands (zeros: there is no spot); then one
+    input stops, or a callback raises: exactly one zero follows, stamped (TwistStamped, the
+    node's clock) at most 0.35 s after the last message of that input, then nothing."""
+    probe = Probe(graph, stamped=True)
+    fault = {"fault_at_frame": 12} if killed == "fault" else {}
+    node = _started(graph, probe, cmd_vel_stamped=True, **fault)
+    probe.call("activate")
+    if killed == "fault":
+        probe.stream(1.6)  # the 12th frame arrives after ~0.8 s and raises
+        assert not node.active
+        stamps = [t for t, _ in probe.stamped]
+        assert 5 <= len(stamps) <= 12
+        zero = probe.stamped[-1][1].twist
+        assert (zero.linear.x, zero.angular.z) == (0.0, 0.0)
+        assert stamps[-1] - stamps[-2] <= 0.35  # right after the last good frame's command
+        return
+    probe.stream(1.0)
+    assert len(probe.stamped) >= 10
+    before = len(probe.stamped)
+    sent = probe.stream(1.0, frames=killed != "frames", odom=killed != "odometry")
+    after = probe.stamped[before:]
+    if killed == "frames":
+        assert len(after) == 1
+        last_input = node.last_frame_stamp_s
+    else:  # frames within pose_hold_s of the last odometry still drive, then the one zero
+        assert node.poses.newest_stamp_s is not None
+        last_input = node.poses.newest_stamp_s
+        assert sent.frame_s > last_input + 0.5  # frames kept coming
+        assert [t for t, _ in after if t > last_input + 0.2] == [after[-1][0]]
+    zero = after[-1][1].twist
+    assert (zero.linear.x, zero.angular.z) == (0.0, 0.0)
+    assert 0.3 <= after[-1][0] - last_input <= 0.35
+    assert node.active

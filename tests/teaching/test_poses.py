@@ -122,11 +122,12 @@ finite = st.floats(-50, 50, allow_nan=False)
 angle = st.floats(-math.pi, math.pi, allow_nan=False)
 
 
-@given(finite, finite, angle, finite, finite, angle)
-def test_correction_reproduces_the_map_pose(
-    mx: float, my: float, myaw: float, ox: float, oy: float, oyaw: float
-) -> None:
+poses = st.builds(Pose2D, finite, finite, angle)
+
+
+@given(poses, poses)
+def test_correction_reproduces_the_map_pose(map_pose: Pose2D, odom_pose: Pose2D) -> None:
     est = PoseEstimator()
-    est.add_odometry(0.0, Pose2D(ox, oy, oyaw))
-    assert est.add_map_pose(0.0, Pose2D(mx, my, myaw))
-    assert _close(est.pose_at(0.0), Pose2D(mx, my, myaw), 1e-6)
+    est.add_odometry(0.0, odom_pose)
+    assert est.add_map_pose(0.0, map_pose)
+    assert _close(est.pose_at(0.0), map_pose, 1e-6)

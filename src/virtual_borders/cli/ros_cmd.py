@@ -73,7 +73,9 @@ def _teach(args: argparse.Namespace) -> int:
         params.append(f"borders_file:={args.borders_file}")
     ros_args = ros_arguments(params, args.remap, args.params_file)
     status = spin_node(
-        lambda context: TeachNode(context=context), ros_args, on_shutdown=_stop_teach_robot
+        lambda context: TeachNode(context=context),
+        ros_args,
+        on_shutdown=lambda node: node.stop_robot(),
     )
     _leave_process(status)
 
@@ -85,12 +87,6 @@ def _leave_process(status: int) -> NoReturn:
     sys.stdout.flush()
     sys.stderr.flush()
     os._exit(status)
-
-
-def _stop_teach_robot(node: object) -> None:
-    stop = getattr(node, "stop_robot", None)
-    if callable(stop):
-        stop()
 
 
 def _sim(args: argparse.Namespace) -> int:
@@ -106,13 +102,16 @@ def _sim(args: argparse.Namespace) -> int:
         speed=args.speed,
         max_duration_s=args.max_duration_s,
         exit_when_done=args.exit_when_done,
+        realistic=not args.ideal,
+        camera_rate_hz=args.camera_rate_hz,
     )
     scenario, simulation = make_simulation(config)
     ros_args = ros_arguments(args.param, args.remap, args.params_file)
+    mount = simulation.renderer.mount
     status = spin_node(
-        lambda context: SimNode(config, scenario, simulation, context=context),
+        lambda context: SimNode(config, scenario.prior, simulation, mount=mount, context=context),
         ros_args,
-        should_stop=lambda node: bool(node.finished),
+        should_stop=lambda node: node.finished,
     )
     _leave_process(status)
 
@@ -137,8 +136,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="the 'virtual_borders' node: teach borders on a real robot",
         description=(
             "Start the rclpy node 'virtual_borders': it reads camera/color/image_raw, "
-            "camera/depth/image_raw, camera/color/camera_info, pose and map, drives cmd_vel, "
-            "and publishes virtual_borders/map and keepout_filter_mask for Nav2. Buttons are "
+            "camera/depth/image_raw, camera/color/camera_info, odom + amcl_pose (or pose with "
+            "-p pose_source:=pose) and map, drives cmd_vel_teach (a twist_mux input; remap it "
+            "to cmd_vel without twist_mux) only between ~/activate and ~/deactivate, and "
+            "publishes virtual_borders/map and keepout_filter_mask for Nav2. Buttons are "
             "the services ~/next, ~/previous, ~/undo. Every core setting is a ROS parameter "
             "(e.g. follower.max_linear_mps, detector.*, mount.z_m); the pointer colour is "
             "detector.hue_ranges, (low, high) hue pairs one after another: "
@@ -158,9 +159,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         help="the simulator as a ROS 2 node (camera, depth, pose, map; drives from cmd_vel)",
         description=(
             "Run a simulated robot and person as the node 'vborders_sim': publishes camera "
-            "images, depth, camera info, pose and the prior map like a robot's drivers, drives "
-            "from cmd_vel, and its person teaches the scenario's borders with the teach node's "
-            "services or blink codes. Start 'vborders ros teach' beside it."
+            "images, depth, camera info, odom (50 Hz, drifting), amcl_pose (after 0.25 m / "
+            "0.2 rad) and the prior map like a Nav2 robot's drivers (--ideal: a pose with every "
+            "frame instead), drives from cmd_vel_teach, activates the teach node, and its "
+            "person teaches the scenario's borders with the teach node's services or blink "
+            "codes. Start 'vborders ros teach' beside it."
         ),
         epilog=_ROS_EPILOG,
     )
@@ -176,6 +179,20 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         type=float,
         default=600.0,
         help="simulated seconds after which the person gives up (default 600)",
+    )
+    sim.add_argument(
+        "--ideal",
+        action="store_true",
+        help=(
+            "publish the estimated pose on 'pose' with every frame instead of odom + amcl_pose "
+            "(run the teach node with -p pose_source:=pose); allows --speed other than 1"
+        ),
+    )
+    sim.add_argument(
+        "--camera-rate-hz",
+        type=float,
+        default=15.0,
+        help="camera frames per second (default 15: what the renderer keeps up with here)",
     )
     sim.add_argument(
         "--exit-when-done",

@@ -28,11 +28,13 @@ from geometry_msgs.msg import (
     TwistStamped,
 )
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image
 from std_msgs.msg import ColorRGBA, Header
 from visualization_msgs.msg import Marker, MarkerArray
 
+from virtual_borders.borders import Border, BorderKind
 from virtual_borders.control.command import VelocityCommand
 from virtual_borders.detection.camera import CameraInfo
 from virtual_borders.errors import CameraInfoError, DetectionError, MapError
@@ -58,6 +60,8 @@ __all__ = [
     "image_to_depth",
     "led_of_state",
     "led_to_msg",
+    "odometry_from_msg",
+    "odometry_to_msg",
     "point_stamped",
     "pose_from_msg",
     "pose_to_msg",
@@ -271,6 +275,26 @@ def pose_to_msg(
     return msg
 
 
+def odometry_from_msg(msg: Odometry) -> Pose2D:
+    """The planar pose ``odom -> base_link`` of a ``nav_msgs/Odometry``."""
+    return _pose2d(msg.pose.pose)
+
+
+def odometry_to_msg(
+    pose: Pose2D,
+    velocity: VelocityCommand,
+    t_s: float,
+    frame_id: str = "odom",
+    child_frame_id: str = "base_link",
+) -> Odometry:
+    """A planar odometry sample: ``pose`` of ``child_frame_id`` in ``frame_id`` and its
+    velocity in the child frame (linear.x m/s, angular.z rad/s)."""
+    msg = Odometry(header=_header(frame_id, t_s), child_frame_id=child_frame_id)
+    msg.pose.pose = _pose(pose)
+    msg.twist.twist = twist_to_msg(velocity)
+    return msg
+
+
 def point_stamped(xyz: Sequence[float], frame_id: str = "map", t_s: float = 0.0) -> PointStamped:
     """A point (metres) in ``frame_id`` stamped ``t_s`` seconds."""
     return PointStamped(
@@ -375,16 +399,15 @@ _LINE_WIDTH_M = 0.05
 
 
 def borders_to_markers(
-    borders: Sequence[Any], frame_id: str = "map", t_s: float = 0.0
+    borders: Sequence[Border], frame_id: str = "map", t_s: float = 0.0
 ) -> MarkerArray:
-    """RViz markers for ``borders`` (objects with ``.points`` (N, 2) m, ``.kind.value``
-    ``polygon`` or ``separating``, ``.keep_off`` (x, y) m; map frame): a DELETEALL, then per
-    border a LINE_STRIP (a polygon repeats its first point) and a SPHERE at L*."""
+    """RViz markers for ``borders`` (map frame): a DELETEALL, then per border a LINE_STRIP
+    (a polygon repeats its first point) and a SPHERE at its keep-off spot L*."""
     markers = [Marker(header=_header(frame_id, t_s), ns="virtual_borders", action=Marker.DELETEALL)]
     red, green, blue, alpha = _KEEP_OFF_RGBA
     for index, border in enumerate(borders):
         pts = np.asarray(border.points, dtype=np.float64).reshape(-1, 2)
-        if str(border.kind.value) == "polygon" and len(pts) > 2:
+        if border.kind is BorderKind.POLYGON and len(pts) > 2:
             pts = np.vstack([pts, pts[:1]])
         line = Marker(header=_header(frame_id, t_s), ns="virtual_borders", id=2 * index)
         line.type, line.action = Marker.LINE_STRIP, Marker.ADD
@@ -392,7 +415,7 @@ def borders_to_markers(
         line.scale.x = _LINE_WIDTH_M
         line.color = ColorRGBA(r=red, g=green, b=blue, a=alpha)
         line.points = [Point(x=float(x), y=float(y), z=0.02) for x, y in pts]
-        line.text = str(getattr(border, "id", index))
+        line.text = border.id
         spot = Marker(header=_header(frame_id, t_s), ns="virtual_borders", id=2 * index + 1)
         spot.type, spot.action = Marker.SPHERE, Marker.ADD
         spot.pose = _pose(Pose2D(float(border.keep_off[0]), float(border.keep_off[1])))

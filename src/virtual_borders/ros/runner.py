@@ -10,16 +10,37 @@ from __future__ import annotations
 import signal
 import threading
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from types import FrameType
-from typing import Any
+from typing import TypeVar
 
 import rclpy
+import rclpy.logging
+from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from virtual_borders.errors import ConfigError
 
-__all__ = ["ros_arguments", "spin_node"]
+__all__ = ["rclpy_origin", "ros_arguments", "spin_node"]
+
+N = TypeVar("N", bound=Node)
+
+
+def rclpy_origin() -> str:
+    """Which rclpy this process imported: its path, and the wheel's version or the sourced
+    ROS 2 distribution (said at start-up, so a mix-up between the wheels and a system ROS 2
+    installation shows at once)."""
+    import os
+    from importlib import metadata
+
+    where = str(Path(rclpy.__file__).parent)
+    try:
+        version = f"wheel ros-rclpy {metadata.version('ros-rclpy')}"
+    except metadata.PackageNotFoundError:
+        version = f"ROS_DISTRO={os.environ.get('ROS_DISTRO', '?')}"
+    return f"rclpy from {where} ({version})"
 
 
 def ros_arguments(
@@ -38,11 +59,11 @@ def ros_arguments(
 
 
 def spin_node(
-    make_node: Callable[[Any], Any],
+    make_node: Callable[[Context], N],
     ros_args: Sequence[str],
     *,
-    on_shutdown: Callable[[Any], None] | None = None,
-    should_stop: Callable[[Any], bool] | None = None,
+    on_shutdown: Callable[[N], None] | None = None,
+    should_stop: Callable[[N], bool] | None = None,
     flush_s: float = 0.3,
 ) -> int:
     """Create ``make_node(context)``, spin it until SIGINT/SIGTERM or ``should_stop(node)``,
@@ -63,7 +84,8 @@ def spin_node(
         stop.set()
 
     previous = {s: signal.signal(s, _handler) for s in (signal.SIGINT, signal.SIGTERM)}
-    node = None
+    node: N | None = None
+    rclpy.logging.get_logger("vborders").info(rclpy_origin())
     executor = SingleThreadedExecutor(context=context)
     try:
         node = make_node(context)
@@ -72,10 +94,11 @@ def spin_node(
             executor.spin_once(timeout_sec=0.05)
             if should_stop is not None and should_stop(node):
                 break
-        if on_shutdown is not None:
-            on_shutdown(node)
-        _flush(executor, flush_s)
     finally:
+        # the last word (a zero velocity) on every exit: signal, should_stop or an exception
+        if node is not None and on_shutdown is not None and context.ok():
+            on_shutdown(node)
+            _flush(executor, flush_s)
         for sig, old in previous.items():
             signal.signal(sig, old)
         executor.shutdown()

@@ -1,33 +1,51 @@
 """``vborders ros sim``: the simulator as a ROS 2 graph, standing in for a robot's drivers.
 
-The node ``vborders_sim`` steps a :class:`virtual_borders.sim.simulation.Simulation` in
-(scaled) real time and publishes what a robot's drivers would: ``camera/color/image_raw``
-(bgr8), ``camera/depth/image_raw`` (16UC1 mm or 32FC1 m, as rendered),
-``camera/color/camera_info``, ``pose`` (PoseWithCovarianceStamped in ``map``: the *estimated*
-pose, as AMCL would give it) and ``map`` (the scenario's prior, transient local). It drives
-the simulated robot from ``cmd_vel`` (a command older than ``cmd_timeout_s`` of wall time
-means stop, as a real base does). The simulated person sees the teach node's
-``virtual_borders/state`` (its LED) and hears ``virtual_borders/beep``; it presses buttons
-through the ``virtual_borders/next`` and ``virtual_borders/previous`` services, or makes blink
-codes with the spot in the images.
+The node ``vborders_sim`` steps a :class:`virtual_borders.sim.simulation.Simulation` in real
+time and publishes what a robot's drivers publish. In the **realistic** mode (the default) it
+is a Nav2 robot (:mod:`virtual_borders.ros.sim_sensors`): ``odom`` (nav_msgs/Odometry,
+``odom -> base_link``) at 50 Hz with drift, ``amcl_pose`` (PoseWithCovarianceStamped in
+``map``, reliable and transient local as AMCL) once at the start and then only after 0.25 m or
+0.2 rad of motion (and at most twice a second), each one making ``map -> odom`` jump, and the
+camera (``camera/color/image_raw`` bgr8, ``camera/depth/image_raw``,
+``camera/color/camera_info``) stamped when the image was taken and published
+``camera_latency_s`` later (a RealSense's USB and driver latency is 30-60 ms). The camera rate
+is ``camera_rate_hz``: 15 Hz by default, because this renderer takes about 60 ms per 640 x 480
+RGB-D frame on the project's 2-core test machine (measured), so it cannot keep up with a real
+camera's 30 Hz there; pass ``--camera-rate-hz 30`` where it can. The **ideal** mode
+(``--ideal``) publishes the estimated pose on ``pose`` with every frame (run the teach node
+with ``-p pose_source:=pose``) and allows ``--speed`` other than 1.
 
-Time: every message of a frame is stamped ``t0 + frame.stamp_s`` (``t0`` the ROS time when the
-run began), so stamps advance with simulated time at any ``speed`` and the teach node's blink
-decoder and follower see simulated seconds; no ``/clock`` or ``use_sim_time`` is needed. At
-most three steps are taken per 5 ms tick, so an overloaded machine slows the simulation down
-instead of sending bursts of stale frames. The simulation starts once the teach node has
-announced its state (it has the map).
+Both modes publish ``map`` (the scenario's prior, transient local) and drive the simulated
+robot from ``cmd_vel_teach`` (the teach node's output; the sim stands in for twist_mux and the
+base: a command older than ``cmd_timeout_s`` of wall time means stop, as a real base does).
+The simulated operator calls the teach node's ``~/activate`` once it is up (``activate``). The
+simulated person sees the teach node's ``virtual_borders/state`` (its LED) and hears
+``virtual_borders/beep``; it presses buttons through the ``virtual_borders/next`` and
+``virtual_borders/previous`` services, or makes blink codes with the spot in the images.
+
+Time: a message about simulated time ``t`` is stamped ``t0 + (t - t_start) + lag``, where
+``t0`` is the ROS time when the run began and ``lag`` the time the simulation has fallen
+behind the wall clock so far: at most three steps are taken per 5 ms tick (ideal), so an overloaded
+machine slows the simulation down (as a paused robot) instead of sending bursts of stale
+frames, and stamps stay on the node clock. The realistic mode renders one frame ahead: the
+frame of simulated time ``t`` is rendered during the period before ``t`` and published at
+its stamp + latency, so rendering time does not age it; the robot then applies the newest
+command one frame period early (a base's command latency). The simulation starts once the
+teach node has announced its state (it has the map).
 """
 
 from __future__ import annotations
 
 import time
 from collections import deque
+from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Protocol
 
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
+from rclpy.client import Client
 from rclpy.node import Node
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image
@@ -38,17 +56,45 @@ from virtual_borders.configtree import flatten_config
 from virtual_borders.control.command import VelocityCommand
 from virtual_borders.detection.camera import CameraMount
 from virtual_borders.errors import ConfigError, VirtualBordersError
+from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.events import Event
-from virtual_borders.interaction.feedback import STATE_LED
+from virtual_borders.interaction.feedback import STATE_LED, Beep, LedColor, TeachingState
+from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
+from virtual_borders.ros.sim_sensors import OdometrySample, RealisticSensors
+from virtual_borders.ros.teach_node import CMD_TOPIC, ODOM_QOS
 from virtual_borders.teaching.protocols import SensorFrame
 
-__all__ = ["SimNode", "SimNodeConfig", "make_simulation", "mount_arguments"]
+if TYPE_CHECKING:
+    from rclpy.context import Context
+
+    from virtual_borders.sim.scenario import Scenario
+    from virtual_borders.sim.simulation import Simulation
+
+__all__ = ["SimNode", "SimNodeConfig", "SimulatedRobot", "make_simulation", "mount_arguments"]
 
 NODE_NAME = "vborders_sim"
 _MAX_STEPS_PER_TICK = 3
 _REPORT_EVERY_S = 10.0  # simulated seconds between progress lines in the log
+
+
+class SimulatedRobot(Protocol):
+    """What the sim node needs of a simulation (``Simulation``, or a scripted stand-in)."""
+
+    @property
+    def clock_s(self) -> float: ...
+    @property
+    def done(self) -> bool: ...
+    @property
+    def true_pose(self) -> Pose2D: ...
+    @property
+    def estimated_pose(self) -> Pose2D: ...
+    def sense(self) -> SensorFrame | None: ...
+    def drive(self, command: VelocityCommand) -> None: ...
+    def button_events(self) -> Sequence[Event]: ...
+    def show_state(self, state: TeachingState, led: LedColor) -> None: ...
+    def beep(self, pattern: Beep) -> None: ...
 
 
 @dataclass(frozen=True)
@@ -58,15 +104,18 @@ class SimNodeConfig:
     Attributes:
         scenario: scenario name or YAML path (``vborders sim scenarios``).
         seed: the simulation's seed (person, noise, rendering).
-        profile: the simulated person's profile (a ``PersonProfile`` constructor: expert,
-            novice).
+        profile: the simulated person's profile (expert, novice).
         start_index: which of the scenario's start poses the robot starts from.
-        speed: simulated seconds per wall second (1.0: real time).
-        cmd_timeout_s: the robot stops when no ``cmd_vel`` arrived for this long (wall s).
+        speed: simulated seconds per wall second (1.0: real time; other values only ideal).
+        cmd_timeout_s: the robot stops when no command arrived for this long (wall s).
         max_duration_s: simulated time after which the person gives up (s).
         exit_when_done: leave when the person is done (else keep publishing, robot idle).
         teach_node: name of the teach node whose services and topics the person uses.
         map_frame: frame of the pose and the map.
+        realistic: odometry + AMCL + camera latency (True) or a pose with every frame.
+        camera_rate_hz: camera frames (and simulation steps) per second.
+        camera_latency_s: realistic: images are published this long after their stamp (s).
+        activate: call the teach node's ``~/activate`` once it is up.
     """
 
     scenario: str = "carpet"
@@ -79,29 +128,38 @@ class SimNodeConfig:
     exit_when_done: bool = False
     teach_node: str = "virtual_borders"
     map_frame: str = "map"
+    realistic: bool = True
+    camera_rate_hz: float = 15.0
+    camera_latency_s: float = 0.04
+    activate: bool = True
 
     def __post_init__(self) -> None:
         if not (0 < self.speed <= 20):
             raise ConfigError(f"speed must lie in (0, 20], got {self.speed}")
         if not (self.cmd_timeout_s > 0 and self.max_duration_s > 0):
             raise ConfigError("cmd_timeout_s and max_duration_s must be positive")
+        if self.realistic and self.speed != 1.0:
+            raise ConfigError("the realistic mode runs in real time: --speed needs --ideal")
+        if not (0 < self.camera_rate_hz <= 60 and 0 <= self.camera_latency_s < 1):
+            raise ConfigError("camera_rate_hz must lie in (0, 60], camera_latency_s in [0, 1)")
 
 
-def make_simulation(config: SimNodeConfig) -> tuple[Any, Any]:
+def make_simulation(config: SimNodeConfig) -> tuple[Scenario, Simulation]:
     """The scenario and the Simulation that ``config`` names."""
     from virtual_borders.sim.person import PersonProfile
     from virtual_borders.sim.scenario import load_scenario
     from virtual_borders.sim.simulation import Simulation
 
-    scenario = load_scenario(config.scenario)
-    maker = getattr(PersonProfile, config.profile, None)
-    if config.profile.startswith("_") or maker is None or not callable(maker):
+    profiles = {"expert": PersonProfile.expert, "novice": PersonProfile.novice}
+    if config.profile not in profiles:
         raise ConfigError(f"unknown person profile {config.profile!r} (try expert or novice)")
+    scenario = load_scenario(config.scenario)
     simulation = Simulation(
         scenario,
-        maker(),
+        profiles[config.profile](),
         config.seed,
         start_index=config.start_index,
+        frame_rate_hz=config.camera_rate_hz,
         max_duration_s=config.max_duration_s,
     )
     return scenario, simulation
@@ -113,30 +171,44 @@ def mount_arguments(mount: CameraMount) -> list[str]:
 
 
 class SimNode(Node):
-    """Steps ``simulation`` (of ``scenario``) in scaled real time against the ROS graph."""
+    """Steps ``simulation`` in (scaled) real time against the ROS graph; ``prior`` is the
+    scenario's map, ``mount`` the simulated camera's (logged for the teach node)."""
 
     def __init__(
-        self, config: SimNodeConfig, scenario: Any, simulation: Any, **kwargs: Any
+        self,
+        config: SimNodeConfig,
+        prior: OccupancyGrid,
+        simulation: SimulatedRobot,
+        *,
+        mount: CameraMount | None = None,
+        context: Context | None = None,
     ) -> None:
-        super().__init__(NODE_NAME, **kwargs)
+        super().__init__(NODE_NAME, context=context)
         self.config = config
-        self.scenario = scenario
+        self.prior = prior
         self.sim = simulation
         self._cmd = VelocityCommand()
         self._cmd_wall_s = -1e9
         self._t0_wall_s: float | None = None
         self._wall_start_s = time.monotonic()
         self._stamp0_s = 0.0
+        self._lag_s = 0.0
         self._sim_start_s = float(simulation.clock_s)
         self._pending: deque[Event] = deque()
+        self._frames_out: deque[tuple[float, SensorFrame]] = deque()  # (publish at, frame)
         self._announced_done = False
+        self._activated = False
         self._next_report_s = self._sim_start_s + _REPORT_EVERY_S
+        self._sensors = RealisticSensors(
+            self._sim_start_s, simulation.true_pose, simulation.estimated_pose
+        )
+        self.amcl_stamps: list[float] = []
         self._make_topics()
         self.create_timer(0.005, self._tick)
         log = self.get_logger()
-        log.info(f"scenario {config.scenario}: waiting for the teach node's state")
-        mount = getattr(getattr(simulation, "renderer", None), "mount", None)
-        if isinstance(mount, CameraMount):
+        mode = "realistic (odom 50 Hz + amcl_pose)" if config.realistic else "ideal (pose)"
+        log.info(f"scenario {config.scenario}, {mode}: waiting for the teach node's state")
+        if mount is not None:
             log.info(f"camera mount for the teach node: {' '.join(mount_arguments(mount))}")
 
     def _make_topics(self) -> None:
@@ -144,17 +216,27 @@ class SimNode(Node):
         self._depth = self.create_publisher(Image, "camera/depth/image_raw", SENSOR_QOS)
         self._info = self.create_publisher(CameraInfoMsg, "camera/color/camera_info", SENSOR_QOS)
         self._pose = self.create_publisher(PoseWithCovarianceStamped, "pose", SENSOR_QOS)
+        self._odom = self.create_publisher(Odometry, "odom", ODOM_QOS)
+        self._amcl = self.create_publisher(PoseWithCovarianceStamped, "amcl_pose", LATCHED_QOS)
         self._map = self.create_publisher(OccupancyGridMsg, "map", LATCHED_QOS)
-        now_s = float(self.get_clock().now().nanoseconds) * 1e-9
-        self._map.publish(conv.grid_to_msg(self.scenario.prior, self.config.map_frame, now_s))
-        self.create_subscription(Twist, "cmd_vel", self._on_cmd, COMMAND_QOS)
+        self._map.publish(conv.grid_to_msg(self.prior, self.config.map_frame, self._now_s()))
+        self.create_subscription(Twist, CMD_TOPIC, self._on_cmd, COMMAND_QOS)
         teach = self.config.teach_node
         self.create_subscription(String, f"{teach}/state", self._on_state, LATCHED_QOS)
         self.create_subscription(String, f"{teach}/beep", self._on_beep, COMMAND_QOS)
-        self._buttons: dict[Event, Any] = {
+        self._buttons: dict[Event, Client[Trigger.Request, Trigger.Response]] = {
             Event.NEXT: self.create_client(Trigger, f"{teach}/next"),
             Event.PREVIOUS: self.create_client(Trigger, f"{teach}/previous"),
         }
+        self._activate: Client[Trigger.Request, Trigger.Response] = self.create_client(
+            Trigger, f"{teach}/activate"
+        )
+
+    def _now_s(self) -> float:
+        return float(self.get_clock().now().nanoseconds) * 1e-9
+
+    def _stamp(self, sim_t_s: float) -> float:
+        return self._stamp0_s + self._lag_s + (sim_t_s - self._sim_start_s)
 
     @property
     def finished(self) -> bool:
@@ -175,7 +257,7 @@ class SimNode(Node):
         self.sim.show_state(state, STATE_LED[state])
         if self._t0_wall_s is None:
             self._t0_wall_s = self._wall_start_s = time.monotonic()
-            self._stamp0_s = float(self.get_clock().now().nanoseconds) * 1e-9
+            self._stamp0_s = self._now_s()
             self.get_logger().info("the teach node is up: the person starts")
 
     def _on_beep(self, msg: String) -> None:
@@ -188,22 +270,57 @@ class SimNode(Node):
     def _tick(self) -> None:
         if self._t0_wall_s is None:
             return
-        target_s = self._sim_start_s + (time.monotonic() - self._t0_wall_s) * self.config.speed
-        steps = 0
-        while self.sim.clock_s < target_s and steps < _MAX_STEPS_PER_TICK:
-            self._step()
-            steps += 1
-        if steps == _MAX_STEPS_PER_TICK:  # fell behind: slow down rather than burst
-            self._t0_wall_s += (target_s - self.sim.clock_s) / self.config.speed
+        target_s = self._target_s()
+        if self.config.realistic:
+            target_s = self._tick_realistic(target_s)
+        else:
+            steps = 0
+            while self.sim.clock_s < target_s and steps < _MAX_STEPS_PER_TICK:
+                self._step()
+                steps += 1
+            if steps == _MAX_STEPS_PER_TICK:  # fell behind: slow down rather than burst
+                self._fall_back(target_s - self.sim.clock_s)
+        self._publish_due_frames()
         self._press_buttons()
+
+    def _target_s(self) -> float:
+        """The simulated time that the wall clock has reached."""
+        t0 = time.monotonic() if self._t0_wall_s is None else self._t0_wall_s
+        return self._sim_start_s + (time.monotonic() - t0) * self.config.speed
+
+    def _tick_realistic(self, target_s: float) -> float:
+        """One frame ahead: the frame of simulated time ``t`` is rendered up to one period
+        before ``t`` and published at its stamp + latency; odometry up to now."""
+        period = 1.0 / self.config.camera_rate_hz
+        if self.sim.clock_s < target_s - period:  # more than a frame behind: pause the world
+            target_s -= self._fall_back(target_s - self.sim.clock_s)
+        if self.sim.clock_s < target_s + period:
+            self._step()  # rendering takes a while: odometry up to the time after it
+            target_s = self._target_s()
+        self._publish_odometry(target_s)
+        return target_s
+
+    def _fall_back(self, behind_s: float) -> float:
+        """The simulation is ``behind_s`` behind the wall clock: shift the clock mapping (the
+        simulated world pauses); returns the shift."""
+        behind_s = max(0.0, behind_s)
+        if self._t0_wall_s is not None:
+            self._t0_wall_s += behind_s / self.config.speed
+        self._lag_s += behind_s
+        return behind_s
 
     def _step(self) -> None:
         frame = self.sim.sense()
         if frame is not None:
-            self._publish_frame(frame)
+            due = self._stamp(frame.stamp_s) + self.config.camera_latency_s
+            self._frames_out.append((due if self.config.realistic else 0.0, frame))
         fresh = time.monotonic() - self._cmd_wall_s <= self.config.cmd_timeout_s
         self.sim.drive(self._cmd if fresh else VelocityCommand())
+        self._sensors.record(self.sim.clock_s, self.sim.true_pose, self.sim.estimated_pose)
         self._pending.extend(self.sim.button_events())
+        self._report()
+
+    def _report(self) -> None:
         elapsed = self.sim.clock_s - self._sim_start_s
         if self.sim.clock_s >= self._next_report_s:
             self._next_report_s += _REPORT_EVERY_S
@@ -214,16 +331,39 @@ class SimNode(Node):
             why = "done" if self.sim.done else "out of time"
             self.get_logger().info(f"the person is {why} after {elapsed:.1f} s")
 
+    def _publish_odometry(self, until_s: float) -> None:
+        for sample in self._sensors.odometry_until(until_s):
+            self._publish_odom_sample(sample)
+
+    def _publish_odom_sample(self, sample: OdometrySample) -> None:
+        stamp = self._stamp(sample.stamp_s)
+        self._odom.publish(conv.odometry_to_msg(sample.pose, sample.velocity, stamp))
+        amcl = self._sensors.amcl_after(sample)
+        if amcl is not None:
+            self._amcl.publish(conv.pose_to_msg(amcl.pose, self.config.map_frame, stamp))
+            self.amcl_stamps.append(stamp)
+
+    def _publish_due_frames(self) -> None:
+        now = self._now_s()
+        while self._frames_out and self._frames_out[0][0] <= now:
+            _, frame = self._frames_out.popleft()
+            self._publish_frame(frame)
+
     def _publish_frame(self, frame: SensorFrame) -> None:
-        stamp = self._stamp0_s + (frame.stamp_s - self._sim_start_s)
+        stamp = self._stamp(frame.stamp_s)
         optical = frame.camera_info.frame_id
         self._color.publish(conv.color_to_image(frame.bgr, optical, stamp))
         if frame.depth is not None:
             self._depth.publish(conv.depth_to_image(frame.depth, optical, stamp))
         self._info.publish(conv.camera_info_to_msg(frame.camera_info, stamp))
-        self._pose.publish(conv.pose_to_msg(frame.pose, self.config.map_frame, stamp))
+        if not self.config.realistic:
+            self._pose.publish(conv.pose_to_msg(frame.pose, self.config.map_frame, stamp))
 
     def _press_buttons(self) -> None:
+        wanted = self.config.activate and not self._activated and self._t0_wall_s is not None
+        if wanted and self._activate.service_is_ready():
+            self._activate.call_async(Trigger.Request())
+            self._activated = True
         while self._pending:
             client = self._buttons[self._pending[0]]
             if not client.service_is_ready():

@@ -10,10 +10,16 @@ topic                           type                         QoS / meaning
 ``camera/depth/image_raw``      sensor_msgs/Image            sensor data; 16UC1 mm or 32FC1 m,
                                                              registered to colour
 ``camera/color/camera_info``    sensor_msgs/CameraInfo       sensor data
-``pose``                        PoseWithCovarianceStamped    sensor data; ``map`` frame (AMCL)
+``odom``                        nav_msgs/Odometry            best effort, depth 20; odom ->
+                                                             base_link (``pose_source`` odom_amcl)
+``amcl_pose``                   PoseWithCovarianceStamped    reliable, transient local (as AMCL);
+                                                             map -> base_link, the correction
+``pose``                        PoseWithCovarianceStamped    best effort; ``map`` pose at camera
+                                                             rate (``pose_source: pose``)
 ``map``                         nav_msgs/OccupancyGrid       transient local; the prior
-``cmd_vel``                     Twist (TwistStamped by       reliable
-                                ``cmd_vel_stamped``)
+``cmd_vel_teach``               Twist (TwistStamped by       reliable; only while active (see
+                                ``cmd_vel_stamped``)         below); twist_mux input
+``~/active``                    std_msgs/Bool                transient local
 ``~/state``                     std_msgs/String              transient local; start, record,
                                                              keep_off
 ``~/led`` / ``~/beep``          ColorRGBA / String           the LED colour / beep pattern
@@ -24,40 +30,53 @@ topic                           type                         QoS / meaning
 ``~/borders``                   MarkerArray                  RViz
 =============================== ============================ ===================================
 
-Services ``~/next``, ``~/previous``, ``~/undo`` (std_srvs/Trigger) are the robot's buttons.
+Services ``~/next``, ``~/previous``, ``~/undo`` (std_srvs/Trigger) are the robot's buttons;
+``~/activate`` and ``~/deactivate`` (Trigger) switch the velocity output on and off.
+
+Poses: :mod:`virtual_borders.teaching.poses`: odometry interpolated at the colour image's
+stamp, corrected by the newest ``amcl_pose`` (map -> odom as TF composes it), or the ``pose``
+topic alone.
+
+Sharing the base: the node starts **inactive** and publishes nothing on ``cmd_vel_teach``
+until ``~/activate`` (or, with ``activate_on_next``, a first ``next`` from a button or the
+pointer); ``~/deactivate`` publishes one zero and then nothing. The teaching state machine
+runs in both cases (only the velocity output is switched). Feed ``cmd_vel_teach`` to
+twist_mux with a higher priority than Nav2 (``docs/nav2/twist_mux.yaml``), or remap it to
+``cmd_vel``.
+
+Safety (time is the messages' stamps against the node clock, see ``max_age_s`` and
+``clock_tolerance_s``): while active, one zero velocity when the newest frame or the newest
+odometry is older than ``max_age_s`` (the watchdog runs every ``watchdog_period_s``), when the
+follower loses the spot (the core returns STOP), on deactivation, on shutdown (the runner
+calls :meth:`TeachNode.stop_robot` in a ``finally``) and when any callback raises: the
+exception is logged with its traceback, a zero is published and the node deactivates itself.
 
 Parameters: the node's own (:class:`TeachNodeConfig`), every leaf of the core's
 ``TeachingConfig`` by its dotted name (``follower.max_linear_mps``, ``detector.min_value``, ...)
 and the camera mount as ``mount.*`` (see :mod:`virtual_borders.ros.params`). The pointer colour
 is ``detector.hue_ranges``, an INTEGER_ARRAY of inclusive (low, high) OpenCV hue pairs
-(0..179) given one after another: ``[0, 8, 168, 179]`` (red, the default) or ``[45, 85]``
-(a green pointer); a length that is not even is refused.
-
-Frames: a frame is the newest colour image with a depth image of the same stamp (within
-``sync_tolerance_s``), the newest camera info and the newest pose; it is processed once. Time:
-the session runs on the colour images' stamps; the watchdog measures the time since a frame
-was last *received* on the node's clock and adds it to that stamp, so a camera clock offset
-cannot fake a timeout. Safety: a zero velocity is published once when no frame was processed
-for ``frame_timeout_s`` (frames or poses stopped: a frame is not built from a pose older than
-``pose_timeout_s``), whenever the follower loses the spot (the core returns STOP), and on
-shutdown. Nav2's AMCL publishes a pose only on filter updates: on a real robot raise
-``pose_timeout_s`` or republish the TF pose at the camera rate.
+(0..179) given one after another: ``[0, 8, 168, 179]`` (red, the default) or ``[45, 85]``.
 """
 
 from __future__ import annotations
 
+import functools
+import traceback
+from collections import Counter
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, ParamSpec, TypeVar
 
 from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image
-from std_msgs.msg import ColorRGBA, String
+from std_msgs.msg import Bool, ColorRGBA, String
 from std_srvs.srv import Trigger
-from visualization_msgs.msg import MarkerArray
 
 from virtual_borders.control.command import VelocityCommand
 from virtual_borders.detection.camera import CameraInfo, CameraMount
@@ -67,13 +86,41 @@ from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import Beep, LedColor, TeachingState
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
+from virtual_borders.ros.layer_out import LayerPublisher
 from virtual_borders.ros.params import declare_config, read_config
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
+from virtual_borders.teaching.poses import (
+    PoseEstimator,
+    PoseEstimatorConfig,
+    PoseSource,
+    StampProblem,
+    stamp_age_s,
+    stamp_problem,
+)
 from virtual_borders.teaching.protocols import SensorFrame
 
-__all__ = ["TeachNode", "TeachNodeConfig"]
+if TYPE_CHECKING:
+    from rclpy.context import Context
+    from rclpy.parameter import AllowableParameterValue, Parameter
+
+    from virtual_borders.borders import Border
+    from virtual_borders.teaching.session import TeachingSession
+
+__all__ = ["CMD_TOPIC", "TeachNode", "TeachNodeConfig"]
 
 NODE_NAME = "virtual_borders"
+#: the velocity output (relative): a twist_mux input above Nav2's, or remapped to cmd_vel
+CMD_TOPIC = "cmd_vel_teach"
+ODOM_QOS = QoSProfile(
+    history=HistoryPolicy.KEEP_LAST,
+    depth=20,
+    reliability=ReliabilityPolicy.BEST_EFFORT,
+    durability=DurabilityPolicy.VOLATILE,
+)
+_REPORT_PERIOD_S = 10.0  # how often dropped frames are summed up in the log
+P = ParamSpec("P")
+R = TypeVar("R")
+C = TypeVar("C")
 
 
 @dataclass(frozen=True)
@@ -83,30 +130,52 @@ class TeachNodeConfig:
 
     Attributes:
         map_frame: the fixed frame of poses, maps, spots and markers.
-        base_frame: frame_id of a TwistStamped ``cmd_vel``.
+        base_frame: frame_id of a TwistStamped command.
         borders_file: GeoJSON file of the taught borders: loaded at start, saved atomically at
             every change ("" keeps borders in memory only).
         cmd_vel_stamped: publish geometry_msgs/TwistStamped instead of Twist.
-        pose_timeout_s: a frame is not built from a pose received longer ago than this (s).
+        pose_source: ``odom_amcl`` (odom + amcl_pose, the default) or ``pose`` (one topic).
+        max_age_s: a frame or odometry older than this by its stamp is stale (s).
+        clock_tolerance_s: stamps up to this far ahead of the node clock count as now; further
+            ahead they are dropped as a clock offset (s).
+        odom_buffer_s: odometry history kept for interpolation at a frame's stamp (s).
+        pose_hold_s: a frame up to this much newer than the newest odometry uses that
+            odometry at once (s); by default (0) such a frame waits for the next odometry and
+            is interpolated, as tf2's message filter waits for a transform.
         sync_tolerance_s: colour and depth images pair when their stamps differ by <= this (s).
         use_depth: pair colour with depth images (False: colour only, no spot location).
-        watchdog_period_s: how often the frame watchdog runs (s).
+        watchdog_period_s: how often staleness is checked (s).
+        activate_on_next: a ``next`` (button or pointer) activates an inactive node.
+        fault_at_frame: for tests: raise once in the callback of the first processed frame
+            whose count reaches this (0: never); the one parameter that may be set at run
+            time (the others are read at start-up, and setting them is refused).
     """
 
     map_frame: str = "map"
     base_frame: str = "base_link"
     borders_file: str = ""
     cmd_vel_stamped: bool = False
-    pose_timeout_s: float = 0.3
+    pose_source: PoseSource = PoseSource.ODOM_AMCL
+    max_age_s: float = 0.3
+    clock_tolerance_s: float = 0.05
+    odom_buffer_s: float = 2.0
+    pose_hold_s: float = 0.0
     sync_tolerance_s: float = 0.02
     use_depth: bool = True
-    watchdog_period_s: float = 0.05
+    watchdog_period_s: float = 0.02
+    activate_on_next: bool = False
+    fault_at_frame: int = 0
 
     def __post_init__(self) -> None:
-        if not (self.pose_timeout_s > 0 and self.watchdog_period_s > 0):
-            raise ConfigError("pose_timeout_s and watchdog_period_s must be positive")
+        if not (self.max_age_s > 0 and self.watchdog_period_s > 0):
+            raise ConfigError("max_age_s and watchdog_period_s must be positive")
         if not self.sync_tolerance_s >= 0:
             raise ConfigError("sync_tolerance_s must not be negative")
+
+    def estimator_config(self) -> PoseEstimatorConfig:
+        return PoseEstimatorConfig(
+            self.odom_buffer_s, self.pose_hold_s, self.max_age_s, self.clock_tolerance_s
+        )
 
 
 class _TopicFeedback:
@@ -130,64 +199,129 @@ class _TopicFeedback:
 class TeachNode(Node):
     """The ``virtual_borders`` node; call ``stop_robot()`` before destroying it."""
 
-    def __init__(self, node_name: str = NODE_NAME, **kwargs: Any) -> None:
-        super().__init__(node_name, **kwargs)
+    def __init__(
+        self,
+        node_name: str = NODE_NAME,
+        *,
+        context: Context | None = None,
+        parameter_overrides: Sequence[Parameter[AllowableParameterValue]] = (),
+    ) -> None:
+        super().__init__(node_name, context=context, parameter_overrides=list(parameter_overrides))
         from virtual_borders.teaching.session import TeachingConfig
 
         self.settings = read_config(self, _declared(self, TeachNodeConfig()))
         self.teaching = read_config(self, _declared(self, TeachingConfig()))
         self.mount = read_config(self, _declared(self, CameraMount(), "mount."), "mount.")
-        self.session: Any = None
+        self.session: TeachingSession | None = None
+        self.active = False
+        self.poses = PoseEstimator(self.settings.pose_source, self.settings.estimator_config())
         self._feedback = _TopicFeedback(self)
         self._warned: set[str] = set()
         self._color: Image | None = None
         self._depth: Image | None = None
         self._info: CameraInfo | None = None
-        self._pose: tuple[Pose2D, float] | None = None  # pose, node time received (s)
         self._last_stamp_s = -1.0
-        self._last_frame_node_s: float | None = None
-        self._frames_alive = False  # a frame was processed since the last watchdog stop
+        self._commanding = False  # a command was published since the last stop
+        self._frames = 0
+        self._dropped: Counter[str] = Counter()
+        self._reported = 0
+        self._fault_at = self.settings.fault_at_frame
+        self.add_on_set_parameters_callback(self._on_set_parameters)
         from virtual_borders.detection import LaserSpotDetector
 
         # compiled now (once per installation ~11 s, then from the disk cache), not on a frame
         LaserSpotDetector(self.teaching.detector).warm_up()
         self._make_publishers()
         self._make_subscriptions()
-        for name, handler in (("next", self._srv_next), ("previous", self._srv_previous)):
-            self.create_service(Trigger, f"~/{name}", handler)
-        self.create_service(Trigger, "~/undo", self._srv_undo)
-        self.create_timer(self.settings.watchdog_period_s, self._watchdog)
-        self.get_logger().info("waiting for a map on 'map'")
+        self._make_services()
+        self.create_timer(self.settings.watchdog_period_s, self._guarded(self._watchdog))
+        self.create_timer(_REPORT_PERIOD_S, self._guarded(self._report))
+        self._publish_active()
+        self.get_logger().info(
+            f"inactive until ~/activate; poses from {self.settings.pose_source.value}; "
+            "waiting for a map on 'map'"
+        )
+
+    @property
+    def last_frame_stamp_s(self) -> float:
+        """Stamp of the newest frame processed (-1 before the first)."""
+        return self._last_stamp_s
+
+    def _on_set_parameters(self, params: list[Parameter[AllowableParameterValue]]) -> object:
+        from rcl_interfaces.msg import SetParametersResult
+
+        if any(p.name != "fault_at_frame" for p in params):
+            return SetParametersResult(successful=False, reason="read at start-up only")
+        for p in params:
+            self._fault_at = p.value if isinstance(p.value, int) else 0
+        return SetParametersResult(successful=True)
 
     # -- set-up ------------------------------------------------------------------------------
     def _make_publishers(self) -> None:
         cmd_type = TwistStamped if self.settings.cmd_vel_stamped else Twist
-        self._cmd_pub = self.create_publisher(cmd_type, "cmd_vel", COMMAND_QOS)
+        self._cmd_pub = self.create_publisher(cmd_type, CMD_TOPIC, COMMAND_QOS)
+        self._active_pub = self.create_publisher(Bool, "~/active", LATCHED_QOS)
         self._spot_pub = self.create_publisher(PointStamped, "~/spot", COMMAND_QOS)
-        self._posterior_pub = self.create_publisher(
-            OccupancyGridMsg, "virtual_borders/map", LATCHED_QOS
-        )
-        self._mask_pub = self.create_publisher(OccupancyGridMsg, "keepout_filter_mask", LATCHED_QOS)
-        self._markers_pub = self.create_publisher(MarkerArray, "~/borders", LATCHED_QOS)
+        self.layer_out = LayerPublisher(self, self.settings.map_frame)
 
     def _make_subscriptions(self) -> None:
-        self.create_subscription(Image, "camera/color/image_raw", self._on_color, SENSOR_QOS)
-        self.create_subscription(Image, "camera/depth/image_raw", self._on_depth, SENSOR_QOS)
-        self.create_subscription(
-            CameraInfoMsg, "camera/color/camera_info", self._on_info, SENSOR_QOS
-        )
-        self.create_subscription(PoseWithCovarianceStamped, "pose", self._on_pose, SENSOR_QOS)
-        self.create_subscription(OccupancyGridMsg, "map", self._on_map, LATCHED_QOS)
+        sub, guard = self.create_subscription, self._guarded
+        sub(Image, "camera/color/image_raw", guard(self._on_color), SENSOR_QOS)
+        sub(Image, "camera/depth/image_raw", guard(self._on_depth), SENSOR_QOS)
+        sub(CameraInfoMsg, "camera/color/camera_info", guard(self._on_info), SENSOR_QOS)
+        if self.settings.pose_source is PoseSource.ODOM_AMCL:
+            sub(Odometry, "odom", guard(self._on_odom), ODOM_QOS)
+            sub(PoseWithCovarianceStamped, "amcl_pose", guard(self._on_map_pose), LATCHED_QOS)
+        else:
+            sub(PoseWithCovarianceStamped, "pose", guard(self._on_pose_topic), ODOM_QOS)
+        sub(OccupancyGridMsg, "map", guard(self._on_map), LATCHED_QOS)
 
-    # -- helpers -----------------------------------------------------------------------------
+    def _make_services(self) -> None:
+        handlers: dict[str, Callable[[Trigger.Response], Trigger.Response]] = {
+            "next": lambda r: self._event(Event.NEXT, r),
+            "previous": lambda r: self._event(Event.PREVIOUS, r),
+            "undo": self._undo,
+            "activate": self._activate_srv,
+            "deactivate": self._deactivate_srv,
+        }
+        for name, handler in handlers.items():
+            self.create_service(Trigger, f"~/{name}", self._guarded_service(handler))
+
+    # -- safety ------------------------------------------------------------------------------
+    def _guarded(self, callback: Callable[P, None]) -> Callable[P, None]:
+        """``callback`` that, when it raises, logs, stops the robot and deactivates."""
+
+        @functools.wraps(callback)
+        def run(*args: P.args, **kwargs: P.kwargs) -> None:
+            try:
+                callback(*args, **kwargs)
+            except Exception as exc:  # any bug: the robot must not keep driving
+                self._fail(exc)
+
+        return run
+
+    def _guarded_service(
+        self, handler: Callable[[Trigger.Response], Trigger.Response]
+    ) -> Callable[[Trigger.Request, Trigger.Response], Trigger.Response]:
+        def run(_request: Trigger.Request, response: Trigger.Response) -> Trigger.Response:
+            try:
+                return handler(response)
+            except Exception as exc:
+                self._fail(exc)
+                response.success, response.message = False, f"internal error: {exc}"
+                return response
+
+        return run
+
+    def _fail(self, exc: BaseException) -> None:
+        self.get_logger().error(
+            "a callback raised; stopping the robot and deactivating:\n"
+            + "".join(traceback.format_exception(exc))
+        )
+        self.deactivate()
+
     def _now_s(self) -> float:
         return float(self.get_clock().now().nanoseconds) * 1e-9
-
-    def _session_now_s(self) -> float:
-        """Now in the session's time base (the colour stamps)."""
-        if self._last_frame_node_s is None:
-            return self._now_s()
-        return self._last_stamp_s + (self._now_s() - self._last_frame_node_s)
 
     def _warn_once(self, key: str, text: str) -> None:
         if key not in self._warned:
@@ -195,17 +329,65 @@ class TeachNode(Node):
             self.get_logger().warning(text)
 
     def publish_command(self, cmd: VelocityCommand) -> None:
-        """Publish ``cmd`` on ``cmd_vel`` (Twist or TwistStamped)."""
+        """Publish ``cmd`` on the velocity topic if the node is active (else nothing)."""
+        if not self.active:
+            return
         if self.settings.cmd_vel_stamped:
             self._cmd_pub.publish(
                 conv.twist_stamped_to_msg(cmd, self.settings.base_frame, self._now_s())
             )
         else:
             self._cmd_pub.publish(conv.twist_to_msg(cmd))
+        self._commanding = True
 
     def stop_robot(self) -> None:
-        """Publish a zero velocity (shutdown, watchdog)."""
+        """One zero velocity (if active) and the follower reset (shutdown, watchdog)."""
+        if self.session is not None:
+            self.session.halt()
         self.publish_command(VelocityCommand())
+        self._commanding = False
+
+    def activate(self) -> None:
+        if not self.active:
+            self.active = True
+            self._publish_active()
+            self.get_logger().info("active: driving from the pointer")
+
+    def deactivate(self) -> None:
+        """One zero velocity, then nothing on the velocity topic."""
+        if self.active:
+            self.stop_robot()
+            self.active = False
+            self._publish_active()
+            self.get_logger().info("inactive: nothing on the velocity topic")
+
+    def _publish_active(self) -> None:
+        self._active_pub.publish(Bool(data=self.active))
+
+    def _report(self) -> None:
+        if self._dropped:
+            reasons = ", ".join(f"{n} {why}" for why, n in self._dropped.most_common())
+            self.get_logger().info(
+                f"last {_REPORT_PERIOD_S:.0f} s: {self._frames - self._reported} frames "
+                f"processed, dropped: {reasons}"
+            )
+        self._dropped.clear()
+        self._reported = self._frames
+
+    def _watchdog(self) -> None:
+        if not (self.active and self._commanding):
+            return
+        now, tol = self._now_s(), self.settings.clock_tolerance_s
+        newest_odom = self.poses.newest_stamp_s
+        frame_age = stamp_age_s(now, self._last_stamp_s, tol)
+        odom_age = None if newest_odom is None else stamp_age_s(now, newest_odom, tol)
+        limit = self.settings.max_age_s
+        if frame_age is not None and frame_age > limit:
+            self.get_logger().warning(f"no frame for {frame_age:.2f} s: stopping the robot")
+            self.stop_robot()
+        elif odom_age is None or odom_age > limit:
+            self.get_logger().warning("odometry stopped: stopping the robot")
+            self.stop_robot()
 
     # -- map and borders ---------------------------------------------------------------------
     def _on_map(self, msg: OccupancyGridMsg) -> None:
@@ -227,59 +409,69 @@ class TeachNode(Node):
 
         borders = self._load_borders()
         try:
-            self.session = TeachingSession(prior, self._feedback, self.teaching, borders)
+            session = TeachingSession(prior, self._feedback, self.teaching, borders)
         except VirtualBordersError as exc:
             self.get_logger().error(f"borders from {self.settings.borders_file} do not fit: {exc}")
-            self.session = TeachingSession(prior, self._feedback, self.teaching)
-        self.session.add_listener(self._on_layer)  # the session announced its state itself
-        self._publish_layer(self.session.layer, save=False)
+            session = TeachingSession(prior, self._feedback, self.teaching)
+        self.session = session
+        session.add_listener(lambda layer: self.layer_out.publish(layer, self._save_path()))
+        self.layer_out.publish(session.layer, None)
 
-    def _load_borders(self) -> list[Any]:
+    def _save_path(self) -> Path | None:
+        return Path(self.settings.borders_file) if self.settings.borders_file else None
+
+    def _load_borders(self) -> list[Border]:
         path = self.settings.borders_file
         if not path or not Path(path).exists():
             return []
         from virtual_borders.borders import load_borders
 
         try:
-            loaded: Any = load_borders(Path(path))
+            borders = load_borders(Path(path))
         except VirtualBordersError as exc:
             self.get_logger().error(f"cannot load borders: {exc}; starting without")
             return []
-        borders = list(getattr(loaded, "borders", loaded))
         self.get_logger().info(f"loaded {len(borders)} border(s) from {path}")
         return borders
 
-    def _on_layer(self, layer: Any) -> None:
-        self._publish_layer(layer, save=True)
+    # -- poses -------------------------------------------------------------------------------
+    def _on_odom(self, msg: Odometry) -> None:
+        try:
+            pose = conv.odometry_from_msg(msg)
+        except VirtualBordersError as exc:
+            self._warn_once("odom", f"dropping bad odometry: {exc}")
+            return
+        if self.poses.add_odometry(conv.stamp_to_s(msg.header.stamp), pose):
+            self._try_process()  # a frame may have waited for this odometry
 
-    def _publish_layer(self, layer: Any, *, save: bool) -> None:
-        now, frame = self._now_s(), self.settings.map_frame
-        self._posterior_pub.publish(conv.grid_to_msg(layer.posterior, frame, now))
-        self._mask_pub.publish(conv.grid_to_msg(layer.keepout_grid(), frame, now))
-        self._markers_pub.publish(conv.borders_to_markers(layer.borders, frame, now))
-        if save and self.settings.borders_file:
-            from virtual_borders.borders import save_borders
+    def _on_map_pose(self, msg: PoseWithCovarianceStamped) -> None:
+        pose = self._map_pose(msg)
+        if pose is not None and not self.poses.add_map_pose(
+            conv.stamp_to_s(msg.header.stamp), pose
+        ):
+            self._warn_once("amcl", "an amcl_pose not covered by odometry was dropped")
 
-            try:
-                save_borders(Path(self.settings.borders_file), layer.borders, prior=layer.prior)
-            except VirtualBordersError as exc:
-                self.get_logger().error(f"cannot save borders: {exc}")
+    def _on_pose_topic(self, msg: PoseWithCovarianceStamped) -> None:
+        pose = self._map_pose(msg)
+        if pose is not None and self.poses.add_odometry(conv.stamp_to_s(msg.header.stamp), pose):
+            self._try_process()
 
-    # -- sensors -----------------------------------------------------------------------------
+    def _map_pose(self, msg: PoseWithCovarianceStamped) -> Pose2D | None:
+        if msg.header.frame_id and msg.header.frame_id != self.settings.map_frame:
+            self._warn_once("pose-frame", f"dropping poses in {msg.header.frame_id!r}")
+            return None
+        try:
+            return conv.pose_from_msg(msg)
+        except VirtualBordersError as exc:
+            self._warn_once("pose", f"dropping a bad pose: {exc}")
+            return None
+
+    # -- frames ------------------------------------------------------------------------------
     def _on_info(self, msg: CameraInfoMsg) -> None:
         try:
             self._info = conv.camera_info_from_msg(msg)
         except VirtualBordersError as exc:
             self._warn_once("info", f"dropping bad camera info: {exc}")
-
-    def _on_pose(self, msg: PoseWithCovarianceStamped) -> None:
-        if msg.header.frame_id and msg.header.frame_id != self.settings.map_frame:
-            self._warn_once("pose-frame", f"dropping poses in {msg.header.frame_id!r}")
-            return
-        try:
-            self._pose = (conv.pose_from_msg(msg), self._now_s())
-        except VirtualBordersError as exc:
-            self._warn_once("pose", f"dropping a bad pose: {exc}")
 
     def _on_color(self, msg: Image) -> None:
         self._color = msg
@@ -291,7 +483,7 @@ class TeachNode(Node):
 
     def _paired(self) -> tuple[Image, Image | None] | None:
         color, depth = self._color, self._depth
-        if color is None or self.session is None or self._info is None or self._pose is None:
+        if color is None or self.session is None or self._info is None:
             return None
         stamp = conv.stamp_to_s(color.header.stamp)
         if stamp <= self._last_stamp_s:
@@ -305,24 +497,55 @@ class TeachNode(Node):
             return None  # the matching one may still come
         return color, depth
 
+    def _usable_pose(self, stamp_s: float) -> tuple[Pose2D | None, bool]:
+        """The pose at a frame's stamp, and whether the frame is done with (False: keep it,
+        the odometry covering its stamp has not arrived yet, as tf2's message filter)."""
+        now = self._now_s()
+        problem = stamp_problem(now, stamp_s, self.settings.estimator_config())
+        if problem is not None:
+            self._dropped[problem.value] += 1
+            text = (
+                f"dropping frames older than {self.settings.max_age_s} s (this one "
+                f"{now - stamp_s:.3f} s)"
+                if problem is StampProblem.STALE
+                else "dropping frames stamped in the future: check the clocks"
+            )
+            self._warn_once(problem.value, text)
+            return None, True
+        pose = self.poses.pose_at(stamp_s)
+        if pose is not None:
+            return pose, True
+        newest = self.poses.newest_stamp_s
+        if newest is not None and stamp_s > newest and self.poses.correction is not None:
+            return None, False  # retried when the next odometry arrives
+        waiting = "amcl_pose" if self.poses.correction is None else "odometry at its stamp"
+        self._dropped[waiting] += 1
+        self._warn_once(f"pose-{waiting}", f"frames dropped: no {waiting}")
+        return None, True
+
     def _try_process(self) -> None:
         paired = self._paired()
-        if paired is None or self._pose is None or self._info is None:
+        if paired is None or self._info is None or self.session is None:
             return
         color, depth_msg = paired
-        pose, pose_received_s = self._pose
-        now = self._now_s()
-        if now - pose_received_s > self.settings.pose_timeout_s:
-            self._warn_once("pose-stale", "poses stopped arriving: frames dropped")
+        stamp = conv.stamp_to_s(color.header.stamp)
+        pose, done = self._usable_pose(stamp)
+        if done:
+            self._last_stamp_s = stamp
+        if pose is None:
             return
         frame = self._frame(color, depth_msg, self._info, pose)
-        self._last_stamp_s = conv.stamp_to_s(color.header.stamp)
         if frame is None:
             return
-        self._last_frame_node_s = now
+        self._frames += 1
+        if 0 < self._fault_at <= self._frames:
+            self._fault_at = 0
+            raise RuntimeError(f"fault injected at frame {self._frames} (fault_at_frame)")
+        before = len(self.session.transitions)
         cmd = self.session.process_frame(frame)
+        if any(t.event is Event.NEXT for _, t in self.session.transitions[before:]):
+            self._next_seen()
         self.publish_command(cmd)
-        self._frames_alive = True
         spot = self.session.last_spot
         if spot is not None and spot.stamp_s == frame.stamp_s:
             self._spot_pub.publish(
@@ -350,21 +573,20 @@ class TeachNode(Node):
         stamp = conv.stamp_to_s(color.header.stamp)
         return SensorFrame(stamp, bgr, depth, info, self.mount, pose)
 
-    def _watchdog(self) -> None:
-        if self.session is None or not self._frames_alive:
-            return
-        if self.session.watchdog(self._session_now_s()) is not None:
-            self.get_logger().warning("no frames: stopping the robot")
-            self._frames_alive = False
-            self.stop_robot()
-
     # -- buttons -----------------------------------------------------------------------------
-    def _event(self, event: Event, response: Any) -> Any:
+    def _next_seen(self) -> None:
+        if self.settings.activate_on_next:
+            self.activate()
+
+    def _event(self, event: Event, response: Trigger.Response) -> Trigger.Response:
         if self.session is None:
             response.success, response.message = False, "no map yet"
             return response
-        transition = self.session.handle_event(event, self._session_now_s())
-        actions = [a.name for a in getattr(transition, "actions", ())]
+        stamp = max(self._last_stamp_s, self._now_s())
+        transition = self.session.handle_event(event, stamp)
+        if event is Event.NEXT:
+            self._next_seen()
+        actions = [a.name for a in transition.actions]
         response.success = "REJECT" not in actions
         response.message = (
             f"{transition.source.value} -> {transition.target.value} ({', '.join(actions)})"
@@ -374,22 +596,26 @@ class TeachNode(Node):
             self.get_logger().info(f"{event.value} refused: {self.session.refusal}")
         return response
 
-    def _srv_next(self, _request: Any, response: Any) -> Any:
-        return self._event(Event.NEXT, response)
-
-    def _srv_previous(self, _request: Any, response: Any) -> Any:
-        return self._event(Event.PREVIOUS, response)
-
-    def _srv_undo(self, _request: Any, response: Any) -> Any:
+    def _undo(self, response: Trigger.Response) -> Trigger.Response:
         if self.session is None:
             response.success, response.message = False, "no map yet"
             return response
-        border = self.session.undo_last(self._session_now_s())
+        border = self.session.undo_last(self._now_s())
         response.success = border is not None
         response.message = "no border to undo" if border is None else f"removed {border.id}"
         return response
 
+    def _activate_srv(self, response: Trigger.Response) -> Trigger.Response:
+        self.activate()
+        response.success, response.message = True, "active"
+        return response
 
-def _declared(node: Node, config: Any, prefix: str = "") -> Any:
+    def _deactivate_srv(self, response: Trigger.Response) -> Trigger.Response:
+        self.deactivate()
+        response.success, response.message = True, "inactive"
+        return response
+
+
+def _declared(node: Node, config: C, prefix: str = "") -> C:
     declare_config(node, config, prefix)
     return config

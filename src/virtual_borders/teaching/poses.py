@@ -129,9 +129,7 @@ def stamp_age_s(now_s: float, stamp_s: float, clock_tolerance_s: float) -> float
     return max(age, 0.0)
 
 
-def stamp_problem(
-    now_s: float, stamp_s: float, config: PoseEstimatorConfig
-) -> StampProblem | None:
+def stamp_problem(now_s: float, stamp_s: float, config: PoseEstimatorConfig) -> StampProblem | None:
     """What is wrong with a stamp now (stale, or too far in the future), or None."""
     age = stamp_age_s(now_s, stamp_s, config.clock_tolerance_s)
     if age is None:

@@ -220,6 +220,12 @@ class TeachingSession:
             return STOP
         return None
 
+    def halt(self) -> VelocityCommand:
+        """The robot was stopped from outside (stale input, deactivation): reset the follower
+        so that the next command starts from rest; returns STOP."""
+        self._follower.reset()
+        return STOP
+
     # -- internals ---------------------------------------------------------------------------
     def _detect(self, frame: SensorFrame) -> SpotDetection | None:
         near = None
