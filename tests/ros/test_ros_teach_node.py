@@ -28,6 +28,7 @@ from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
 from virtual_borders.ros.teach_node import CMD_TOPIC, ODOM_QOS, TeachNode
+from virtual_borders.store import Author, BorderStore, ChangeKind, store_path_for
 
 from .conftest import Graph
 
@@ -155,17 +156,25 @@ def test_map_in_gives_posterior_mask_and_state(graph: Graph) -> None:
     assert probe.states[-1] == "start"
 
 
-def test_borders_file_is_loaded_and_saved_at_every_change(graph: Graph, tmp_path: Path) -> None:
+SQUARE = Border(
+    "sq",
+    BorderKind.POLYGON,
+    np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5], [0.5, 1.5]]),
+    keep_off=(1.0, 1.0),
+)
+
+
+def _keep_off_cells(msg: OccupancyGridMsg) -> int:
+    return int(np.count_nonzero(_cells(msg) == 100))
+
+
+def test_borders_file_opens_its_store_and_undo_goes_through_it(
+    graph: Graph, tmp_path: Path
+) -> None:
     path = tmp_path / "borders.geojson"
-    square = Border(
-        "sq",
-        BorderKind.POLYGON,
-        np.array([[0.5, 0.5], [1.5, 0.5], [1.5, 1.5], [0.5, 1.5]]),
-        keep_off=(1.0, 1.0),
-    )
-    save_borders(path, [square], prior=_room())
+    save_borders(path, [SQUARE], prior=_room())
     probe = Probe(graph)
-    _teach(graph, borders_file=str(path))
+    node = _teach(graph, borders_file=str(path))
     probe.map.publish(conv.grid_to_msg(_room()))
     assert graph.spin_until(lambda: bool(probe.masks))
     mask = conv.grid_from_msg(probe.masks[-1])
@@ -174,14 +183,72 @@ def test_borders_file_is_loaded_and_saved_at_every_change(graph: Graph, tmp_path
     assert mask.cells[inside[1], inside[0]] == 100
     assert mask.cells[outside[1], outside[0]] == 0
     # 1 m x 1 m at 0.05 m: 400 cells inside, the 8-connected outline adds up to one ring more.
-    assert 400 <= int(np.count_nonzero(mask.cells == 100)) <= 21 * 21
+    assert 400 <= _keep_off_cells(probe.masks[-1]) <= 21 * 21
     assert conv.grid_from_msg(probe.posterior[-1]).cells[inside[1], inside[0]] == 100
+    assert node.store is not None
+    assert node.store.store.path == store_path_for(path)
 
-    reply = probe.call("undo")
-    assert reply.success
-    assert graph.spin_until(lambda: int(np.count_nonzero(_cells(probe.masks[-1]))) == 0)
-    assert load_borders(path) == []
+    reply = probe.call("undo")  # undoes the store's last change: the import of the file
+    assert reply.success, reply.message
+    assert graph.spin_until(lambda: _keep_off_cells(probe.masks[-1]) == 0)
+    assert load_borders(path) == []  # the GeoJSON mirror follows the store
+    assert not probe.call("undo").success  # nothing left to undo
+
+
+def test_previous_in_start_removes_the_newest_border_as_robot(graph: Graph, tmp_path: Path) -> None:
+    path = tmp_path / "b.vbstore"
+    with BorderStore.open(path, _room()) as store:
+        store.add(SQUARE, expected_revision=0, author=Author.CLI)
+    probe = Probe(graph)
+    _teach(graph, borders_file=str(path))
+    probe.map.publish(conv.grid_to_msg(_room()))
+    assert graph.spin_until(lambda: bool(probe.masks) and _keep_off_cells(probe.masks[-1]) > 0)
+    assert probe.call("previous").success
+    assert graph.spin_until(lambda: _keep_off_cells(probe.masks[-1]) == 0)
+    with BorderStore.open(path, _room()) as store:
+        last = store.history()[-1]
+        assert (last.kind, last.author, last.border_ids) == (
+            ChangeKind.REMOVE,
+            Author.ROBOT,
+            ("sq",),
+        )
+
+
+def test_an_outside_change_is_republished_within_1_s(graph: Graph, tmp_path: Path) -> None:
+    path = tmp_path / "b.vbstore"
+    with BorderStore.open(path, _room()) as store:
+        store.add(SQUARE, expected_revision=0, author=Author.CLI)
+    probe = Probe(graph)
+    _teach(graph, borders_file=str(path))
+    probe.map.publish(conv.grid_to_msg(_room()))
+    assert graph.spin_until(lambda: bool(probe.masks) and _keep_off_cells(probe.masks[-1]) > 0)
+    graph.spin_for(0.3)
+    count = len(probe.masks)
+    with BorderStore.open(path, _room()) as web:  # the web page removes it
+        web.remove("sq", expected_revision=1, author=Author.WEB)
+    removed_at = time.monotonic()
+    assert graph.spin_until(lambda: len(probe.masks) > count, 2.0)
+    assert time.monotonic() - removed_at < 1.0
+    assert _keep_off_cells(probe.masks[-1]) == 0
+
+
+def test_a_store_for_another_map_is_refused_untouched(graph: Graph, tmp_path: Path) -> None:
+    path = tmp_path / "b.vbstore"
+    other = OccupancyGrid(np.zeros((45, 45), np.int8), RES_M, Pose2D(-0.5, -0.5, 0.0))
+    with BorderStore.open(path, other) as store:
+        store.add(SQUARE, expected_revision=0, author=Author.CLI)
+    before = path.read_bytes()
+    probe = Probe(graph)
+    node = _teach(graph, borders_file=str(path))
+    probe.map.publish(conv.grid_to_msg(_room()))
+    assert graph.spin_until(lambda: bool(probe.masks))
+    assert node.store is None
+    assert _keep_off_cells(probe.masks[-1]) == 0
     assert not probe.call("undo").success
+    assert probe.call("next").success  # teaching goes on, in memory
+    graph.spin_for(0.5)
+    assert path.read_bytes() == before
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["b.vbstore"]
 
 
 def test_pointer_colour_is_the_hue_ranges_parameter(graph: Graph) -> None:
@@ -299,12 +366,15 @@ def test_zero_velocity_comes_within_0_35_s_of_the_last_input(graph: Graph, kille
     if killed == "frames":
         assert len(after) == 1
         last_input = node.last_frame_stamp_s
-    else:  # frames within pose_hold_s of the last odometry still drive, then the one zero
+        earliest = 0.3
+    else:  # frames newer than the last odometry wait for it (never processed), so the
+        # frame watchdog may fire first: up to one frame period (1/15 s) before 0.3 s
         assert node.poses.newest_stamp_s is not None
         last_input = node.poses.newest_stamp_s
         assert sent.frame_s > last_input + 0.5  # frames kept coming
-        assert [t for t, _ in after if t > last_input + 0.2] == [after[-1][0]]
+        assert [t for t, _ in after if t > last_input + 0.1] == [after[-1][0]]
+        earliest = 0.3 - 1 / 15 - 0.01
     zero = after[-1][1].twist
     assert (zero.linear.x, zero.angular.z) == (0.0, 0.0)
-    assert 0.3 <= after[-1][0] - last_input <= 0.35
+    assert earliest <= after[-1][0] - last_input <= 0.35
     assert node.active

@@ -1,18 +1,16 @@
 """The border layer as topics: the posterior on ``virtual_borders/map``, the keep-out mask on
 ``keepout_filter_mask`` (both transient local, so Nav2's costmap filter and RViz get the last
-one whenever they start) and RViz markers on ``~/borders``; optionally the borders saved to a
-GeoJSON file."""
+one whenever they start) and RViz markers on ``~/borders``. (The borders are kept by the border
+store, :mod:`virtual_borders.ros.store_link`.)"""
 
 from __future__ import annotations
 
-from pathlib import Path
 from typing import TYPE_CHECKING
 
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from rclpy.node import Node
 from visualization_msgs.msg import MarkerArray
 
-from virtual_borders.errors import VirtualBordersError
 from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.qos import LATCHED_QOS
 
@@ -37,17 +35,10 @@ class LayerPublisher:
         self._markers = node.create_publisher(MarkerArray, "~/borders", LATCHED_QOS)
         self.published = 0
 
-    def publish(self, layer: BorderLayer, save_to: Path | None) -> None:
-        """Publish ``layer``; save its borders to ``save_to`` (if given) atomically."""
+    def publish(self, layer: BorderLayer) -> None:
+        """Publish ``layer``'s posterior, mask and markers."""
         now = float(self._node.get_clock().now().nanoseconds) * 1e-9
         self._posterior.publish(conv.grid_to_msg(layer.posterior, self._frame, now))
         self._mask.publish(conv.grid_to_msg(layer.keepout_grid(), self._frame, now))
         self._markers.publish(conv.borders_to_markers(layer.borders, self._frame, now))
         self.published += 1
-        if save_to is not None:
-            from virtual_borders.borders import save_borders
-
-            try:
-                save_borders(save_to, layer.borders, prior=layer.prior)
-            except VirtualBordersError as exc:
-                self._node.get_logger().error(f"cannot save borders: {exc}")

@@ -65,7 +65,6 @@ import traceback
 from collections import Counter
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import TYPE_CHECKING, ParamSpec, TypeVar
 
 from geometry_msgs.msg import PointStamped, PoseWithCovarianceStamped, Twist, TwistStamped
@@ -89,6 +88,7 @@ from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.layer_out import LayerPublisher
 from virtual_borders.ros.params import declare_config, read_config
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
+from virtual_borders.ros.store_link import StoreLink
 from virtual_borders.teaching.poses import (
     PoseEstimator,
     PoseEstimatorConfig,
@@ -103,7 +103,7 @@ if TYPE_CHECKING:
     from rclpy.context import Context
     from rclpy.parameter import AllowableParameterValue, Parameter
 
-    from virtual_borders.borders import Border
+    from virtual_borders.borders import BorderLayer
     from virtual_borders.teaching.session import TeachingSession
 
 __all__ = ["CMD_TOPIC", "TeachNode", "TeachNodeConfig"]
@@ -131,8 +131,12 @@ class TeachNodeConfig:
     Attributes:
         map_frame: the fixed frame of poses, maps, spots and markers.
         base_frame: frame_id of a TwistStamped command.
-        borders_file: GeoJSON file of the taught borders: loaded at start, saved atomically at
-            every change ("" keeps borders in memory only).
+        borders_file: the border store: a store file ``X.vbstore`` or a GeoJSON file ``F``
+            (its store ``F.vbstore`` beside it, F kept in step; see
+            :mod:`virtual_borders.store`); "" keeps borders in memory only. Opened for the
+            first map that arrives; a store made for another map, or a file that does not
+            load, is refused without being touched, and then nothing is ever written.
+        store_poll_s: how often the store's revision is read to follow outside changes (s).
         cmd_vel_stamped: publish geometry_msgs/TwistStamped instead of Twist.
         pose_source: ``odom_amcl`` (odom + amcl_pose, the default) or ``pose`` (one topic).
         max_age_s: a frame or odometry older than this by its stamp is stale (s).
@@ -154,6 +158,7 @@ class TeachNodeConfig:
     map_frame: str = "map"
     base_frame: str = "base_link"
     borders_file: str = ""
+    store_poll_s: float = 0.25
     cmd_vel_stamped: bool = False
     pose_source: PoseSource = PoseSource.ODOM_AMCL
     max_age_s: float = 0.3
@@ -213,6 +218,9 @@ class TeachNode(Node):
         self.teaching = read_config(self, _declared(self, TeachingConfig()))
         self.mount = read_config(self, _declared(self, CameraMount(), "mount."), "mount.")
         self.session: TeachingSession | None = None
+        self.store: StoreLink | None = None
+        self._syncing = False  # the session is being set from the store: publish only
+        self._store_problem: str | None = None
         self.active = False
         self.poses = PoseEstimator(self.settings.pose_source, self.settings.estimator_config())
         self._feedback = _TopicFeedback(self)
@@ -401,38 +409,78 @@ class TeachNode(Node):
         if self.session is None:
             self._start_session(prior)
         else:
+            if self.store is not None and not prior.same_geometry(self.store.store.prior):
+                self.get_logger().error(
+                    "the new map does not fit the border store: nothing more is written there"
+                )
+                self.store = None
             self.session.set_prior(prior)
         self.get_logger().info(f"prior map {prior.width}x{prior.height} at {prior.resolution} m")
 
     def _start_session(self, prior: OccupancyGrid) -> None:
         from virtual_borders.teaching.session import TeachingSession
 
-        borders = self._load_borders()
-        try:
-            session = TeachingSession(prior, self._feedback, self.teaching, borders)
-        except VirtualBordersError as exc:
-            self.get_logger().error(f"borders from {self.settings.borders_file} do not fit: {exc}")
-            session = TeachingSession(prior, self._feedback, self.teaching)
+        self.store = self._open_store(prior)
+        borders = self.store.synced.borders if self.store is not None else ()
+        session = TeachingSession(prior, self._feedback, self.teaching, borders)
         self.session = session
-        session.add_listener(lambda layer: self.layer_out.publish(layer, self._save_path()))
-        self.layer_out.publish(session.layer, None)
+        session.add_listener(self._guarded(self._on_layer))
+        self.layer_out.publish(session.layer)
+        if self.store is not None:
+            self.create_timer(self.settings.store_poll_s, self._guarded(self._poll_store))
 
-    def _save_path(self) -> Path | None:
-        return Path(self.settings.borders_file) if self.settings.borders_file else None
-
-    def _load_borders(self) -> list[Border]:
+    def _open_store(self, prior: OccupancyGrid) -> StoreLink | None:
         path = self.settings.borders_file
-        if not path or not Path(path).exists():
-            return []
-        from virtual_borders.borders import load_borders
+        if not path:
+            return None
+        from virtual_borders.store import open_geojson
 
         try:
-            borders = load_borders(Path(path))
+            link = StoreLink(open_geojson(path, prior, config=self.teaching.borders))
         except VirtualBordersError as exc:
-            self.get_logger().error(f"cannot load borders: {exc}; starting without")
-            return []
-        self.get_logger().info(f"loaded {len(borders)} border(s) from {path}")
-        return borders
+            self.get_logger().error(
+                f"cannot use the borders in {path}: {exc}. Nothing will be written there; "
+                "the borders taught now are kept in memory only"
+            )
+            return None
+        self.get_logger().info(
+            f"border store {link.store.path}: revision {link.revision}, "
+            f"{len(link.synced.borders)} border(s)"
+        )
+        return link
+
+    def _on_layer(self, layer: BorderLayer) -> None:
+        """The session's borders changed: store the change (unless it came from the store),
+        then publish what the store holds."""
+        if self.store is not None and not self._syncing:
+            from virtual_borders.store import StoreError
+
+            try:
+                self.store.push(layer.borders)
+            except StoreError as exc:
+                self._store_problem = str(exc)
+                self.get_logger().error(f"the store refused the robot's change: {exc}")
+                self.store.poll()
+                self._follow_store()
+                return
+        self.layer_out.publish(layer)
+
+    def _follow_store(self) -> None:
+        """Give the session the borders of the store's synced snapshot."""
+        if self.session is None or self.store is None:
+            return
+        self._syncing = True
+        try:
+            self.session.set_borders(self.store.synced.borders)
+        finally:
+            self._syncing = False
+
+    def _poll_store(self) -> None:
+        if self.store is not None and self.store.poll() is not None:
+            self.get_logger().info(
+                f"the store changed (revision {self.store.revision}): republishing"
+            )
+            self._follow_store()
 
     # -- poses -------------------------------------------------------------------------------
     def _on_odom(self, msg: Odometry) -> None:
@@ -583,6 +631,7 @@ class TeachNode(Node):
             response.success, response.message = False, "no map yet"
             return response
         stamp = max(self._last_stamp_s, self._now_s())
+        self._store_problem = None
         transition = self.session.handle_event(event, stamp)
         if event is Event.NEXT:
             self._next_seen()
@@ -594,11 +643,30 @@ class TeachNode(Node):
         if self.session.refusal is not None:
             response.message += f": {self.session.refusal}"
             self.get_logger().info(f"{event.value} refused: {self.session.refusal}")
+        if self._store_problem is not None:
+            response.success = False
+            response.message += f"; not stored: {self._store_problem}"
         return response
 
     def _undo(self, response: Trigger.Response) -> Trigger.Response:
+        """With a store: undo its last change (any kind, any writer); without: remove the
+        newest border."""
         if self.session is None:
             response.success, response.message = False, "no map yet"
+            return response
+        if self.store is not None:
+            from virtual_borders.store import StoreError
+
+            try:
+                change = self.store.undo()
+            except StoreError as exc:
+                response.success, response.message = False, str(exc)
+                return response
+            self._follow_store()
+            response.success = True
+            response.message = (
+                f"undid revision {change.target_revision} (now revision {change.revision})"
+            )
             return response
         border = self.session.undo_last(self._now_s())
         response.success = border is not None

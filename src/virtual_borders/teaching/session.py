@@ -157,6 +157,14 @@ class TeachingSession:
         """Call ``callback(layer)`` after every change of the border layer."""
         self._listeners.append(callback)
 
+    def set_borders(self, borders: Sequence[Border]) -> None:
+        """Replace the taught borders (an outside change, e.g. from the border store) and
+        recompute the posterior from the prior; listeners are told."""
+        self._layer = BorderLayer(self._layer.prior, borders, self.config.borders)
+        ids = {b.id for b in borders}
+        self.committed = [c for c in self.committed if c.border.id in ids]
+        self._notify()
+
     def set_prior(self, prior: OccupancyGrid) -> None:
         """A (new) prior map arrived: re-apply the taught borders to it."""
         self._layer = BorderLayer(prior, self._layer.borders, self.config.borders)
