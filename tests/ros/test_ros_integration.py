@@ -138,7 +138,7 @@ class Watcher:
 
 
 def _is_zero(cmd: Twist) -> bool:
-    return cmd.linear.x == 0.0 and cmd.angular.z == 0.0
+    return bool(cmd.linear.x == 0.0 and cmd.angular.z == 0.0)
 
 
 def _collapse(states: list[str]) -> list[str]:

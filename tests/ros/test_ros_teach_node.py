@@ -260,7 +260,9 @@ def test_pointer_colour_is_the_hue_ranges_parameter(graph: Graph) -> None:
     assert node.teaching.detector == DetectorConfig.green()
     probe.map.publish(conv.grid_to_msg(_room()))
     assert graph.spin_until(lambda: node.session is not None)
-    assert node.session.config.detector.hue_ranges == ((45, 85),)
+    session = node.session
+    assert session is not None
+    assert session.config.detector.hue_ranges == ((45, 85),)
 
 
 def test_services_move_the_state_machine(graph: Graph) -> None:

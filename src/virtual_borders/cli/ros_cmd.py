@@ -150,7 +150,11 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     teach.add_argument(
         "--borders-file",
         metavar="GEOJSON",
-        help="load borders from, and save them atomically to, this file (parameter borders_file)",
+        help=(
+            "the border store of this file (a GeoJSON F: its store F.vbstore beside it, F kept "
+            "in step; or a .vbstore): the node stores taught borders there and follows outside "
+            "changes (parameter borders_file)"
+        ),
     )
     _add_ros_options(teach)
     teach.set_defaults(handler=_teach)
