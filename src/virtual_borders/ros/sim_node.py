@@ -29,8 +29,11 @@ behind the wall clock so far: at most three steps are taken per 5 ms tick (ideal
 machine slows the simulation down (as a paused robot) instead of sending bursts of stale
 frames, and stamps stay on the node clock. The realistic mode renders one frame ahead: the
 frame of simulated time ``t`` is rendered during the period before ``t`` and published at
-its stamp + latency, so rendering time does not age it; the robot then applies the newest
-command one frame period early (a base's command latency). The simulation starts once the
+its stamp + latency, so rendering time does not age it (the robot applies the newest command
+one frame period early, a base's command latency); when the machine is too slow for that,
+the simulated world waits for the renderer (it is never behind the wall clock when a frame is
+taken, and the frame is stamped when its rendering ends), so the frames arrive fresh and the
+whole run slows down instead. The simulation starts once the
 teach node has announced its state (it has the map).
 """
 
@@ -292,7 +295,7 @@ class SimNode(Node):
         """One frame ahead: the frame of simulated time ``t`` is rendered up to one period
         before ``t`` and published at its stamp + latency; odometry up to now."""
         period = 1.0 / self.config.camera_rate_hz
-        if self.sim.clock_s < target_s - period:  # more than a frame behind: pause the world
+        if self.sim.clock_s < target_s:  # behind: pause the world (never take a late frame)
             target_s -= self._fall_back(target_s - self.sim.clock_s)
         if self.sim.clock_s < target_s + period:
             self._step()  # rendering takes a while: odometry up to the time after it
@@ -312,6 +315,8 @@ class SimNode(Node):
     def _step(self) -> None:
         frame = self.sim.sense()
         if frame is not None:
+            if self.config.realistic:  # rendering overran the frame's time: the world waited
+                self._fall_back(self._target_s() - frame.stamp_s)
             due = self._stamp(frame.stamp_s) + self.config.camera_latency_s
             self._frames_out.append((due if self.config.realistic else 0.0, frame))
         fresh = time.monotonic() - self._cmd_wall_s <= self.config.cmd_timeout_s
