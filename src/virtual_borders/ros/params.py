@@ -14,7 +14,9 @@ from :mod:`virtual_borders.configtree` for existing callers.
 
 from __future__ import annotations
 
-from typing import Any, TypeVar
+from typing import TypeVar
+
+from rclpy.node import Node
 
 from virtual_borders.configtree import ParamSpec, flatten_config, rebuild_config
 from virtual_borders.errors import ConfigError
@@ -24,7 +26,7 @@ __all__ = ["ParamSpec", "declare_config", "flatten_config", "read_config", "rebu
 C = TypeVar("C")
 
 
-def declare_config(node: Any, config: object, prefix: str = "") -> list[ParamSpec]:
+def declare_config(node: Node, config: object, prefix: str = "") -> list[ParamSpec]:
     """Declare every leaf of ``config`` as a parameter of the rclpy ``node`` (defaults from
     ``config``); returns the specs declared."""
     from rcl_interfaces.msg import ParameterDescriptor
@@ -40,7 +42,7 @@ def declare_config(node: Any, config: object, prefix: str = "") -> list[ParamSpe
     specs = flatten_config(config, prefix)
     for spec in specs:
         descriptor = ParameterDescriptor(description=spec.description)
-        value: Any = spec.value
+        value: object = spec.value
         if spec.optional:
             descriptor.dynamic_typing = True
         elif spec.kind is tuple and not value:
@@ -52,11 +54,11 @@ def declare_config(node: Any, config: object, prefix: str = "") -> list[ParamSpe
     return specs
 
 
-def read_config(node: Any, default: C, prefix: str = "") -> C:
+def read_config(node: Node, default: C, prefix: str = "") -> C:
     """The config the rclpy ``node``'s parameters describe (see
     :func:`~virtual_borders.configtree.rebuild_config`). A parameter declared by type only (an
     empty tuple's default) and never set keeps the default."""
-    values: dict[str, Any] = {}
+    values: dict[str, object] = {}
     for spec in flatten_config(default, prefix):
         if node.has_parameter(spec.name):
             raw = node.get_parameter_or(spec.name).value  # get_parameter raises when unset
