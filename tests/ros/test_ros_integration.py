@@ -49,7 +49,7 @@ from .conftest import Graph
 pytestmark = pytest.mark.ros
 
 SCENARIO = "carpet"
-TEACH_TIMEOUT_S = 80.0
+TEACH_TIMEOUT_S = 150.0  # about 50 s on an idle 2-core machine; the sim slows down under load
 STATES_QOS = QoSProfile(
     depth=20, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL
 )
@@ -73,6 +73,7 @@ class Watcher:
         self.active: list[tuple[float, bool]] = []
         self.amcl: list[float] = []  # stamps
         self.odom_s = self.frame_s = 0.0  # newest stamps
+        self.frames: list[tuple[float, float]] = []  # (received, stamp) of camera infos
         node.create_subscription(
             String, "virtual_borders/state", lambda m: self.states.append(m.data), STATES_QOS
         )
@@ -104,7 +105,14 @@ class Watcher:
         self.odom_s = max(self.odom_s, conv.stamp_to_s(msg.header.stamp))
 
     def _info(self, msg: CameraInfoMsg) -> None:
-        self.frame_s = max(self.frame_s, conv.stamp_to_s(msg.header.stamp))
+        stamp = conv.stamp_to_s(msg.header.stamp)
+        self.frame_s = max(self.frame_s, stamp)
+        self.frames.append((time.time(), stamp))
+
+    def newest_frame_before(self, t: float) -> float:
+        """Stamp of the newest frame received before ``t`` (the node processes the newest
+        frame it has, and frames reach it and this watcher at about the same time)."""
+        return max(stamp for received, stamp in self.frames if received <= t)
 
     def taught(self) -> bool:
         cycle = _collapse(self.states)
@@ -210,8 +218,7 @@ def test_teach_the_carpet_over_dds(
         last = watcher.cmds[-1]
         assert _is_zero(last[1])
         assert last[0] > asked
-        frame_before = watcher.frame_s
-        assert last[0] - frame_before <= 0.35, diagnosis
+        assert last[0] - watcher.newest_frame_before(last[0]) <= 0.35, diagnosis
         quiet_from = time.time()
         graph.spin_for(1.0)
         assert watcher.cmds_after(quiet_from) == [], "published while inactive"
