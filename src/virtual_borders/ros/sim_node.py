@@ -39,6 +39,7 @@ teach node has announced its state (it has the map).
 
 from __future__ import annotations
 
+import threading
 import time
 from collections import deque
 from collections.abc import Sequence
@@ -67,6 +68,7 @@ from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
 from virtual_borders.ros.sim_sensors import OdometrySample, RealisticSensors
 from virtual_borders.ros.teach_node import CMD_TOPIC, ODOM_QOS
+from virtual_borders.teaching.poses import StampedPose
 from virtual_borders.teaching.protocols import SensorFrame
 
 if TYPE_CHECKING:
@@ -206,6 +208,12 @@ class SimNode(Node):
             self._sim_start_s, simulation.true_pose, simulation.estimated_pose
         )
         self.amcl_stamps: list[float] = []
+        # odometry runs in its own thread, as a base driver does: it keeps coming while a
+        # frame renders (the robot's last pose, stamped now, while the world waits)
+        self._lock = threading.RLock()
+        self._odom_stop = threading.Event()
+        self._odom_thread: threading.Thread | None = None
+        self._last_odom: tuple[float, OdometrySample] | None = None  # (stamp, sample)
         self._make_topics()
         self.create_timer(0.005, self._tick)
         log = self.get_logger()
@@ -262,6 +270,11 @@ class SimNode(Node):
             self._t0_wall_s = self._wall_start_s = time.monotonic()
             self._stamp0_s = self._now_s()
             self.get_logger().info("the teach node is up: the person starts")
+            if self.config.realistic:
+                self._odom_thread = threading.Thread(
+                    target=self._odometry_loop, name="vborders_sim_odometry", daemon=True
+                )
+                self._odom_thread.start()
 
     def _on_beep(self, msg: String) -> None:
         try:
@@ -298,18 +311,18 @@ class SimNode(Node):
         if self.sim.clock_s < target_s:  # behind: pause the world (never take a late frame)
             target_s -= self._fall_back(target_s - self.sim.clock_s)
         if self.sim.clock_s < target_s + period:
-            self._step()  # rendering takes a while: odometry up to the time after it
+            self._step()
             target_s = self._target_s()
-        self._publish_odometry(target_s)
         return target_s
 
     def _fall_back(self, behind_s: float) -> float:
         """The simulation is ``behind_s`` behind the wall clock: shift the clock mapping (the
         simulated world pauses); returns the shift."""
         behind_s = max(0.0, behind_s)
-        if self._t0_wall_s is not None:
-            self._t0_wall_s += behind_s / self.config.speed
-        self._lag_s += behind_s
+        with self._lock:
+            if self._t0_wall_s is not None:
+                self._t0_wall_s += behind_s / self.config.speed
+            self._lag_s += behind_s
         return behind_s
 
     def _step(self) -> None:
@@ -321,7 +334,8 @@ class SimNode(Node):
             self._frames_out.append((due if self.config.realistic else 0.0, frame))
         fresh = time.monotonic() - self._cmd_wall_s <= self.config.cmd_timeout_s
         self.sim.drive(self._cmd if fresh else VelocityCommand())
-        self._sensors.record(self.sim.clock_s, self.sim.true_pose, self.sim.estimated_pose)
+        with self._lock:
+            self._sensors.record(self.sim.clock_s, self.sim.true_pose, self.sim.estimated_pose)
         self._pending.extend(self.sim.button_events())
         self._report()
 
@@ -336,17 +350,36 @@ class SimNode(Node):
             why = "done" if self.sim.done else "out of time"
             self.get_logger().info(f"the person is {why} after {elapsed:.1f} s")
 
-    def _publish_odometry(self, until_s: float) -> None:
-        for sample in self._sensors.odometry_until(until_s):
-            self._publish_odom_sample(sample)
+    def _odometry_loop(self) -> None:
+        period = 1.0 / self._sensors.config.odom_rate_hz
+        while not self._odom_stop.wait(period / 2):
+            for stamp, sample, amcl in self._odometry_due(period):
+                self._odom.publish(conv.odometry_to_msg(sample.pose, sample.velocity, stamp))
+                if amcl is not None:
+                    self._amcl.publish(conv.pose_to_msg(amcl.pose, self.config.map_frame, stamp))
+                    self.amcl_stamps.append(stamp)
 
-    def _publish_odom_sample(self, sample: OdometrySample) -> None:
-        stamp = self._stamp(sample.stamp_s)
-        self._odom.publish(conv.odometry_to_msg(sample.pose, sample.velocity, stamp))
-        amcl = self._sensors.amcl_after(sample)
-        if amcl is not None:
-            self._amcl.publish(conv.pose_to_msg(amcl.pose, self.config.map_frame, stamp))
-            self.amcl_stamps.append(stamp)
+    def _odometry_due(
+        self, period_s: float
+    ) -> list[tuple[float, OdometrySample, StampedPose | None]]:
+        """The odometry (and AMCL) messages due now; while the world waits for the renderer,
+        the last pose again, standing, stamped now."""
+        with self._lock:
+            samples = self._sensors.odometry_until(self._target_s())
+            out = [(self._stamp(s.stamp_s), s, self._sensors.amcl_after(s)) for s in samples]
+            now = self._now_s()
+            if not out and self._last_odom is not None and now - self._last_odom[0] >= period_s:
+                last = self._last_odom[1]
+                out = [(now, OdometrySample(last.stamp_s, last.pose, VelocityCommand()), None)]
+            if out:
+                self._last_odom = (out[-1][0], out[-1][1])
+        return out
+
+    def destroy_node(self) -> None:
+        self._odom_stop.set()
+        if self._odom_thread is not None:
+            self._odom_thread.join(timeout=1.0)
+        super().destroy_node()
 
     def _publish_due_frames(self) -> None:
         now = self._now_s()
