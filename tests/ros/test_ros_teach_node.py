@@ -365,9 +365,9 @@ def test_zero_velocity_comes_within_0_35_s_of_the_last_input(graph: Graph, kille
     before = len(probe.stamped)
     sent = probe.stream(1.0, frames=killed != "frames", odom=killed != "odometry")
     after = probe.stamped[before:]
-    if killed == "frames":
-        assert len(after) == 1
+    if killed == "frames":  # (the last frame's own command may still have been in flight)
         last_input = node.last_frame_stamp_s
+        assert [t for t, _ in after if t > last_input + 0.2] == [after[-1][0]]
         earliest = 0.3
     else:  # frames newer than the last odometry wait for it (never processed), so the
         # frame watchdog may fire first: up to one frame period (1/15 s) before 0.3 s
