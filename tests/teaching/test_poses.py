@@ -89,8 +89,22 @@ def test_a_jump_of_the_correction_moves_every_later_pose() -> None:
     expected = Pose2D(1.2 + 0.5 * math.cos(0.1), 0.5 * math.sin(0.1), 0.1)
     assert _close(est.pose_at(1.5), expected)
     assert not est.add_map_pose(0.5, Pose2D(9.0, 9.0, 0.0))  # older than the correction
-    assert not est.add_map_pose(5.0, Pose2D(9.0, 9.0, 0.0))  # no odometry at 5 s
     assert est.corrections == 2
+
+
+def test_a_map_pose_before_its_odometry_waits_for_it() -> None:
+    """AMCL's pose and the odometry of its stamp come on two topics in any order."""
+    est = PoseEstimator()
+    est.add_odometry(0.0, Pose2D(0.0, 0.0, 0.0))
+    assert est.add_map_pose(0.1, Pose2D(5.0, 5.0, 0.0))  # odometry only reaches 0.0
+    assert est.corrections == 0
+    assert est.pose_at(0.0) is None
+    est.add_odometry(0.2, Pose2D(0.2, 0.0, 0.0))  # now 0.1 is covered: odom (0.1, 0)
+    assert est.corrections == 1
+    assert _close(est.pose_at(0.2), Pose2D(5.1, 5.0, 0.0))
+    est2 = PoseEstimator(config=PoseEstimatorConfig(buffer_s=1.0))
+    est2.add_odometry(5.0, Pose2D())
+    assert not est2.add_map_pose(1.0, Pose2D())  # older than the buffer
 
 
 def test_pose_topic_needs_no_correction() -> None:

@@ -497,7 +497,7 @@ class TeachNode(Node):
         if pose is not None and not self.poses.add_map_pose(
             conv.stamp_to_s(msg.header.stamp), pose
         ):
-            self._warn_once("amcl", "an amcl_pose not covered by odometry was dropped")
+            self._warn_once("amcl", "an amcl_pose older than the odometry buffer was dropped")
 
     def _on_pose_topic(self, msg: PoseWithCovarianceStamped) -> None:
         pose = self._map_pose(msg)

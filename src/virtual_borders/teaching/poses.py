@@ -194,6 +194,7 @@ class PoseEstimator:
         self.config = config or PoseEstimatorConfig()
         self._buffer = PoseBuffer(self.config)
         self._correction: StampedPose | None = None  # map -> odom, stamped by its map pose
+        self._pending: StampedPose | None = None  # a map pose newer than the odometry
         self.corrections = 0
 
     @property
@@ -210,21 +211,36 @@ class PoseEstimator:
         return None if newest is None else newest.stamp_s
 
     def add_odometry(self, stamp_s: float, odom_pose: Pose2D) -> bool:
-        """An odometry sample ``odom -> base_link`` (or, for POSE, a map pose)."""
-        return self._buffer.add(stamp_s, odom_pose)
+        """An odometry sample ``odom -> base_link`` (or, for POSE, a map pose); a map pose
+        that waited for odometry at its stamp is applied now."""
+        added = self._buffer.add(stamp_s, odom_pose)
+        pending = self._pending
+        if added and pending is not None and stamp_s >= pending.stamp_s:
+            self._pending = None
+            self._apply(pending)
+        return added
 
     def add_map_pose(self, stamp_s: float, map_pose: Pose2D) -> bool:
         """A localisation estimate ``map -> base_link`` (AMCL) at ``stamp_s``: the new
-        correction is ``map_pose * odom(stamp_s)^-1``. False (ignored) when no odometry covers
-        ``stamp_s`` or an older estimate than the current correction's."""
+        correction is ``map_pose * odom(stamp_s)^-1``. An estimate newer than the newest
+        odometry waits for it (the messages of two topics arrive in any order; True). False
+        (ignored): not finite, older than the current correction's, or older than the
+        odometry buffer."""
         if self.source is PoseSource.POSE or not map_pose.is_finite():
             return False
         if self._correction is not None and stamp_s < self._correction.stamp_s:
             return False
-        odom = self._buffer.at(stamp_s)
+        newest = self.newest_stamp_s
+        if newest is None or stamp_s > newest:
+            self._pending = StampedPose(stamp_s, map_pose)
+            return True
+        return self._apply(StampedPose(stamp_s, map_pose))
+
+    def _apply(self, map_pose: StampedPose) -> bool:
+        odom = self._buffer.at(map_pose.stamp_s)
         if odom is None:
             return False
-        self._correction = StampedPose(stamp_s, map_pose.compose(_inverse(odom)))
+        self._correction = StampedPose(map_pose.stamp_s, map_pose.pose.compose(_inverse(odom)))
         self.corrections += 1
         return True
 
