@@ -58,7 +58,8 @@ test: lint typecheck pytest
 $(STAMP_312): pyproject.toml
 	$(PYTHON312) -m venv $(VENV312)
 	$(VENV312)/bin/python -m pip install --upgrade pip setuptools wheel
-	$(VENV312)/bin/pip install -e '.[dev,web,ros]'
+	$(VENV312)/bin/pip install -e '.[dev,web,ros,cluster]'
+	$(VENV312)/bin/vborders warm-up
 	touch $@
 
 test-py312: $(STAMP_312) $(CHROMIUM)
