@@ -42,7 +42,7 @@ def test_bad_input() -> None:
 
 
 @given(arrays(np.bool_, (5, 7)), arrays(np.bool_, (5, 7)))
-def test_symmetric_and_bounded(a: np.ndarray, b: np.ndarray) -> None:  # type: ignore[type-arg]
+def test_symmetric_and_bounded(a: np.ndarray, b: np.ndarray) -> None:
     j = jaccard_index(a, b)
     assert j == jaccard_index(b, a)
     assert 0.0 <= j <= 1.0

@@ -36,7 +36,7 @@ def _grid(origin: Pose2D = YAWED, resolution: float = 0.1) -> OccupancyGrid:
         np.array([[255]], dtype=np.uint8),
     ],
 )
-def test_bad_cells(cells: np.ndarray) -> None:  # type: ignore[type-arg]
+def test_bad_cells(cells: np.ndarray) -> None:
     with pytest.raises(MapError):
         OccupancyGrid(cells, 0.1)
 

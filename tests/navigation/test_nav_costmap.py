@@ -176,7 +176,7 @@ def test_bad_config_is_refused(kwargs: dict[str, object]) -> None:
 
 def test_bad_costmap_values_are_refused() -> None:
     with pytest.raises(MapError, match="uint8"):
-        Costmap(np.zeros((3, 3), np.int16), 0.1)  # type: ignore[arg-type]
+        Costmap(np.zeros((3, 3), np.int16), 0.1)
     with pytest.raises(MapError, match="resolution"):
         Costmap(np.zeros((3, 3), np.uint8), 0.0)
     with pytest.raises(MapError, match="keep_off"):

@@ -40,10 +40,10 @@ def test_the_separating_curve_keeps_off_the_side_the_person_pointed_at(demo_run)
     grid = demo_run.scenario.prior
     separating = layer.results[1].keep_off_mask
     truth = demo_run.scenario.ground_truth[1]
-    keep_col, keep_row = grid.cell_at(*truth.keep_off)  # type: ignore[misc]
+    keep_col, keep_row = grid.cell_at(*truth.keep_off)
     assert separating[keep_row, keep_col]
     # the other side of the cupboard-end line (x = 4.7 m) stays free
-    free_col, free_row = grid.cell_at(4.0, 1.75)  # type: ignore[misc]
+    free_col, free_row = grid.cell_at(4.0, 1.75)
     assert not separating[free_row, free_col]
     assert demo_run.session.posterior.cells[free_row, free_col] == 0
     truth_mask = ground_truth_layer(demo_run.scenario).results[1].keep_off_mask

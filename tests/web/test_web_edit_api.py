@@ -165,11 +165,11 @@ def test_a_body_that_is_not_json_or_too_deep_gets_400(make_client: ClientFactory
 def test_a_utf8_token_matches(make_client: ClientFactory) -> None:
     client = make_client(token="gehéim-✓")
     raw = {"Authorization": "Bearer gehéim-✓".encode()}
-    assert client.get("/api/borders", headers=raw).status_code == 200  # type: ignore[arg-type]
+    assert client.get("/api/borders", headers=raw).status_code == 200
     page_style = {"Authorization": "Bearer pct:" + urllib.parse.quote("gehéim-✓")}
     assert client.get("/api/borders", headers=page_style).status_code == 200
     latin1 = {"Authorization": "Bearer gehéim-✓".encode().decode("latin-1").encode("latin-1")}
-    assert client.get("/api/borders", headers=latin1).status_code == 200  # type: ignore[arg-type]
+    assert client.get("/api/borders", headers=latin1).status_code == 200
     wrong = {"Authorization": "Bearer pct:" + urllib.parse.quote("geheim-✓")}
     assert client.get("/api/borders", headers=wrong).status_code == 401
 
