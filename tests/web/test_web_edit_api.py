@@ -71,8 +71,14 @@ def test_preview_warns_above_the_configured_share(world: World) -> None:
     ("body", "reason"),
     [
         ({"kind": "polygon", "points": SQUARE, "keep_off": [4.0, 1.5]}, "on the border itself"),
-        ({"kind": "polygon", "points": SQUARE, "keep_off": [0.02, 2.0]}, "on an obstacle"),
-        ({"kind": "polygon", "points": SQUARE, "keep_off": [2.0, 2.0]}, "on an obstacle"),
+        (
+            {"kind": "polygon", "points": SQUARE, "keep_off": [0.02, 2.0]},
+            "on an obstacle of the map",
+        ),
+        (
+            {"kind": "polygon", "points": SQUARE, "keep_off": [2.0, 2.0]},
+            "on an obstacle of the map",
+        ),
         ({"kind": "polygon", "points": SQUARE, "keep_off": [9.0, 2.0]}, "outside the map"),
         ({"kind": "polygon", "points": SQUARE[:2], "keep_off": [4.5, 1.5]}, "at least 3"),
         ({"kind": "separating", "points": [[4, 1]], "keep_off": [4.5, 1.5]}, "at least 2"),

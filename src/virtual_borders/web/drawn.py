@@ -180,7 +180,7 @@ def preview(
     a wall or an earlier border, outside the map; too few points)."""
     border = make_drawn_border(drawn, layer.prior.resolution, border_id)
     try:
-        result = apply_border(layer.posterior, border, layer.config)
+        result = apply_border(layer.posterior, border, layer.config, prior=layer.prior)
     except BorderError as exc:
         # the id is new to the person, L* is the paper's name: say it in the page's words
         reason = str(exc).replace(f"border {border.id}: ", "").replace("L* ", "the keep-off point ")
