@@ -77,7 +77,7 @@ def test_preview_warns_above_the_configured_share(world: World) -> None:
         ),
         (
             {"kind": "polygon", "points": SQUARE, "keep_off": [2.0, 2.0]},
-            "on an obstacle of the map",
+            "on an earlier border",
         ),
         ({"kind": "polygon", "points": SQUARE, "keep_off": [9.0, 2.0]}, "outside the map"),
         ({"kind": "polygon", "points": SQUARE[:2], "keep_off": [4.5, 1.5]}, "at least 3"),
