@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -45,6 +46,9 @@ from virtual_borders.interaction import (
 )
 from virtual_borders.maps import OccupancyGrid
 from virtual_borders.teaching.protocols import SensorFrame
+
+if TYPE_CHECKING:
+    from virtual_borders.teaching.devices import GuidanceDevice
 
 __all__ = [
     "CommittedBorder",
@@ -104,7 +108,11 @@ class CommittedBorder:
 
 
 class TeachingSession:
-    """One robot's teaching process; call :meth:`process_frame` for every RGB-D frame."""
+    """One robot's teaching process; call :meth:`process_frame` for every RGB-D frame.
+
+    ``device`` replaces the laser pointer (detector and blink codes) by another
+    :class:`~virtual_borders.teaching.devices.GuidanceDevice`, e.g. marker cards.
+    """
 
     def __init__(
         self,
@@ -112,8 +120,10 @@ class TeachingSession:
         feedback: Feedback,
         config: TeachingConfig | None = None,
         borders: Sequence[Border] = (),
+        device: GuidanceDevice | None = None,
     ) -> None:
         self.config = config or TeachingConfig()
+        self._device = device
         self._feedback = feedback
         self._layer = BorderLayer(prior, borders, self.config.borders)
         self._detector = LaserSpotDetector(self.config.detector)
@@ -169,6 +179,8 @@ class TeachingSession:
         self._last_frame_s = now
         if self._state_since_s is None:
             self._state_since_s = now
+        if self._device is not None:
+            return self._process_device_frame(self._device, frame)
         detection = self._detect(frame)
         if self.config.use_blink_codes:
             for event in self._decoder.update(now, detection is not None):
@@ -221,6 +233,21 @@ class TeachingSession:
         return None
 
     # -- internals ---------------------------------------------------------------------------
+    def _process_device_frame(self, device: GuidanceDevice, frame: SensorFrame) -> VelocityCommand:
+        """:meth:`process_frame` with another device: it gives the point and the events."""
+        reading = device.observe(frame)
+        for event in reading.events:
+            self.handle_event(event, frame.stamp_s)
+        point = reading.point
+        if point is not None:
+            self.last_spot = point
+            if self.state is TeachingState.KEEP_OFF:
+                self._keep_off_spot = (point.map_xyz[0], point.map_xyz[1])
+        if self.state is TeachingState.RECORD and frame.pose.is_finite():
+            self._recording.append((frame.stamp_s, frame.pose.x, frame.pose.y, frame.pose.yaw))
+        base = None if point is None else (point.base_xyz[0], point.base_xyz[1])
+        return self._follower.update(base, frame.stamp_s, self._machine.follow_mode)
+
     def _detect(self, frame: SensorFrame) -> SpotDetection | None:
         near = None
         last = self.last_detection

@@ -1,0 +1,198 @@
+"""The simulated teaching session with marker cards instead of the laser pointer.
+
+:class:`MarkerSimulation` is a :class:`~virtual_borders.sim.simulation.Simulation` whose
+person holds marker cards: where the pointer person would put the dot, the marker person holds
+the follow card above the floor point (facing the robot's camera, held low enough for the
+camera to see it); where the pointer person would blink a code, the marker person turns the
+card to the ``next`` or ``previous`` side (out of view for ``swap_s``) and shows it until the
+LED answers; a code made again is a new showing (the card is turned away and back). The
+person's buttons are not used: cards make every event.
+
+The card wobbles: its tilt and in-plane roll take fresh normal draws every ``wobble_time_s``,
+its height varies by ``height_jitter_m``, and a thumb covers up to ``max_occlusion`` of its
+lower edge. The person's hand tremor already moves the floor point.
+
+Arm's height: with the default camera (0.5 m high, pitched 0.6 rad down) nothing above the
+camera is ever in view, so ``height_m`` must be low (held low, about knee height or below) for
+the robot to see the card; a higher card is simply not seen, as on a real robot.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+import numpy.typing as npt
+
+from virtual_borders.detection.aruco import MarkerConfig, MarkerRole
+from virtual_borders.errors import ConfigError
+from virtual_borders.interaction.events import Event
+from virtual_borders.sim.marker_card import CardConfig, card_facing_camera, draw_card
+from virtual_borders.sim.person import PersonProfile
+from virtual_borders.sim.render import CameraConfig
+from virtual_borders.sim.robot import RobotConfig
+from virtual_borders.sim.scenario import Scenario
+from virtual_borders.sim.simulation import Simulation
+from virtual_borders.teaching.protocols import SensorFrame
+
+__all__ = ["CardHandling", "MarkerSimulation"]
+
+
+@dataclass(frozen=True, slots=True)
+class CardHandling:
+    """How the simulated person holds the marker cards (metres, radians, seconds).
+
+    Attributes:
+        card: the printed cards (marker side must match ``markers.side_m``).
+        markers: which id each card carries.
+        height_m: the card centre's height above the floor (m).
+        height_jitter_m: std of the height's variation (m).
+        tilt_rad: the card leans back by this on top of facing the camera (rad).
+        tilt_jitter_rad, roll_jitter_rad: std of the card's tilt and in-plane roll (rad).
+        wobble_time_s: how often tilt, roll, height and occlusion change (s).
+        max_occlusion: the thumb covers up to this fraction of the card's height.
+        swap_s: turning the card to another id hides it this long (s).
+    """
+
+    card: CardConfig = field(default_factory=lambda: CardConfig(0.12, 0.16))
+    markers: MarkerConfig = field(default_factory=lambda: MarkerConfig(side_m=0.12))
+    height_m: float = 0.15
+    height_jitter_m: float = 0.02
+    tilt_rad: float = 0.0
+    tilt_jitter_rad: float = 0.15
+    roll_jitter_rad: float = 0.1
+    wobble_time_s: float = 0.3
+    max_occlusion: float = 0.1
+    swap_s: float = 0.6
+
+    def __post_init__(self) -> None:
+        if abs(self.card.marker_side_m - self.markers.side_m) > 1e-9:
+            raise ConfigError("the card's marker_side_m must equal markers.side_m")
+        if not 0 <= self.max_occlusion < 0.5:
+            raise ConfigError("max_occlusion must lie in [0, 0.5)")
+        if not self.wobble_time_s > 0 or not self.swap_s >= 0:
+            raise ConfigError("wobble_time_s must be positive and swap_s not negative")
+
+
+@dataclass(frozen=True, slots=True)
+class _Wobble:
+    until_s: float
+    tilt_rad: float
+    roll_rad: float
+    height_m: float
+    occlusion: float
+
+
+class MarkerSimulation(Simulation):
+    """A :class:`Simulation` with marker cards; ``handling`` says how they are held. The
+    other arguments are :class:`Simulation`'s; the frames show the card, no laser spot."""
+
+    def __init__(
+        self,
+        scenario: Scenario,
+        profile: PersonProfile | None = None,
+        seed: int = 0,
+        *,
+        handling: CardHandling | None = None,
+        start_index: int = 0,
+        frame_rate_hz: float = 15.0,
+        robot: RobotConfig | None = None,
+        camera: CameraConfig | None = None,
+        borders: Sequence[str | int] | None = None,
+        max_duration_s: float = 900.0,
+    ) -> None:
+        self.handling = handling or CardHandling()
+        # the cards' own generator: the person, robot and camera draw as in a pointer run
+        self._card_rng = np.random.default_rng([seed, 0x4D4B])
+        self._wobble: _Wobble | None = None
+        #: (time s, marker id or None) of the card shown in each frame
+        self.cards: list[tuple[float, int | None]] = []
+        super().__init__(
+            scenario,
+            profile,
+            seed,
+            start_index=start_index,
+            frame_rate_hz=frame_rate_hz,
+            robot=robot,
+            camera=camera,
+            borders=borders,
+            max_duration_s=max_duration_s,
+        )
+
+    def shown_card(self) -> tuple[int, tuple[float, float]] | None:
+        """The id shown now and the map floor point under the card, or None."""
+        code = self.person.coder.active
+        cfg = self.handling.markers
+        if code is None:
+            if self.spot is None:
+                return None
+            return cfg.follow_id, self.spot
+        if self.clock_s - code.started_s < self.handling.swap_s:
+            return None
+        where = self.person.held_spot
+        if where is None:
+            return None
+        role = MarkerRole.NEXT if code.event is Event.NEXT else MarkerRole.PREVIOUS
+        return cfg.marker_id(role), where
+
+    def sense(self) -> SensorFrame:
+        """Render the camera's view with the card (if any is shown) and no laser spot."""
+        bgr, depth = self.renderer.render(self.robot.true_pose, None, self._rng_camera)
+        shown = self.shown_card()
+        self.cards.append((self.clock_s, None if shown is None else shown[0]))
+        if shown is not None:
+            self._draw(bgr, depth, *shown)
+        return SensorFrame(
+            stamp_s=self.clock_s,
+            bgr=bgr,
+            depth=depth,
+            camera_info=self.renderer.info,
+            mount=self.renderer.mount,
+            pose=self.robot.estimated_pose,
+        )
+
+    def button_events(self) -> Sequence[Event]:
+        """The marker person makes every event with a card: no buttons."""
+        super().button_events()
+        return []
+
+    def _draw(
+        self,
+        bgr: npt.NDArray[np.uint8],
+        depth: npt.NDArray[np.uint16],
+        marker_id: int,
+        xy: tuple[float, float],
+    ) -> None:
+        h, mount = self.handling, self.renderer.mount
+        wobble = self._current_wobble()
+        base = self.robot.true_pose.inverse_transform_points(np.array([xy]))[0]
+        # face the camera: lean back by the camera's elevation seen from the card
+        distance = math.hypot(base[0] - mount.x_m, base[1] - mount.y_m)
+        facing = math.atan2(mount.z_m - wobble.height_m, max(distance, 1e-6))
+        pose = card_facing_camera(
+            (float(base[0]), float(base[1])),
+            wobble.height_m,
+            mount,
+            tilt_rad=facing + h.tilt_rad + wobble.tilt_rad,
+            roll_rad=wobble.roll_rad,
+        )
+        draw_card(
+            bgr, depth, self.renderer.info, mount, pose, marker_id, h.card,
+            occlusion=wobble.occlusion,
+        )
+
+    def _current_wobble(self) -> _Wobble:
+        w = self._wobble
+        if w is not None and self.clock_s < w.until_s:
+            return w
+        h, rng = self.handling, self._card_rng
+        self._wobble = _Wobble(
+            self.clock_s + h.wobble_time_s,
+            float(rng.normal(0.0, h.tilt_jitter_rad)),
+            float(rng.normal(0.0, h.roll_jitter_rad)),
+            max(0.05, h.height_m + float(rng.normal(0.0, h.height_jitter_m))),
+            float(rng.uniform(0.0, h.max_occlusion)),
+        )
+        return self._wobble
