@@ -15,6 +15,7 @@ centre, x right, y up and z out of the printed face (OpenCV's IPPE_SQUARE conven
 from __future__ import annotations
 
 import enum
+import math
 from dataclasses import dataclass
 
 import cv2
@@ -202,22 +203,41 @@ class MarkerDetector:
         self, marker_id: int, corners: npt.NDArray[np.float64], info: CameraInfo
     ) -> MarkerDetection | None:
         dist = np.asarray(info.D, dtype=np.float64) if info.has_distortion else None
-        ok, rvec, tvec = cv2.solvePnP(
-            self._object, corners, info.K, dist, flags=cv2.SOLVEPNP_IPPE_SQUARE
-        )
-        if not ok:
+        solution = _solve_square(self._object, corners, info, dist)
+        if solution is None:
             return None
-        rvec = np.asarray(rvec, dtype=np.float64).ravel()
-        tvec = np.asarray(tvec, dtype=np.float64).ravel()
-        if not np.all(np.isfinite(tvec)) or tvec[2] <= 0:
+        rvec, tvec, error = solution
+        if tvec[2] <= 0 or float(np.linalg.norm(tvec)) > self.config.max_range_m:
             return None
-        if float(np.linalg.norm(tvec)) > self.config.max_range_m:
-            return None
-        projected, _ = cv2.projectPoints(self._object, rvec, tvec, info.K, dist)
-        error = float(np.sqrt(np.mean(np.sum((projected.reshape(4, 2) - corners) ** 2, axis=1))))
         if error > self.config.max_reprojection_px:
             return None
         return MarkerDetection(marker_id, corners, rvec, tvec, error)
+
+
+def _solve_square(
+    obj: npt.NDArray[np.float64],
+    corners: npt.NDArray[np.float64],
+    info: CameraInfo,
+    dist: npt.NDArray[np.float64] | None,
+) -> tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float] | None:
+    """The best of IPPE's two planar poses (rvec, tvec, RMS reprojection px), or None.
+
+    ``SOLVEPNP_IPPE_SQUARE`` returns NaN for an exactly mirror-symmetric quadrilateral (a
+    card straight ahead, upright or leaning back: OpenCV 4.10-5.1); the general planar
+    ``SOLVEPNP_IPPE`` solves the same problem then."""
+    for flag in (cv2.SOLVEPNP_IPPE_SQUARE, cv2.SOLVEPNP_IPPE):
+        n, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, corners, info.K, dist, flags=flag)
+        best: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float] | None = None
+        for i in range(int(n)):
+            r = np.asarray(rvecs[i], dtype=np.float64).ravel()
+            t = np.asarray(tvecs[i], dtype=np.float64).ravel()
+            e = float(np.asarray(errors).ravel()[i])
+            if np.all(np.isfinite(r)) and np.all(np.isfinite(t)) and math.isfinite(e):
+                if best is None or e < best[2]:
+                    best = (r, t, e)
+        if best is not None:
+            return best
+    return None
 
 
 def marker_floor_point(
