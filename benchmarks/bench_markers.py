@@ -60,7 +60,7 @@ def _frames(rng: np.random.Generator) -> tuple[list[Frame], list[Frame]]:
             roll_rad=float(rng.normal(0, 0.2)),
         )
         occlusion = float(rng.uniform(0.0, 0.1))
-        draw_card(bgr, depth, INFO, MOUNT, pose, 0, CARD, occlusion=occlusion)
+        draw_card(bgr, depth, INFO, MOUNT, pose, marker_id=0, config=CARD, occlusion=occlusion)
         with_card.append(bgr)
     return with_card, without
 

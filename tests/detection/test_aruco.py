@@ -33,14 +33,14 @@ MARKERS = MarkerConfig(side_m=0.12)
 TOLERANCE_M = 0.02
 
 
-def _frame(
-    xy: tuple[float, float], height: float, marker_id: int = 0, **kw: float
-) -> np.ndarray:
+def _frame(xy: tuple[float, float], height: float, marker_id: int = 0, **kw: float) -> np.ndarray:
     bgr = np.full((480, 640, 3), 110, np.uint8)
     depth = np.full((480, 640), 1500, np.uint16)
     occlusion = kw.pop("occlusion", 0.0)
     pose = card_facing_camera(xy, height, MOUNT, **kw)
-    assert draw_card(bgr, depth, INFO, MOUNT, pose, marker_id, CARD, occlusion=occlusion)
+    assert draw_card(
+        bgr, depth, INFO, MOUNT, pose, marker_id=marker_id, config=CARD, occlusion=occlusion
+    )
     return bgr
 
 

@@ -30,7 +30,7 @@ def _frame(t: float, marker_id: int | None, xy: tuple[float, float] = (1.2, 0.0)
     depth = np.full((480, 640), 1500, np.uint16)
     if marker_id is not None:
         pose = card_facing_camera(xy, 0.12, MOUNT, tilt_rad=0.3)
-        draw_card(bgr, depth, INFO, MOUNT, pose, marker_id, CARD)
+        draw_card(bgr, depth, INFO, MOUNT, pose, marker_id=marker_id, config=CARD)
     return SensorFrame(t, bgr, depth, INFO, MOUNT, POSE)
 
 

@@ -232,9 +232,9 @@ def _solve_square(
             r = np.asarray(rvecs[i], dtype=np.float64).ravel()
             t = np.asarray(tvecs[i], dtype=np.float64).ravel()
             e = float(np.asarray(errors).ravel()[i])
-            if np.all(np.isfinite(r)) and np.all(np.isfinite(t)) and math.isfinite(e):
-                if best is None or e < best[2]:
-                    best = (r, t, e)
+            finite = np.all(np.isfinite(r)) and np.all(np.isfinite(t)) and math.isfinite(e)
+            if finite and (best is None or e < best[2]):
+                best = (r, t, e)
         if best is not None:
             return best
     return None

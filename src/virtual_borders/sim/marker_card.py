@@ -120,9 +120,9 @@ def draw_card(
     info: CameraInfo,
     mount: CameraMount,
     pose: CardPose,
+    *,
     marker_id: int,
     config: CardConfig | None = None,
-    *,
     occlusion: float = 0.0,
     brightness: float = 1.0,
 ) -> bool:

@@ -179,7 +179,13 @@ class MarkerSimulation(Simulation):
             roll_rad=wobble.roll_rad,
         )
         draw_card(
-            bgr, depth, self.renderer.info, mount, pose, marker_id, h.card,
+            bgr,
+            depth,
+            self.renderer.info,
+            mount,
+            pose,
+            marker_id=marker_id,
+            config=h.card,
             occlusion=wobble.occlusion,
         )
 

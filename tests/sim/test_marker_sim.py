@@ -1,0 +1,71 @@
+"""The simulated marker card: overlay depth and image, and a marker run on the carpet."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from virtual_borders.borders import BorderKind
+from virtual_borders.detection.camera import CameraMount, kinect_camera_info
+from virtual_borders.errors import ConfigError
+from virtual_borders.evaluation.metrics import jaccard_index
+from virtual_borders.evaluation.runs import ground_truth_mask
+from virtual_borders.interaction import FeedbackLog, TeachingState
+from virtual_borders.sim import load_scenario
+from virtual_borders.sim.marker_card import CardConfig, card_corners, card_facing_camera, draw_card
+from virtual_borders.sim.marker_sim import CardHandling, MarkerSimulation
+from virtual_borders.teaching import FeedbackTee, TeachingSession, run_teaching
+from virtual_borders.teaching.devices import MarkerDevice, MarkerDeviceConfig
+
+INFO = kinect_camera_info()
+MOUNT = CameraMount(z_m=0.5, pitch_rad=0.6)
+
+
+def test_card_depth_is_the_card_planes() -> None:
+    bgr = np.full((480, 640, 3), 110, np.uint8)
+    depth = np.full((480, 640), 3000, np.uint16)
+    pose = card_facing_camera((1.0, 0.0), 0.15, MOUNT)  # upright, facing the camera
+    assert draw_card(bgr, depth, INFO, MOUNT, pose, marker_id=0, config=CardConfig(0.12, 0.16))
+    centre_opt = MOUNT.base_to_optical(pose.centre)[0]
+    u, v = INFO.project([centre_opt])[0]
+    assert depth[round(v), round(u)] == pytest.approx(centre_opt[2] * 1000, abs=2)
+    assert (depth < 3000).sum() == (bgr != 110).any(axis=2).sum()
+    assert depth[470, 10] == 3000 and (bgr[470, 10] == 110).all()  # the floor elsewhere
+
+
+def test_card_behind_the_camera_is_not_drawn() -> None:
+    bgr = np.full((480, 640, 3), 110, np.uint8)
+    depth = np.zeros((480, 640), np.uint16)
+    pose = card_facing_camera((-1.0, 0.0), 0.15, MOUNT)
+    assert not draw_card(bgr, depth, INFO, MOUNT, pose, marker_id=0)
+    assert (bgr == 110).all() and (depth == 0).all()
+
+
+def test_card_corners_square_of_the_side() -> None:
+    pose = card_facing_camera((1.0, 0.5), 0.2, MOUNT, tilt_rad=0.4, roll_rad=0.3)
+    c = card_corners(pose, 0.16)
+    sides = np.linalg.norm(np.diff(np.vstack([c, c[:1]]), axis=0), axis=1)
+    assert sides == pytest.approx([0.16] * 4)
+    assert c.mean(axis=0) == pytest.approx(pose.centre)
+
+
+def test_handling_needs_matching_sides() -> None:
+    with pytest.raises(ConfigError):
+        CardHandling(card=CardConfig(0.15, 0.2))  # detector default side is 0.12 here
+
+
+@pytest.mark.slow
+def test_marker_run_teaches_the_carpet_as_a_closed_border() -> None:
+    """The issue's acceptance: Jaccard >= 0.8 for a marker run on the carpet."""
+    scenario = load_scenario("carpet")
+    sim = MarkerSimulation(scenario, None, 3)
+    log = FeedbackLog()
+    device = MarkerDevice(MarkerDeviceConfig(markers=sim.handling.markers))
+    session = TeachingSession(scenario.prior, FeedbackTee(sim, log), device=device)
+    run = run_teaching(sim, session, done=lambda: sim.done, clock=lambda: sim.clock_s)
+    assert sim.done and not run.timed_out
+    assert [b.kind for b in session.layer.borders] == [BorderKind.POLYGON]
+    jaccard = jaccard_index(session.layer.keep_off_mask(), ground_truth_mask(scenario))
+    assert jaccard >= 0.8
+    assert [s for _, s, _ in sim.states][-1] is TeachingState.START
+    assert any(card == sim.handling.markers.next_id for _, card in sim.cards)
