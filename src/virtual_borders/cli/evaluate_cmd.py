@@ -14,6 +14,7 @@ from virtual_borders.errors import ConfigError
 if TYPE_CHECKING:
     from virtual_borders.evaluation.experiments import Progress
     from virtual_borders.evaluation.runs import RunResult, RunSpec
+    from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = ["register"]
 
@@ -40,6 +41,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     single.add_argument(
         "--maps", nargs="+", metavar="NAME", help="only these lab maps (default all ten)"
     )
+    _device_option(single)
     _common(single, "evaluation/single-user")
     single.set_defaults(handler=_single_user)
 
@@ -49,6 +51,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         description="USERS novices drawn from the profile's distribution teach the carpet once.",
     )
     multi.add_argument("--users", type=int, default=15, help="number of users (default 15)")
+    _device_option(multi)
     _common(multi, "evaluation/multi-user")
     multi.set_defaults(handler=_multi_user)
 
@@ -67,6 +70,25 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     sweep.add_argument("--scenario", default="carpet", help="scenario (default carpet)")
     _common(sweep, "evaluation/sweep")
     sweep.set_defaults(handler=_sweep)
+
+
+def _device_option(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--device",
+        choices=("pointer", "marker", "both"),
+        default="pointer",
+        help="the interaction device: the laser pointer (default), the paper's marker cards, "
+        "or both on the same runs (runs.csv gains a device column)",
+    )
+
+
+def _devices(args: argparse.Namespace) -> list[DeviceKind]:
+    from virtual_borders.teaching.devices import DeviceKind
+
+    choice = str(args.device)
+    if choice == "both":
+        return [DeviceKind.POINTER, DeviceKind.MARKER]
+    return [DeviceKind(choice)]
 
 
 def _common(parser: argparse.ArgumentParser, default_out: str) -> None:
@@ -92,6 +114,8 @@ def _execute(
     specs: list[RunSpec],
     extra: dict[str, Any] | None = None,
 ) -> int:
+    from dataclasses import asdict
+
     from virtual_borders.evaluation.report import (
         format_table,
         summarize,
@@ -114,9 +138,17 @@ def _execute(
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     write_runs_csv(out / "runs.csv", results)
-    write_summary_json(out / "summary.json", name, summary, {"wall_time_s": wall, **(extra or {})})
+    devices = sorted({r.device for r in results}, key=("pointer", "marker").index)
+    by_device = {d: summarize([r for r in results if r.device == d]) for d in devices}
+    info: dict[str, Any] = {"wall_time_s": wall, **(extra or {})}
+    if devices != ["pointer"]:
+        info["devices"] = {d: asdict(s) for d, s in by_device.items()}
+    write_summary_json(out / "summary.json", name, summary, info)
     _plots(out, name, results, args)
-    print(format_table([(name, summary)]))
+    if devices == ["pointer"]:
+        print(format_table([(name, summary)]))
+    else:
+        print(format_table([(name, by_device[d]) for d in devices], devices))
     for failed in (r for r in results if r.error):
         print(f"failed: {failed.scenario} run {failed.run}: {failed.error}", file=sys.stderr)
     print(
@@ -131,12 +163,21 @@ def _execute(
 def _plots(out: Path, name: str, results: list[RunResult], args: argparse.Namespace) -> None:
     from virtual_borders.evaluation.plots import (
         plot_accuracy_per_map,
+        plot_devices,
         plot_sweep,
         plot_time_vs_length,
     )
 
     if name == "sweep":
         plot_sweep(out / "sweep.png", results, args.parameter, args.values)
+        return
+    devices = sorted({r.device for r in results})
+    if len(devices) > 1:
+        plot_devices(out / "devices.png", results, name)
+        for device in devices:
+            mine = [r for r in results if r.device == device]
+            plot_accuracy_per_map(out / f"accuracy-{device}.png", mine, f"{name}, {device}")
+            plot_time_vs_length(out / f"time_vs_length-{device}.png", mine, f"{name}, {device}")
         return
     plot_accuracy_per_map(out / "accuracy.png", results, name)
     plot_time_vs_length(out / "time_vs_length.png", results, name)
@@ -166,7 +207,8 @@ def _run_with_progress(
                 else f"Jaccard {result.jaccard:.3f}, {result.teaching_time_s:.0f} s in Record"
             )
             print(
-                f"[{done}/{total}, {failed} failed] {result.scenario} run {result.run}: {what}",
+                f"[{done}/{total}, {failed} failed] {result.scenario} run {result.run}"
+                f"{'' if result.device == 'pointer' else f' ({result.device})'}: {what}",
                 file=sys.stderr,
             )
 
@@ -202,16 +244,17 @@ def _run_with_progress(
 
 
 def _single_user(args: argparse.Namespace) -> int:
-    from virtual_borders.evaluation.experiments import single_user_specs
+    from virtual_borders.evaluation.experiments import single_user_specs, with_devices
 
-    specs = single_user_specs(args.runs, args.seed, args.maps)
+    specs = with_devices(single_user_specs(args.runs, args.seed, args.maps), _devices(args))
     return _execute(args, "single-user", specs)
 
 
 def _multi_user(args: argparse.Namespace) -> int:
-    from virtual_borders.evaluation.experiments import multi_user_specs
+    from virtual_borders.evaluation.experiments import multi_user_specs, with_devices
 
-    return _execute(args, "multi-user", multi_user_specs(args.users, args.seed))
+    specs = with_devices(multi_user_specs(args.users, args.seed), _devices(args))
+    return _execute(args, "multi-user", specs)
 
 
 def _sweep(args: argparse.Namespace) -> int:

@@ -81,6 +81,7 @@ def failed_result(spec: RunSpec, error: str, wall_time_s: float = math.nan) -> R
         wall_time_s=wall_time_s,
         parameters=spec_parameters(spec),
         error=error,
+        device=spec.device.value,
     )
 
 

@@ -10,7 +10,7 @@ same seed gives the same numbers whatever ``jobs`` is.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
@@ -18,6 +18,7 @@ from virtual_borders.configtree import find_leaf, rebuild_config
 from virtual_borders.errors import ConfigError
 from virtual_borders.evaluation.runs import RunResult, RunSpec, run_once, with_run
 from virtual_borders.sim import PersonProfile, load_scenario, scenario_names
+from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = [
     "SWEEP_ALIASES",
@@ -27,6 +28,7 @@ __all__ = [
     "set_parameter",
     "single_user_specs",
     "sweep_specs",
+    "with_devices",
 ]
 
 #: Short names for the parameters a user most often sweeps, as dotted paths into a RunSpec.
@@ -87,6 +89,14 @@ def multi_user_specs(users: int = 15, seed: int = 0, scenario: str = "carpet") -
         base = RunSpec(scenario=scenario, profile=profile)
         specs.append(with_run(base, u, _seed(seed, 3, u), u % starts))
     return specs
+
+
+def with_devices(specs: Sequence[RunSpec], devices: Sequence[DeviceKind]) -> list[RunSpec]:
+    """Every spec once per device, device by device: the same runs, persons and seeds for
+    each device, so that the devices are compared on paired runs."""
+    if not devices:
+        raise ConfigError("at least one device is needed")
+    return [replace(spec, device=device) for device in devices for spec in specs]
 
 
 def set_parameter(spec: RunSpec, path: str, value: float) -> RunSpec:

@@ -14,10 +14,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from virtual_borders.atomic import write_bytes_atomic
-from virtual_borders.evaluation.report import summarize
+from virtual_borders.evaluation.report import PAPER, PAPER_MARKER, summarize
 from virtual_borders.evaluation.runs import RunResult
 
-__all__ = ["plot_accuracy_per_map", "plot_sweep", "plot_time_vs_length"]
+__all__ = ["plot_accuracy_per_map", "plot_devices", "plot_sweep", "plot_time_vs_length"]
 
 _NOTE = "simulated person and robot"
 
@@ -100,4 +100,43 @@ def plot_sweep(
         ax.set_ylabel(label)
     ax1.set_ylim(0, 100)
     fig.suptitle(f"sweep of {parameter} ({_NOTE})", fontsize=9)
+    _save(fig, path)
+
+
+def plot_devices(path: Path, runs: Sequence[RunResult], title: str) -> None:
+    """Accuracy and teaching time per device (pointer, marker), simulated beside the paper's
+    rows for ``title`` (``single-user`` / ``multi-user``): mean bars with sd whiskers."""
+    devices = [d for d in ("pointer", "marker") if any(r.device == d for r in runs)]
+    papers = {"pointer": PAPER.get(title), "marker": PAPER_MARKER.get(title)}
+    fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(8.4, 3.4))
+    for i, device in enumerate(devices):
+        summary = summarize([r for r in runs if r.device == device])
+        paper = papers[device]
+        for ax, ours, ours_sd, theirs, theirs_sd in (
+            (
+                ax1,
+                100 * summary.jaccard_mean,
+                100 * summary.jaccard_sd,
+                None if paper is None else 100 * paper.jaccard_mean,
+                None if paper is None else 100 * paper.jaccard_sd,
+            ),
+            (
+                ax2,
+                summary.time_mean_s,
+                summary.time_sd_s,
+                None if paper is None else paper.time_mean_s,
+                None if paper is None else paper.time_sd_s,
+            ),
+        ):
+            label = "simulated" if i == 0 else None
+            ax.bar(3 * i, ours, yerr=ours_sd, color="#9ecae1", edgecolor="#3182bd", label=label)
+            if theirs is not None:
+                label = "paper, real robot" if i == 0 else None
+                ax.bar(3 * i + 1, theirs, yerr=theirs_sd, color="#fdae6b", label=label)
+    for ax, ylabel in ((ax1, "Jaccard index (%)"), (ax2, "teaching time in Record (s)")):
+        ax.set_xticks([3 * i + 0.5 for i in range(len(devices))], devices)
+        ax.set_ylabel(ylabel)
+        ax.legend(loc="lower right", fontsize=8)
+    ax1.set_ylim(0, 100)
+    fig.suptitle(f"{title}: pointer and marker ({_NOTE})", fontsize=9)
     _save(fig, path)

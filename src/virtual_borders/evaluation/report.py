@@ -18,6 +18,7 @@ from virtual_borders.evaluation.runs import RunResult
 
 __all__ = [
     "PAPER",
+    "PAPER_MARKER",
     "PaperFigures",
     "Summary",
     "format_table",
@@ -41,6 +42,12 @@ class PaperFigures:
 PAPER: dict[str, PaperFigures] = {
     "single-user": PaperFigures(0.846, 0.035, 79.0, 7.0),
     "multi-user": PaperFigures(0.664, 0.083, 112.0, 24.0),
+}
+
+#: The paper's Table I rows for the marker-based baseline (Sprute et al. 2017).
+PAPER_MARKER: dict[str, PaperFigures] = {
+    "single-user": PaperFigures(0.866, 0.028, 85.0, 5.0),
+    "multi-user": PaperFigures(0.652, 0.052, 129.0, 23.0),
 }
 
 RUN_COLUMNS = (
@@ -119,15 +126,19 @@ def summarize(runs: Sequence[RunResult]) -> Summary:
 
 
 def write_runs_csv(path: Path, runs: Sequence[RunResult]) -> None:
-    """One row per run: the scores, then every parameter that produced the run."""
+    """One row per run: the scores, then every parameter that produced the run. When not
+    every run used the laser pointer, a ``device`` column (pointer, marker) comes first."""
     parameter_names = sorted({k for r in runs for k in r.parameters})
+    columns: tuple[str, ...] = RUN_COLUMNS
+    if any(r.device != "pointer" for r in runs):
+        columns = ("device", *RUN_COLUMNS)
     buffer = io.StringIO()
     writer = csv.writer(buffer, lineterminator="\n")
-    writer.writerow([*RUN_COLUMNS, *parameter_names])
+    writer.writerow([*columns, *parameter_names])
     for r in runs:
         row = asdict(r)
         writer.writerow(
-            [_cell(row[c]) for c in RUN_COLUMNS]
+            [_cell(row[c]) for c in columns]
             + [_cell(r.parameters.get(p, "")) for p in parameter_names]
         )
     write_text_atomic(path, buffer.getvalue())
@@ -152,22 +163,31 @@ def write_summary_json(
     write_text_atomic(path, text + "\n")
 
 
-def format_table(rows: Sequence[tuple[str, Summary]]) -> str:
-    """The paper's Table I layout with this project's simulated figures beside the paper's."""
+def format_table(rows: Sequence[tuple[str, Summary]], devices: Sequence[str] | None = None) -> str:
+    """The paper's Table I layout with this project's simulated figures beside the paper's.
+
+    With ``devices`` (one per row: ``pointer`` or ``marker``) the source column names the
+    device and each row is followed by the paper's row for that device."""
+    width = 34 if devices is not None else 22
     header = (
-        f"{'experiment':<14} {'source':<22} {'Jaccard index (%)':>18} {'teaching time (s)':>18}"
+        f"{'experiment':<14} {'source':<{width}} {'Jaccard index (%)':>18} "
+        f"{'teaching time (s)':>18}"
     )
     lines = [header, "-" * len(header)]
-    for name, summary in rows:
+    for i, (name, summary) in enumerate(rows):
+        device = devices[i] if devices is not None else None
+        ours = "this project, simulated" + (f", {device}" if device else "")
         lines.append(
-            f"{name:<14} {'this project, simulated':<22} "
+            f"{name:<14} {ours:<{width}} "
             f"{_pm(100 * summary.jaccard_mean, 100 * summary.jaccard_sd):>18} "
             f"{_pm(summary.time_mean_s, summary.time_sd_s, 0):>18}"
         )
-        if name in PAPER:
-            p = PAPER[name]
+        table = PAPER_MARKER if device == "marker" else PAPER
+        if name in table:
+            p = table[name]
+            theirs = "paper, real robot" + (f", {device}" if device else "")
             lines.append(
-                f"{'':<14} {'paper, real robot':<22} "
+                f"{'':<14} {theirs:<{width}} "
                 f"{_pm(100 * p.jaccard_mean, 100 * p.jaccard_sd):>18} "
                 f"{_pm(p.time_mean_s, p.time_sd_s, 0):>18}"
             )

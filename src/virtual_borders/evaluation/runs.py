@@ -27,6 +27,7 @@ from virtual_borders.teaching import (
     TeachingSession,
     run_teaching,
 )
+from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = [
     "RunResult",
@@ -52,6 +53,8 @@ class RunSpec:
         robot: the simulated robot (speed limits, localisation noise).
         teaching: the teaching run's settings (detector, follower, blink codes, borders).
         max_duration_s: simulated time after which a run is abandoned (s).
+        device: the interaction device: the laser pointer, or marker cards (the person
+            holds the cards as :class:`~virtual_borders.sim.marker_sim.CardHandling` says).
     """
 
     scenario: str
@@ -62,6 +65,7 @@ class RunSpec:
     robot: RobotConfig = field(default_factory=RobotConfig)
     teaching: TeachingConfig = field(default_factory=TeachingConfig)
     max_duration_s: float = 600.0
+    device: DeviceKind = DeviceKind.POINTER
 
 
 @dataclass(frozen=True)
@@ -88,6 +92,7 @@ class RunResult:
     wall_time_s: float
     parameters: dict[str, Any] = field(default_factory=dict)
     error: str = ""
+    device: str = DeviceKind.POINTER.value
 
 
 @dataclass(frozen=True, eq=False)
@@ -131,10 +136,7 @@ def teach(
     """Carry out one simulated teaching run and score it."""
     started = time.perf_counter()
     scen = scenario if scenario is not None else load_scenario(spec.scenario)
-    sim = Simulation(scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot)
-    log_feedback = FeedbackLog()
-    feedback = FeedbackTee(sim, log_feedback)
-    session = TeachingSession(scen.prior, feedback, spec.teaching)
+    sim, session, log_feedback = _simulated_session(spec, scen)
 
     def clock() -> float:
         log_feedback.clock_s = sim.clock_s
@@ -165,8 +167,30 @@ def teach(
         completed=bool(sim.done) and not log.timed_out,
         wall_time_s=time.perf_counter() - started,
         parameters=spec_parameters(spec),
+        device=spec.device.value,
     )
     return TaughtRun(spec, scen, session, sim, log_feedback, log, result)
+
+
+def _simulated_session(
+    spec: RunSpec, scen: Scenario
+) -> tuple[Simulation, TeachingSession, FeedbackLog]:
+    """The simulation and the teaching session of ``spec``'s device."""
+    log_feedback = FeedbackLog()
+    if spec.device is DeviceKind.MARKER:
+        from virtual_borders.sim.marker_sim import MarkerSimulation
+        from virtual_borders.teaching.devices import MarkerDevice, MarkerDeviceConfig
+
+        cards = MarkerSimulation(
+            scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot
+        )
+        device = MarkerDevice(MarkerDeviceConfig(markers=cards.handling.markers))
+        feedback = FeedbackTee(cards, log_feedback)
+        session = TeachingSession(scen.prior, feedback, spec.teaching, device=device)
+        return cards, session, log_feedback
+    sim = Simulation(scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot)
+    feedback = FeedbackTee(sim, log_feedback)
+    return sim, TeachingSession(scen.prior, feedback, spec.teaching), log_feedback
 
 
 def run_once(spec: RunSpec) -> RunResult:
