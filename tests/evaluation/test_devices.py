@@ -76,3 +76,13 @@ def test_multi_user_both_devices(tmp_path: Path, capsys: pytest.CaptureFixture[s
     summary = json.loads((tmp_path / "summary.json").read_text())
     assert set(summary["devices"]) == {"pointer", "marker"}
     assert (tmp_path / "devices.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_multi_user_novices_hold_cards_differently_and_marker_runs_record_it() -> None:
+    from virtual_borders.evaluation.runs import spec_parameters
+
+    specs = multi_user_specs(3, seed=5)
+    assert len({s.cards.swap_s for s in specs}) == 3
+    (marker,) = with_devices(specs[:1], [DeviceKind.MARKER])
+    assert "cards.swap_s" in spec_parameters(marker)
+    assert "cards.swap_s" not in spec_parameters(specs[0])

@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from virtual_borders.borders import BorderKind
+from virtual_borders.control import STOP
 from virtual_borders.detection.camera import CameraMount, kinect_camera_info
 from virtual_borders.errors import ConfigError
 from virtual_borders.evaluation.metrics import jaccard_index
@@ -69,3 +70,30 @@ def test_marker_run_teaches_the_carpet_as_a_closed_border() -> None:
     assert jaccard >= 0.8
     assert [s for _, s, _ in sim.states][-1] is TeachingState.START
     assert any(card == sim.handling.markers.next_id for _, card in sim.cards)
+
+
+def test_lifted_card_is_out_of_view_and_low_card_in_view() -> None:
+    """A card lifted to arm's height is above the camera's view (the novice difficulty)."""
+    from virtual_borders.detection.aruco import MarkerDetector
+
+    scenario = load_scenario("carpet")
+    seen = []
+    for rate in (0.0, 100.0):
+        handling = CardHandling(lift_rate_hz=rate, lift_duration_s=5.0)
+        sim = MarkerSimulation(scenario, None, 1, handling=handling)
+        detector = MarkerDetector(handling.markers)
+        found = 0
+        for _ in range(10):
+            frame = sim.sense()
+            found += bool(detector.detect(frame.bgr, frame.camera_info))
+            sim.drive(STOP)
+        assert all(card == handling.markers.follow_id for _, card in sim.cards)
+        seen.append(found)
+    assert seen[0] >= 8 and seen[1] == 0
+
+
+def test_novice_handling_is_harder_than_the_default() -> None:
+    novice, default = CardHandling.novice(), CardHandling()
+    assert novice.swap_s > default.swap_s and novice.lift_rate_hz > 0 == default.lift_rate_hz
+    drawn = {CardHandling.sample(np.random.default_rng(s)).swap_s for s in range(5)}
+    assert len(drawn) == 5

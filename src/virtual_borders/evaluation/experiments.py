@@ -18,6 +18,7 @@ from virtual_borders.configtree import find_leaf, rebuild_config
 from virtual_borders.errors import ConfigError
 from virtual_borders.evaluation.runs import RunResult, RunSpec, run_once, with_run
 from virtual_borders.sim import PersonProfile, load_scenario, scenario_names
+from virtual_borders.sim.marker_sim import CardHandling
 from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = [
@@ -86,7 +87,9 @@ def multi_user_specs(users: int = 15, seed: int = 0, scenario: str = "carpet") -
     for u in range(users):
         rng = np.random.default_rng(_seed(seed, 2, u))
         profile = PersonProfile.sample(rng)
-        base = RunSpec(scenario=scenario, profile=profile)
+        # the same user's marker handling, from its own stream (the profile's draws unchanged)
+        cards = CardHandling.sample(np.random.default_rng(_seed(seed, 5, u)))
+        base = RunSpec(scenario=scenario, profile=profile, cards=cards)
         specs.append(with_run(base, u, _seed(seed, 3, u), u % starts))
     return specs
 

@@ -20,6 +20,7 @@ from virtual_borders.borders import Border, BorderKind, BorderLayer
 from virtual_borders.evaluation.metrics import jaccard_index
 from virtual_borders.interaction import FeedbackLog
 from virtual_borders.sim import PersonProfile, RobotConfig, Scenario, Simulation, load_scenario
+from virtual_borders.sim.marker_sim import CardHandling
 from virtual_borders.teaching import (
     FeedbackTee,
     TeachingConfig,
@@ -53,8 +54,8 @@ class RunSpec:
         robot: the simulated robot (speed limits, localisation noise).
         teaching: the teaching run's settings (detector, follower, blink codes, borders).
         max_duration_s: simulated time after which a run is abandoned (s).
-        device: the interaction device: the laser pointer, or marker cards (the person
-            holds the cards as :class:`~virtual_borders.sim.marker_sim.CardHandling` says).
+        device: the interaction device: the laser pointer, or marker cards.
+        cards: how the person holds the marker cards (marker runs only).
     """
 
     scenario: str
@@ -66,6 +67,7 @@ class RunSpec:
     teaching: TeachingConfig = field(default_factory=TeachingConfig)
     max_duration_s: float = 600.0
     device: DeviceKind = DeviceKind.POINTER
+    cards: CardHandling = field(default_factory=CardHandling)
 
 
 @dataclass(frozen=True)
@@ -182,7 +184,12 @@ def _simulated_session(
         from virtual_borders.teaching.devices import MarkerDevice, MarkerDeviceConfig
 
         cards = MarkerSimulation(
-            scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot
+            scen,
+            spec.profile,
+            spec.seed,
+            handling=spec.cards,
+            start_index=spec.start_index,
+            robot=spec.robot,
         )
         device = MarkerDevice(MarkerDeviceConfig(markers=cards.handling.markers))
         feedback = FeedbackTee(cards, log_feedback)
@@ -207,6 +214,7 @@ def spec_parameters(spec: RunSpec) -> dict[str, Any]:
         ("profile", spec.profile),
         ("robot", spec.robot),
         ("teaching", spec.teaching),
+        *((("cards", spec.cards),) if spec.device is DeviceKind.MARKER else ()),
     ):
         if is_dataclass(value) and not isinstance(value, type):
             _flatten(group, asdict(value), flat)

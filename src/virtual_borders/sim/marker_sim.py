@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import numpy.typing as npt
@@ -54,6 +54,10 @@ class CardHandling:
         wobble_time_s: how often tilt, roll, height and occlusion change (s).
         max_occlusion: the thumb covers up to this fraction of the card's height.
         swap_s: turning the card to another id hides it this long (s).
+        lift_rate_hz: how often (per second) the person lifts the card out of the camera's
+            view, holding it at ``lift_height_m`` for ``lift_duration_s`` (a novice's
+            difficulty with markers: the camera sees only low cards).
+        lift_height_m, lift_duration_s: where (m) and how long (s) a lifted card is held.
     """
 
     card: CardConfig = field(default_factory=lambda: CardConfig(0.12, 0.16))
@@ -66,6 +70,37 @@ class CardHandling:
     wobble_time_s: float = 0.3
     max_occlusion: float = 0.1
     swap_s: float = 0.6
+    lift_rate_hz: float = 0.0
+    lift_height_m: float = 0.8
+    lift_duration_s: float = 1.5
+
+    @classmethod
+    def novice(cls) -> CardHandling:
+        """A first-time user: a shakier card, more thumb, slower turns, lifting it at times."""
+        return cls(
+            height_jitter_m=0.04,
+            tilt_jitter_rad=0.3,
+            roll_jitter_rad=0.2,
+            max_occlusion=0.2,
+            swap_s=1.5,
+            lift_rate_hz=0.05,
+        )
+
+    @classmethod
+    def sample(cls, rng: np.random.Generator) -> CardHandling:
+        """A first-time user drawn around :meth:`novice` (log-normal spreads)."""
+        base = cls.novice()
+
+        def spread(value: float, sigma: float = 0.35) -> float:
+            return float(value * math.exp(sigma * rng.standard_normal()))
+
+        return replace(
+            base,
+            tilt_jitter_rad=spread(base.tilt_jitter_rad),
+            max_occlusion=min(spread(base.max_occlusion), 0.45),
+            swap_s=spread(base.swap_s, 0.3),
+            lift_rate_hz=spread(base.lift_rate_hz, 0.6),
+        )
 
     def __post_init__(self) -> None:
         if abs(self.card.marker_side_m - self.markers.side_m) > 1e-9:
@@ -74,6 +109,8 @@ class CardHandling:
             raise ConfigError("max_occlusion must lie in [0, 0.5)")
         if not self.wobble_time_s > 0 or not self.swap_s >= 0:
             raise ConfigError("wobble_time_s must be positive and swap_s not negative")
+        if not self.lift_rate_hz >= 0 or not self.lift_duration_s >= 0:
+            raise ConfigError("lift_rate_hz and lift_duration_s must not be negative")
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,6 +144,7 @@ class MarkerSimulation(Simulation):
         # the cards' own generator: the person, robot and camera draw as in a pointer run
         self._card_rng = np.random.default_rng([seed, 0x4D4B])
         self._wobble: _Wobble | None = None
+        self._lifted_until_s = -1.0
         #: (time s, marker id or None) of the card shown in each frame
         self.cards: list[tuple[float, int | None]] = []
         super().__init__(
@@ -194,11 +232,16 @@ class MarkerSimulation(Simulation):
         if w is not None and self.clock_s < w.until_s:
             return w
         h, rng = self.handling, self._card_rng
+        if rng.random() < h.lift_rate_hz * h.wobble_time_s:
+            self._lifted_until_s = self.clock_s + h.lift_duration_s
+        height = h.height_m + float(rng.normal(0.0, h.height_jitter_m))
+        if self.clock_s < self._lifted_until_s:
+            height = h.lift_height_m
         self._wobble = _Wobble(
             self.clock_s + h.wobble_time_s,
             float(rng.normal(0.0, h.tilt_jitter_rad)),
             float(rng.normal(0.0, h.roll_jitter_rad)),
-            max(0.05, h.height_m + float(rng.normal(0.0, h.height_jitter_m))),
+            max(0.05, height),
             float(rng.uniform(0.0, h.max_occlusion)),
         )
         return self._wobble
