@@ -223,9 +223,10 @@ def _solve_square(
     """The best of IPPE's two planar poses (rvec, tvec, RMS reprojection px), or None.
 
     ``SOLVEPNP_IPPE_SQUARE`` returns NaN for an exactly mirror-symmetric quadrilateral (a
-    card straight ahead, upright or leaning back: OpenCV 4.10-5.1); the general planar
-    ``SOLVEPNP_IPPE`` solves the same problem then."""
-    for flag in (cv2.SOLVEPNP_IPPE_SQUARE, cv2.SOLVEPNP_IPPE):
+    card straight ahead, upright or leaning back: OpenCV 5.1); the general planar
+    ``SOLVEPNP_IPPE`` solves the same problem then, and where it fails too, the iterative
+    (Levenberg-Marquardt) solver does."""
+    for flag in (cv2.SOLVEPNP_IPPE_SQUARE, cv2.SOLVEPNP_IPPE, cv2.SOLVEPNP_ITERATIVE):
         n, rvecs, tvecs, errors = cv2.solvePnPGeneric(obj, corners, info.K, dist, flags=flag)
         best: tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], float] | None = None
         for i in range(int(n)):
