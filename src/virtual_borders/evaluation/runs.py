@@ -20,6 +20,7 @@ from virtual_borders.borders import Border, BorderKind, BorderLayer
 from virtual_borders.evaluation.metrics import jaccard_index
 from virtual_borders.interaction import FeedbackLog
 from virtual_borders.sim import PersonProfile, RobotConfig, Scenario, Simulation, load_scenario
+from virtual_borders.sim.marker_sim import CardHandling
 from virtual_borders.teaching import (
     FeedbackTee,
     TeachingConfig,
@@ -27,6 +28,7 @@ from virtual_borders.teaching import (
     TeachingSession,
     run_teaching,
 )
+from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = [
     "JSONValue",
@@ -60,6 +62,8 @@ class RunSpec:
         robot: the simulated robot (speed limits, localisation noise).
         teaching: the teaching run's settings (detector, follower, blink codes, borders).
         max_duration_s: simulated time after which a run is abandoned (s).
+        device: the interaction device: the laser pointer, or marker cards.
+        cards: how the person holds the marker cards (marker runs only).
     """
 
     scenario: str
@@ -70,6 +74,8 @@ class RunSpec:
     robot: RobotConfig = field(default_factory=RobotConfig)
     teaching: TeachingConfig = field(default_factory=TeachingConfig)
     max_duration_s: float = 600.0
+    device: DeviceKind = DeviceKind.POINTER
+    cards: CardHandling = field(default_factory=CardHandling)
 
 
 @dataclass(frozen=True)
@@ -96,6 +102,7 @@ class RunResult:
     wall_time_s: float
     parameters: dict[str, ParamValue] = field(default_factory=dict)
     error: str = ""
+    device: str = DeviceKind.POINTER.value
 
 
 @dataclass(frozen=True, eq=False)
@@ -139,10 +146,7 @@ def teach(
     """Carry out one simulated teaching run and score it."""
     started = time.perf_counter()
     scen = scenario if scenario is not None else load_scenario(spec.scenario)
-    sim = Simulation(scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot)
-    log_feedback = FeedbackLog()
-    feedback = FeedbackTee(sim, log_feedback)
-    session = TeachingSession(scen.prior, feedback, spec.teaching)
+    sim, session, log_feedback = _simulated_session(spec, scen)
 
     def clock() -> float:
         log_feedback.clock_s = sim.clock_s
@@ -173,8 +177,35 @@ def teach(
         completed=bool(sim.done) and not log.timed_out,
         wall_time_s=time.perf_counter() - started,
         parameters=spec_parameters(spec),
+        device=spec.device.value,
     )
     return TaughtRun(spec, scen, session, sim, log_feedback, log, result)
+
+
+def _simulated_session(
+    spec: RunSpec, scen: Scenario
+) -> tuple[Simulation, TeachingSession, FeedbackLog]:
+    """The simulation and the teaching session of ``spec``'s device."""
+    log_feedback = FeedbackLog()
+    if spec.device is DeviceKind.MARKER:
+        from virtual_borders.sim.marker_sim import MarkerSimulation
+        from virtual_borders.teaching.devices import MarkerDevice, MarkerDeviceConfig
+
+        cards = MarkerSimulation(
+            scen,
+            spec.profile,
+            spec.seed,
+            handling=spec.cards,
+            start_index=spec.start_index,
+            robot=spec.robot,
+        )
+        device = MarkerDevice(MarkerDeviceConfig(markers=cards.handling.markers))
+        feedback = FeedbackTee(cards, log_feedback)
+        session = TeachingSession(scen.prior, feedback, spec.teaching, device=device)
+        return cards, session, log_feedback
+    sim = Simulation(scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot)
+    feedback = FeedbackTee(sim, log_feedback)
+    return sim, TeachingSession(scen.prior, feedback, spec.teaching), log_feedback
 
 
 def run_once(spec: RunSpec) -> RunResult:
@@ -191,6 +222,7 @@ def spec_parameters(spec: RunSpec) -> dict[str, ParamValue]:
         ("profile", spec.profile),
         ("robot", spec.robot),
         ("teaching", spec.teaching),
+        *((("cards", spec.cards),) if spec.device is DeviceKind.MARKER else ()),
     ):
         if is_dataclass(value) and not isinstance(value, type):
             _flatten(group, asdict(value), flat)
