@@ -245,3 +245,20 @@ def test_calibrate_bad_input_is_one_error_line(
     assert main(["detect", "calibrate", *extra]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error:") and message in err[0]
+
+
+def test_a_phone_sized_photo_gives_the_spot_in_its_own_pixels(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """A 4000 x 3000 photo (the spot ~40 times the pixels of a 640 x 480 frame, far above the
+    area limit at that size) is searched at 640 px and the spot reported in the photo's
+    pixels, within one 640-px pixel (6.25 photo px) of its centre."""
+    img: npt.NDArray[np.uint8] = np.full((3000, 4000, 3), 90, np.uint8)
+    cv2.circle(img, (2500, 1200), 31, (40, 30, 250), -1)
+    cv2.circle(img, (2500, 1200), 12, (255, 255, 255), -1)
+    path = tmp_path / "photo.jpg"
+    cv2.imwrite(str(path), img)
+    assert main(["detect", str(path), "--json"]) == 0
+    record = json.loads(capsys.readouterr().out)
+    assert record["found"] is True
+    assert abs(record["u"] - 2500) <= 6.25 and abs(record["v"] - 1200) <= 6.25

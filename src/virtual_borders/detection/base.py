@@ -14,6 +14,7 @@ import numpy.typing as npt
 from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.detection.config import DEFAULT_CONFIG, DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import check_depth
+from virtual_borders.detection.scale import to_working
 from virtual_borders.detection.stages import Geometry, rank
 from virtual_borders.detection.verify import Verifier, default_verifier, verify
 from virtual_borders.errors import DetectionError
@@ -100,14 +101,22 @@ class WindowedDetector:
         mount: CameraMount | None = None,
     ) -> list[SpotDetection]:
         """Every blob that passed every stage and the verifier, best first (the verifier's
-        score; without one: brightest first)."""
-        frame = check_frame(bgr, depth, camera_info)
-        x0, y0, x1, y1 = search_window(frame.shape[:2], near, self.config)
+        score; without one: brightest first). A frame wider than ``working_width_px`` is
+        searched at that width and the results mapped back to its pixels (:mod:`.scale`)."""
+        work = to_working(
+            check_frame(bgr, depth, camera_info),
+            depth,
+            camera_info,
+            near,
+            self.config.working_width_px,
+        )
+        frame = work.bgr
+        x0, y0, x1, y1 = search_window(frame.shape[:2], work.near, self.config)
         if x1 <= x0 or y1 <= y0:
             return []
-        geometry = Geometry(depth, camera_info, mount)
+        geometry = Geometry(work.depth, work.camera_info, mount)
         found = rank(self._find(frame[y0:y1, x0:x1], x0, y0, geometry))
-        return verify(frame, found, self.verifier)
+        return [work.to_original(d) for d in verify(frame, found, self.verifier)]
 
     def _find(
         self, image: npt.NDArray[np.uint8], ox: int, oy: int, geometry: Geometry

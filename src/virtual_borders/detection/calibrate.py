@@ -1,5 +1,7 @@
 """Fit the detector's thresholds to one camera and floor from frames of the user's own pointer.
 
+0. Frames wider than the detector's ``working_width_px`` are reduced to it first (the
+   detector does the same, :mod:`.scale`), so the thresholds fitted are those of that width.
 1. Label: in each frame with the pointer, find the spot where it is unambiguous. With three
    frames or more the floor is the per-pixel median of all of them and the spot is the
    strongest rise of red (R, and R over the other channels) above it (the spot moves, the floor
@@ -26,6 +28,7 @@ import numpy.typing as npt
 
 from virtual_borders.detection.config import DEFAULT_CONFIG, DetectorConfig
 from virtual_borders.detection.detector import LaserSpotDetector
+from virtual_borders.detection.scale import to_working
 from virtual_borders.errors import ConfigError, DetectionError
 
 __all__ = ["KNOBS", "Calibration", "CalibrationConfig", "calibrate", "find_spots"]
@@ -163,6 +166,7 @@ def calibrate(
     if len({f.shape for f in everything}) != 1:
         sizes = sorted({f"{f.shape[1]}x{f.shape[0]}" for f in everything})
         raise DetectionError(f"calibration frames must all have one size, got {', '.join(sizes)}")
+    positives, negatives = _working(positives, base), _working(negatives, base)
     spots = find_spots(positives, cfg)
     labelled: list[tuple[Frame, tuple[float, float] | None]] = [
         (f, s) for f, s in zip(positives, spots, strict=True) if s is not None
@@ -193,6 +197,12 @@ def calibrate(
         (len(labelled), len(positives)),
         (len(pos_test), len(neg_test)),
     )
+
+
+def _working(frames: Sequence[Frame], base: DetectorConfig) -> list[Frame]:
+    """The frames at the detector's working width (:mod:`.scale`): the labels, the hit
+    distance and the fitted pixel thresholds then mean what they mean at 640 px."""
+    return [to_working(f, None, None, None, base.working_width_px).bgr for f in frames]
 
 
 def _split(

@@ -67,6 +67,11 @@ class DetectorConfig:
         full_frame_fraction: the fast path runs its stages once over the whole frame when its
             regions of interest would cover more than this share (0..1) of it; results are
             equal.
+        working_width_px: a frame wider than this (pixels) is detected on a copy reduced to
+            this width (OpenCV INTER_AREA, aspect kept; depth and intrinsics scaled with it) and
+            the spot mapped back to the frame's pixels (:mod:`.scale`): the pixel limits above
+            are tuned for 640 x 480 and hold for a phone photo's far larger spot only at that
+            scale. None: every frame as it is (the pixel limits then apply at its own size).
         verify: run the verification stage (:mod:`.verify`): every candidate is scored by
             the physical cues around it and refused below the verifier's threshold; the best
             score wins. False (the default): the paper's rule, the brightest candidate wins. A
@@ -93,6 +98,7 @@ class DetectorConfig:
     search_window_px: int | None = 160
     max_height_m: float = 0.10
     full_frame_fraction: float = 0.5
+    working_width_px: int | None = 640
     verify: bool = False
 
     def __post_init__(self) -> None:
@@ -133,6 +139,10 @@ class DetectorConfig:
             raise ConfigError("clipped_hue_margin must be an integer in [0, 30]")
         if not (self.blur_allowance_px >= 0.0 and math.isfinite(self.blur_allowance_px)):
             raise ConfigError("blur_allowance_px must be a finite number of pixels >= 0")
+        if self.working_width_px is not None and not (
+            isinstance(self.working_width_px, int) and self.working_width_px >= 64
+        ):
+            raise ConfigError("working_width_px must be an integer >= 64 or None")
 
     @classmethod
     def for_colour(cls, colour: str, **overrides: object) -> DetectorConfig:

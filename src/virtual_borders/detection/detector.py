@@ -38,6 +38,7 @@ from virtual_borders.detection.regions import (
     seed_regions,
     value_and_hot_cells,
 )
+from virtual_borders.detection.scale import to_working
 from virtual_borders.detection.stages import Geometry
 
 __all__ = ["LaserSpotDetector"]
@@ -64,22 +65,38 @@ class LaserSpotDetector(WindowedDetector):
     ) -> dict[str, npt.NDArray[np.uint8]]:
         """Each stage's mask over the searched area (0/255 uint8, in pipeline order):
         ``colour`` (hue/saturation/V, with the white core), ``bright`` (locally bright),
-        ``combined`` (their AND), ``accepted`` (the blobs that passed every filter)."""
-        frame = check_frame(bgr, depth, camera_info)
-        x0, y0, x1, y1 = search_window(frame.shape[:2], near, self.config)
-        geometry = Geometry(depth, camera_info, mount)
+        ``combined`` (their AND), ``accepted`` (the blobs that passed every filter). A frame
+        wider than ``working_width_px`` is searched at that width and its masks enlarged to
+        the frame's pixels (nearest neighbour)."""
+        work = to_working(
+            check_frame(bgr, depth, camera_info),
+            depth,
+            camera_info,
+            near,
+            self.config.working_width_px,
+        )
+        frame = work.bgr
+        x0, y0, x1, y1 = search_window(frame.shape[:2], work.near, self.config)
+        geometry = Geometry(work.depth, work.camera_info, mount)
         stages, found = whole_frame_candidates(frame[y0:y1, x0:x1], x0, y0, self.config, geometry)
         accepted = np.zeros_like(stages.combined)
         _, labels = cv2.connectedComponents(stages.combined, connectivity=8)
         for det in found:
             label = labels[math.floor(det.v + 0.5) - y0, math.floor(det.u + 0.5) - x0]
             accepted[labels == label] = 255
-        return {
+        masks = {
             "colour": stages.colour | stages.core,
             "bright": stages.bright,
             "combined": stages.combined,
             "accepted": accepted,
         }
+        if not work.scaled:
+            return masks
+        if near is None:  # back to the original frame's pixels
+            size = (bgr.shape[1], bgr.shape[0])
+        else:  # the searched window's size there
+            size = (max(1, round((x1 - x0) / work.sx)), max(1, round((y1 - y0) / work.sy)))
+        return {k: work.mask_to_original(m, size) for k, m in masks.items()}
 
     def warm_up(self) -> None:
         """Compile the detector's kernels now rather than on the first camera frame (numba
