@@ -145,9 +145,9 @@ def test_debug_masks_are_the_stages() -> None:
 def test_bad_frames_are_refused() -> None:
     detector = LaserSpotDetector()
     with pytest.raises(DetectionError):
-        detector.detect(np.zeros((480, 640), np.uint8))  # type: ignore[arg-type]
+        detector.detect(np.zeros((480, 640), np.uint8))
     with pytest.raises(DetectionError):
-        detector.detect(np.zeros((480, 640, 3), np.float32))  # type: ignore[arg-type]
+        detector.detect(np.zeros((480, 640, 3), np.float32))
     img = floor()
     with pytest.raises(DetectionError, match="depth"):
         detector.detect(img, np.zeros((240, 320), np.uint16))

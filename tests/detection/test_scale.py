@@ -59,7 +59,7 @@ def test_nearest_upscaled_frames_give_the_same_spot(k: int) -> None:
     for seed in seeds:
         f = make_frame(seed)
         small = DETECTOR.detect(f.bgr)
-        big = DETECTOR.detect(_up(f.bgr, k, cv2.INTER_NEAREST))  # type: ignore[arg-type]
+        big = DETECTOR.detect(_up(f.bgr, k, cv2.INTER_NEAREST))
         assert small is not None and big is not None
         assert big.u == pytest.approx((small.u + 0.5) * k - 0.5, abs=1e-9)
         assert big.v == pytest.approx((small.v + 0.5) * k - 0.5, abs=1e-9)
@@ -74,7 +74,7 @@ def test_smoothly_upscaled_frames_find_the_spot_within_one_original_px(k: int) -
     for seed in _spot_frames():
         f = make_frame(seed)
         assert f.spot is not None
-        det = DETECTOR.detect(_up(f.bgr, k, cv2.INTER_LINEAR))  # type: ignore[arg-type]
+        det = DETECTOR.detect(_up(f.bgr, k, cv2.INTER_LINEAR))
         assert det is not None, seed
         tu, tv = (f.spot[0] + 0.5) * k - 0.5, (f.spot[1] + 0.5) * k - 0.5
         assert np.hypot(det.u - tu, det.v - tv) <= 1.0 * k, seed
@@ -86,7 +86,7 @@ def test_working_width_none_uses_the_frame_as_it_is() -> None:
     f = make_frame(_spot_frames()[0])
     big = _up(f.bgr, 2, cv2.INTER_NEAREST)
     small = DETECTOR.detect(f.bgr)
-    raw = LaserSpotDetector(DetectorConfig(working_width_px=None)).detect(big)  # type: ignore[arg-type]
+    raw = LaserSpotDetector(DetectorConfig(working_width_px=None)).detect(big)
     assert small is not None and raw is not None
     assert raw.area_px > small.area_px
 
@@ -103,7 +103,7 @@ def test_depth_and_intrinsics_scale_with_the_frame() -> None:
         info = kinect_camera_info(640 * k, 480 * k)
         depth = _up(f.depth, k, cv2.INTER_NEAREST)
         big = DETECTOR.detect(
-            _up(f.bgr, k, cv2.INTER_NEAREST),  # type: ignore[arg-type]
+            _up(f.bgr, k, cv2.INTER_NEAREST),
             depth,
             info,
             mount=MOUNT,
@@ -128,7 +128,7 @@ def test_a_16_by_9_frame() -> None:
         small = DETECTOR.detect(crop)
         wide = _up(crop, 3, cv2.INTER_NEAREST)
         assert wide.shape[:2] == (1080, 1920)
-        big = DETECTOR.detect(wide)  # type: ignore[arg-type]
+        big = DETECTOR.detect(wide)
         assert small is not None and big is not None
         assert big.u == pytest.approx((small.u + 0.5) * 3 - 0.5, abs=1e-9)
         assert big.v == pytest.approx((small.v + 0.5) * 3 - 0.5, abs=1e-9)
@@ -137,12 +137,12 @@ def test_a_16_by_9_frame() -> None:
 def test_reference_and_fast_agree_on_a_big_frame() -> None:
     f = make_frame(_spot_frames()[0])
     big = _up(f.bgr, 4, cv2.INTER_LINEAR)
-    assert LaserSpotDetector().candidates(big) == ReferenceDetector().candidates(big)  # type: ignore[arg-type]
+    assert LaserSpotDetector().candidates(big) == ReferenceDetector().candidates(big)
 
 
 def test_debug_masks_have_the_frame_size() -> None:
     f = make_frame(_spot_frames()[0])
     big = _up(f.bgr, 3, cv2.INTER_NEAREST)
-    masks = DETECTOR.debug_masks(big)  # type: ignore[arg-type]
+    masks = DETECTOR.debug_masks(big)
     assert all(m.shape == big.shape[:2] for m in masks.values())
     assert masks["accepted"].any()

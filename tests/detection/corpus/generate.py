@@ -262,7 +262,7 @@ def _floor_albedo(floor: str, s: _Scene) -> F32:
             sel = (chips > 0.8 + 0.05 * i) & (chips <= 0.85 + 0.05 * i)
             out[sel] = col
     elif floor == "carpet":
-        base = _colour(rng, tuple(rng.uniform(0.1, 0.6, 3)), 0.1)  # type: ignore[arg-type]
+        base = _colour(rng, tuple(rng.uniform(0.1, 0.6, 3)), 0.1)
         fibre = 0.75 + 0.5 * _hash_noise(x, y, 0.002, k)
         out[:] = base * fibre[..., None]
     elif floor in ("rug_stripes", "rug_pattern"):
@@ -296,7 +296,7 @@ def _material_edge(s: _Scene) -> None:
     x0, y0 = float(s.xb[v, u]), float(s.yb[v, u])
     ang = rng.uniform(0, math.pi)
     side = (s.xb - x0) * math.cos(ang) + (s.yb - y0) * math.sin(ang) > 0
-    other = _colour(rng, tuple(rng.uniform(0.03, 0.8, 3)), 0.05)  # type: ignore[arg-type]
+    other = _colour(rng, tuple(rng.uniform(0.03, 0.8, 3)), 0.05)
     s.albedo[side & s.floor_mask] = other
     s.extra = s.extra.copy()
     s.edge_point = x0, y0
