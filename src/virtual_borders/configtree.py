@@ -47,7 +47,7 @@ import re
 import types
 import typing
 from collections.abc import Iterable, Iterator, Mapping
-from typing import Any, TypeVar
+from typing import TypeVar
 
 from virtual_borders.errors import ConfigError
 
@@ -83,16 +83,16 @@ class ParamSpec:
     """
 
     name: str
-    value: Any
-    kind: Any
+    value: object
+    kind: type
     item: type | None = None
     optional: bool = False
     description: str = ""
     group: int = 1
     length: int | None = None
-    choices: tuple[Any, ...] | None = None
+    choices: tuple[object, ...] | None = None
 
-    def parse(self, raw: Any) -> Any:
+    def parse(self, raw: object) -> object:
         """The field value for the flat value ``raw``; ConfigError naming the parameter if
         ``raw`` does not fit."""
         if raw is None:
@@ -113,8 +113,8 @@ class ParamSpec:
         except (TypeError, ValueError) as exc:
             raise ConfigError(f"parameter {self.name} = {shown!r}: {exc}") from exc
 
-    def _regroup(self, items: list[Any]) -> tuple[Any, ...]:
-        out: tuple[Any, ...] = tuple(items)
+    def _regroup(self, items: list[object]) -> tuple[object, ...]:
+        out: tuple[object, ...] = tuple(items)
         what = "values"
         if self.group > 1:
             if len(items) % self.group:
@@ -129,13 +129,15 @@ class ParamSpec:
         return out
 
 
-def _as_list(raw: Any) -> list[Any]:
+def _as_list(raw: object) -> list[object]:
     if isinstance(raw, (str, bytes, Mapping)) or not isinstance(raw, Iterable):
         raise TypeError("not a list")
     return list(raw)
 
 
-def _scalar(kind: Any, raw: Any) -> Any:
+def _scalar(kind: type | None, raw: object) -> object:
+    if kind is None:
+        raise TypeError("no item type")
     if kind is bool and not isinstance(raw, bool):
         raise TypeError("not a bool")
     if kind in (int, float) and isinstance(raw, bool):
@@ -156,7 +158,7 @@ def _require_config(value: object) -> None:
         raise ConfigError(f"{type(value).__name__} is not a dataclass instance")
 
 
-def _unwrap_optional(hint: Any) -> tuple[Any, bool]:
+def _unwrap_optional(hint: object) -> tuple[object, bool]:
     origin = typing.get_origin(hint)
     if origin in (typing.Union, types.UnionType):
         args = [a for a in typing.get_args(hint) if a is not type(None)]
@@ -165,14 +167,14 @@ def _unwrap_optional(hint: Any) -> tuple[Any, bool]:
     return hint, False
 
 
-def _same_scalars(args: tuple[Any, ...]) -> type | None:
+def _same_scalars(args: tuple[object, ...]) -> type | None:
     """The one scalar type all of ``args`` are, or None."""
     if args and args[0] in _SCALARS and all(a == args[0] for a in args):
-        return typing.cast(type, args[0])
+        return args[0]
     return None
 
 
-def _tuple_shape(hint: Any) -> tuple[type, int, int | None] | None:
+def _tuple_shape(hint: object) -> tuple[type, int, int | None] | None:
     """(scalar item type, inner length, outer length or None) of a supported tuple type."""
     if typing.get_origin(hint) is not tuple:
         return None
@@ -251,7 +253,7 @@ def field_docs(cls: type) -> dict[str, str]:
     return docs
 
 
-def _literal_choices(kind: Any) -> tuple[type, tuple[Any, ...]] | None:
+def _literal_choices(kind: object) -> tuple[type, tuple[object, ...]] | None:
     """(scalar type, choices) of a ``Literal`` of one scalar type, else None."""
     if typing.get_origin(kind) is not typing.Literal:
         return None
@@ -260,7 +262,7 @@ def _literal_choices(kind: Any) -> tuple[type, tuple[Any, ...]] | None:
     return None if scalar is None else (scalar, choices)
 
 
-def _leaf_spec(name: str, hint: Any, value: Any, owner: type) -> ParamSpec | None:
+def _leaf_spec(name: str, hint: object, value: object, owner: type) -> ParamSpec | None:
     kind, optional = _unwrap_optional(hint)
     field_name = name.rsplit(".", 1)[-1]
     doc = field_docs(owner).get(field_name) or (
@@ -273,7 +275,7 @@ def _leaf_spec(name: str, hint: Any, value: Any, owner: type) -> ParamSpec | Non
             name, flat, literal[0], optional=optional, description=doc, choices=literal[1]
         )
     if isinstance(kind, type) and issubclass(kind, enum.Enum):
-        flat = None if value is None else value.value
+        flat = value.value if isinstance(value, enum.Enum) else None
         return ParamSpec(name, flat, kind, optional=optional, description=doc)
     if kind in _SCALARS:
         flat = None if value is None else kind(value)
@@ -285,14 +287,14 @@ def _leaf_spec(name: str, hint: Any, value: Any, owner: type) -> ParamSpec | Non
     if value is None:
         flat = None
     elif group == 1:
-        flat = [item(v) for v in value]
+        flat = [item(v) for v in _as_list(value)]
     else:
-        flat = [item(v) for inner in value for v in inner]
+        flat = [item(v) for inner in _as_list(value) for v in _as_list(inner)]
         doc += f"; groups of {group} given one after another"
     return ParamSpec(name, flat, tuple, item, optional, doc, group, length)
 
 
-def _children(config: object, prefix: str) -> Iterator[tuple[str, Any, ParamSpec | None]]:
+def _children(config: object, prefix: str) -> Iterator[tuple[str, object, ParamSpec | None]]:
     """(field name, value, spec) of ``config``'s exposed fields, in field order; the spec is
     None for a nested config. Leaves of unsupported types are left out."""
     hints = typing.get_type_hints(type(config))
@@ -347,7 +349,7 @@ def find_leaf(config: object, name: str, prefix: str = "") -> ParamSpec:
 
 
 def rebuild_config(
-    default: C, values: Mapping[str, Any], prefix: str = "", *, strict: bool = False
+    default: C, values: Mapping[str, object], prefix: str = "", *, strict: bool = False
 ) -> C:
     """``default`` with every leaf named in ``values`` (dotted names, ``prefix`` included,
     flat values) replaced, built with ``dataclasses.replace`` (so each dataclass validates
@@ -361,8 +363,8 @@ def rebuild_config(
     return _rebuild(default, values, prefix)
 
 
-def _rebuild(default: C, values: Mapping[str, Any], prefix: str) -> C:
-    changes: dict[str, Any] = {}
+def _rebuild(default: C, values: Mapping[str, object], prefix: str) -> C:
+    changes: dict[str, object] = {}
     for field_name, value, spec in _children(default, prefix):
         if spec is None:
             inner = _rebuild(value, values, f"{prefix}{field_name}.")

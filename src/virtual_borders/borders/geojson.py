@@ -33,7 +33,7 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
@@ -46,6 +46,11 @@ __all__ = [
     "FORMAT_VERSION",
     "MARKER",
     "BordersDocument",
+    "Feature",
+    "FeatureProperties",
+    "Geometry",
+    "JsonObject",
+    "MapInfo",
     "StoreStamp",
     "border_feature",
     "border_geometry",
@@ -59,6 +64,48 @@ __all__ = [
 #: The top-level key that marks a virtual-borders GeoJSON file.
 MARKER = "virtual_borders"
 FORMAT_VERSION = 1
+
+
+class MapInfo(TypedDict):
+    """The map geometry a file records (``virtual_borders.map``)."""
+
+    width: int
+    height: int
+    resolution: float
+    origin: list[float]
+
+
+class Geometry(TypedDict):
+    """A GeoJSON ``LineString`` (positions) or ``Polygon`` (one closed ring of positions)."""
+
+    type: str
+    coordinates: list[list[float]] | list[list[list[float]]]
+
+
+class FeatureProperties(TypedDict):
+    """A border feature's ``properties`` as the file stores them."""
+
+    id: str
+    kind: str
+    keep_off: list[float]
+    created: str
+    created_s: float
+    length_m: float
+    name: str
+    note: str
+
+
+class Feature(TypedDict):
+    """One border as a GeoJSON Feature."""
+
+    type: str
+    id: str
+    geometry: Geometry
+    properties: FeatureProperties
+
+
+#: A JSON object as read from a file (its values still to be checked).
+JsonObject = dict[str, object]
 
 
 @dataclass(frozen=True)
@@ -75,7 +122,7 @@ class BordersDocument:
     the store stamp it carries (None for a file not exported by a store)."""
 
     borders: tuple[Border, ...]
-    map_info: dict[str, Any] | None
+    map_info: JsonObject | None
     stamp: StoreStamp | None
 
 
@@ -83,7 +130,7 @@ def _iso(created_s: float) -> str:
     return dt.datetime.fromtimestamp(created_s, tz=dt.UTC).isoformat().replace("+00:00", "Z")
 
 
-def _map_info(prior: OccupancyGrid | None) -> dict[str, Any] | None:
+def _map_info(prior: OccupancyGrid | None) -> MapInfo | None:
     if prior is None:
         return None
     o = prior.origin
@@ -95,7 +142,7 @@ def _map_info(prior: OccupancyGrid | None) -> dict[str, Any] | None:
     }
 
 
-def border_geometry(border: Border) -> dict[str, Any]:
+def border_geometry(border: Border) -> Geometry:
     """The taught line as a GeoJSON geometry in map metres: a closed ``Polygon`` ring for a
     polygon border, a ``LineString`` for a separating one."""
     coords = border.points.tolist()
@@ -104,7 +151,7 @@ def border_geometry(border: Border) -> dict[str, Any]:
     return {"type": "LineString", "coordinates": coords}
 
 
-def border_feature(border: Border) -> dict[str, Any]:
+def border_feature(border: Border) -> Feature:
     """The GeoJSON Feature of one border as the file stores it (the web page adds its display
     properties to the same feature)."""
     geometry = border_geometry(border)
@@ -130,10 +177,10 @@ def borders_to_geojson(
     prior: OccupancyGrid | None = None,
     *,
     stamp: StoreStamp | None = None,
-) -> dict[str, Any]:
+) -> JsonObject:
     """The GeoJSON object (a dict) for ``borders``; ``prior`` adds the map's geometry,
     ``stamp`` the store and revision they come from."""
-    marker: dict[str, Any] = {
+    marker: JsonObject = {
         "version": FORMAT_VERSION,
         "frame": "map",
         "units": "m",
@@ -186,7 +233,7 @@ def _fail(path: Path, reason: str) -> BordersFileError:
     return BordersFileError(path, reason)
 
 
-def _read_json(path: Path) -> Any:
+def _read_json(path: Path) -> object:
     try:
         text = path.read_text(encoding="utf-8")
     except FileNotFoundError:
@@ -203,7 +250,7 @@ def _read_json(path: Path) -> Any:
         raise _fail(path, f"not valid JSON ({str(exc).splitlines()[0]})") from None
 
 
-def _check_header(path: Path, doc: Any) -> dict[str, Any]:
+def _check_header(path: Path, doc: object) -> tuple[JsonObject, list[object]]:
     if not isinstance(doc, dict) or doc.get("type") != "FeatureCollection":
         raise _fail(path, "not a GeoJSON FeatureCollection")
     marker = doc.get(MARKER)
@@ -211,12 +258,13 @@ def _check_header(path: Path, doc: Any) -> dict[str, Any]:
         raise _fail(path, f"a GeoJSON file, but not a virtual-borders one (no '{MARKER}' key)")
     if marker.get("version") != FORMAT_VERSION:
         raise _fail(path, f"unsupported virtual-borders version {marker.get('version')!r}")
-    if not isinstance(doc.get("features"), list):
+    features = doc.get("features")
+    if not isinstance(features, list):
         raise _fail(path, "'features' must be a list")
-    return marker
+    return marker, features
 
 
-def _coords(geometry: Any) -> tuple[BorderKind, Any]:
+def _coords(geometry: object) -> tuple[BorderKind, object]:
     if not isinstance(geometry, dict):
         raise ValueError("geometry must be an object")
     kind = geometry.get("type")
@@ -233,7 +281,7 @@ def _coords(geometry: Any) -> tuple[BorderKind, Any]:
     raise ValueError(f"geometry type must be LineString or Polygon, got {kind!r}")
 
 
-def _created_s(props: dict[str, Any]) -> float:
+def _created_s(props: JsonObject) -> float:
     value = props.get("created_s")
     if isinstance(value, int | float) and not isinstance(value, bool):
         return float(value)
@@ -246,7 +294,7 @@ def _created_s(props: dict[str, Any]) -> float:
     return stamp.timestamp()
 
 
-def _border(feature: Any) -> Border:
+def _border(feature: object) -> Border:
     if not isinstance(feature, dict) or feature.get("type") != "Feature":
         raise ValueError("not a GeoJSON Feature")
     props = feature.get("properties")
@@ -277,7 +325,7 @@ def _border(feature: Any) -> Border:
     return Border(border_id, kind, points, keep, created_s, name=name, note=note)
 
 
-def _stamp(marker: dict[str, Any]) -> StoreStamp | None:
+def _stamp(marker: JsonObject) -> StoreStamp | None:
     store = marker.get("store")
     if store is None:
         return None
@@ -307,9 +355,9 @@ def load_borders_document(
     """:func:`load_borders` with the file's recorded map and store stamp."""
     file = Path(path)
     doc = _read_json(file)
-    marker = _check_header(file, doc)
+    marker, features = _check_header(file, doc)
     borders: list[Border] = []
-    for index, feature in enumerate(doc["features"]):
+    for index, feature in enumerate(features):
         try:
             borders.append(_border(feature))
         except (ValueError, TypeError, OverflowError, BorderError) as exc:

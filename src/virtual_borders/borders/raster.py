@@ -53,7 +53,7 @@ class Window:
         return cls(0, height, 0, width)
 
     @property
-    def slices(self) -> tuple[slice, slice]:
+    def slices(self) -> tuple[slice[int, int, None], slice[int, int, None]]:
         """(row slice, column slice) to index a full-map array."""
         return slice(self.row0, self.row1), slice(self.col0, self.col1)
 

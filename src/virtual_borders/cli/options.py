@@ -17,7 +17,7 @@ import math
 import re
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any, TypeVar
+from typing import TypeVar
 
 from virtual_borders.configtree import ParamSpec, find_leaf, rebuild_config, unit_of
 
@@ -66,8 +66,18 @@ def _add(
 ) -> None:
     flags = [flag_of(spec.name), *aliases]
     if spec.kind is bool:
-        action: Any = "store_true" if spec.value is False else argparse.BooleanOptionalAction
-        group.add_argument(*flags, dest=dest, action=action, default=None, help=_help(spec))
+        if spec.value is False:
+            group.add_argument(
+                *flags, dest=dest, action="store_true", default=None, help=_help(spec)
+            )
+        else:
+            group.add_argument(
+                *flags,
+                dest=dest,
+                action=argparse.BooleanOptionalAction,
+                default=None,
+                help=_help(spec),
+            )
         return
     if spec.kind not in (int, float, str):
         raise TypeError(f"{spec.name}: no command-line option for a {spec.kind} leaf")

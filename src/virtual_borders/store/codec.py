@@ -5,20 +5,40 @@ from __future__ import annotations
 import hashlib
 import json
 from collections.abc import Sequence
-from typing import Any
+from typing import NotRequired, TypedDict
 
 import numpy as np
 
+from virtual_borders.borders.geojson import MapInfo
 from virtual_borders.borders.model import Border, BorderConfig, BorderKind
 from virtual_borders.maps.grid import OccupancyGrid
 
-__all__ = ["Slots", "apply_delta", "border_from_json", "border_to_json", "map_identity"]
+__all__ = [
+    "Slots",
+    "StoredBorder",
+    "apply_delta",
+    "border_from_json",
+    "border_to_json",
+    "map_identity",
+]
 
 Slots = list[tuple[int, Border]]
 
 
+class StoredBorder(TypedDict):
+    """A border as the store's rows hold it (JSON; floats exact)."""
+
+    id: str
+    kind: str
+    points: list[list[float]]
+    keep_off: list[float]
+    created_s: float
+    name: NotRequired[str]
+    note: NotRequired[str]
+
+
 # -- encoding --------------------------------------------------------------------------------
-def border_to_json(border: Border) -> dict[str, Any]:
+def border_to_json(border: Border) -> StoredBorder:
     """The store's JSON object of a border (exact: floats round-trip)."""
     return {
         "id": border.id,
@@ -31,7 +51,7 @@ def border_to_json(border: Border) -> dict[str, Any]:
     }
 
 
-def border_from_json(obj: dict[str, Any]) -> Border:
+def border_from_json(obj: StoredBorder) -> Border:
     """The border of :func:`border_to_json`'s object."""
     return Border(
         id=obj["id"],
@@ -44,10 +64,10 @@ def border_from_json(obj: dict[str, Any]) -> Border:
     )
 
 
-def map_identity(prior: OccupancyGrid) -> tuple[dict[str, Any], str]:
+def map_identity(prior: OccupancyGrid) -> tuple[MapInfo, str]:
     """The map geometry (width, height, resolution, origin) and the SHA-256 of its cells."""
     o = prior.origin
-    geometry = {
+    geometry: MapInfo = {
         "width": prior.width,
         "height": prior.height,
         "resolution": prior.resolution,

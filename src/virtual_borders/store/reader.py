@@ -6,7 +6,6 @@ import json
 import sqlite3
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig
 from virtual_borders.maps.grid import OccupancyGrid
@@ -32,7 +31,7 @@ class StoreContents:
     revision: int
     borders: tuple[Border, ...]
     history: tuple[Change, ...]
-    map_geometry: dict[str, Any]
+    map_geometry: dict[str, object]
     prior_sha256: str
 
     def snapshot(

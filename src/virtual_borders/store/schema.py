@@ -9,7 +9,6 @@ import secrets
 import sqlite3
 import time
 from pathlib import Path
-from typing import Any
 
 from virtual_borders.atomic import TEMP_SUFFIX, clean_stale_temps
 from virtual_borders.borders.model import BorderConfig
@@ -57,7 +56,8 @@ CREATE INDEX changes_state ON changes (state, revision);
 #: A delta: [(position, border), ...].
 
 
-def change_from_row(row: tuple[Any, ...]) -> Change:
+def change_from_row(row: tuple[int, str, str, str, float, int | None, str | None]) -> Change:
+    """The change of one ``changes`` row (revision, kind, ids, author, time_s, target, state)."""
     revision, kind, ids, author, time_s, target, state = row
     return Change(
         int(revision),

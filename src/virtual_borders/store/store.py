@@ -51,9 +51,9 @@ import time
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 
 from virtual_borders.borders.layer import BorderLayer
 from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig
@@ -289,7 +289,8 @@ class BorderStore:
         def plan(borders: list[Border]) -> _Plan:
             pos = self._position(borders, border_id)
             old = borders[pos]
-            new = self._replaced(old, name=name, note=old.note if note is None else note)
+            new_note = old.note if note is None else note
+            new = self._replaced(lambda: dataclasses.replace(old, name=name, note=new_note))
             return _Plan(ChangeKind.RENAME, (border_id,), [(pos, old)], [(pos, new)])
 
         return self._change(expected_revision, author, plan)
@@ -297,7 +298,7 @@ class BorderStore:
     def replace_points(
         self,
         border_id: str,
-        points: Sequence[Sequence[float]] | np.ndarray,
+        points: Sequence[Sequence[float]] | npt.NDArray[np.float64],
         *,
         expected_revision: int,
         author: Author,
@@ -308,7 +309,9 @@ class BorderStore:
         def plan(borders: list[Border]) -> _Plan:
             pos = self._position(borders, border_id)
             old = borders[pos]
-            new = self._replaced(old, points=points)
+            new = self._replaced(
+                lambda: dataclasses.replace(old, points=np.array(points, dtype=np.float64))
+            )
             return _Plan(ChangeKind.UPDATE, (border_id,), [(pos, old)], [(pos, new)])
 
         return self._change(expected_revision, author, plan)
@@ -405,10 +408,11 @@ class BorderStore:
                 return i
         raise UnknownBorderError(self._path, border_id, tuple(b.id for b in borders))
 
-    def _replaced(self, old: Border, **fields: Any) -> Border:
+    def _replaced(self, make: Callable[[], Border]) -> Border:
+        """``make()``, a changed border; one it refuses (bad points) is a ChangeRefusedError."""
         try:
-            return dataclasses.replace(old, **fields)
-        except BorderError as exc:
+            return make()
+        except (BorderError, TypeError, ValueError) as exc:
             raise ChangeRefusedError(self._path, str(exc)) from None
 
     def _stack_top(self, state: ChangeState) -> tuple[int, tuple[str, ...], Slots, Slots] | None:

@@ -120,18 +120,17 @@ def border_feature(grid: OccupancyGrid, border: Border, index: int, result: Bord
         drawn = {"type": "LineString", "coordinates": _coords(extended)}
     keep_x, keep_y = border.keep_off
     outline = mask_outline(grid, result.keep_off_mask)
-    feature["properties"].update(
-        {
-            "index": index,
-            "length_m": round(float(border.length_m), 3),
-            "keep_off_area_m2": round(float(result.keep_off_area_m2), 3),
-            "keep_off": [round(float(keep_x), 4), round(float(keep_y), 4)],
-            "keep_off_area": outline,
-            "label_at": label_point(outline, (keep_x, keep_y)),
-            "drawn_line": drawn,
-        }
-    )
-    return feature
+    properties: Json = {
+        **feature["properties"],
+        "index": index,
+        "length_m": round(float(border.length_m), 3),
+        "keep_off_area_m2": round(float(result.keep_off_area_m2), 3),
+        "keep_off": [round(float(keep_x), 4), round(float(keep_y), 4)],
+        "keep_off_area": outline,
+        "label_at": label_point(outline, (keep_x, keep_y)),
+        "drawn_line": drawn,
+    }
+    return {**feature, "properties": properties}
 
 
 def layer_geojson(layer: BorderLayer, **properties: object) -> Json:
