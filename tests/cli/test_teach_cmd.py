@@ -135,3 +135,29 @@ def test_teach_warns_about_a_large_keep_off_area(
     assert out["warning"].startswith("this border keeps off ")
     assert main(_teach(tmp_path / "c", DOORWAY)) == 0
     assert "warning: this border keeps off" in capsys.readouterr().out
+
+
+def test_teach_warns_when_a_polygon_did_not_close(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    """The carpet's recording cut short 0.7 m before its start becomes a separating curve,
+    and ``teach`` says so (issue 16), in its text and its JSON; the closed carpet gets none."""
+    from virtual_borders.borders import load_path_csv
+
+    poses = load_path_csv(CARPET.path)
+    start = poses[0, 1:3]
+    gap = np.hypot(*(poses[:, 1:3] - start).T)
+    last = int(np.flatnonzero(gap > 0.7)[-1])  # the last pose still 0.7 m from the start
+    cut = tmp_path / "cut.csv"
+    rows = [",".join(repr(float(v)) for v in row) for row in poses[: last + 1]]
+    cut.write_text("t,x,y,yaw\n" + "\n".join(rows) + "\n")
+    x, y = CARPET.keep_off
+    args = ["teach", "--map", str(MAP), "--path", str(cut), "--keep-off", str(x), str(y)]
+    assert main([*args, "--out", str(tmp_path / "a"), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["kind"] == "separating"
+    assert "separating curve extended to the walls" in out["not_closed_warning"]
+    assert main([*args, "--out", str(tmp_path / "b")]) == 0
+    assert "m from its start (a polygon must end within" in capsys.readouterr().out
+    assert main([*_teach(tmp_path / "c", CARPET), "--json"]) == 0
+    assert json.loads(capsys.readouterr().out)["not_closed_warning"] is None

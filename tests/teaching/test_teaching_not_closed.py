@@ -33,6 +33,8 @@ def test_an_open_rectangle_is_committed_with_a_warning(caplog: pytest.LogCapture
     camera = ScriptedCamera()
     feedback = Recorder()
     session = TeachingSession(camera.scenario.prior, feedback)
+    heard: list[str] = []
+    session.add_warning_listener(heard.append)
     # once round lab-01's rectangle, but stopping 0.7 m before the start
     path = [p for p in rectangle_poses(2.2, 1.3, 3.6, 2.1) if not (p.x < 2.21 and p.y < 2.0)]
     assert math.dist((path[-1].x, path[-1].y), (2.2, 1.3)) == pytest.approx(0.75, abs=0.06)
@@ -55,3 +57,4 @@ def test_an_open_rectangle_is_committed_with_a_warning(caplog: pytest.LogCapture
         committed.warning
     )
     assert "separating curve extended to the walls" in caplog.text
+    assert heard == [committed.warning]  # the ROS node's logger hears it so

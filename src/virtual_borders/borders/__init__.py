@@ -28,7 +28,12 @@ if TYPE_CHECKING:
         polygonal_chain,
     )
     from virtual_borders.borders.pathfile import PathFileError, load_path_csv, save_path_csv
-    from virtual_borders.borders.warning import AreaWarning, AreaWarningConfig, area_warning
+    from virtual_borders.borders.warning import (
+        AreaWarning,
+        AreaWarningConfig,
+        area_warning,
+        not_closed_warning,
+    )
 
 __all__ = [
     "DEFAULT_CONFIG",
@@ -50,6 +55,7 @@ __all__ = [
     "load_path_csv",
     "make_border",
     "new_border_id",
+    "not_closed_warning",
     "polygonal_chain",
     "save_borders",
     "save_keepout_mask",
@@ -87,7 +93,7 @@ _EXPORTS: dict[str, tuple[str, ...]] = {
         "load_path_csv",
         "save_path_csv",
     ),
-    "warning": ("AreaWarning", "AreaWarningConfig", "area_warning"),
+    "warning": ("AreaWarning", "AreaWarningConfig", "area_warning", "not_closed_warning"),
 }
 
 if not TYPE_CHECKING:

@@ -1,4 +1,6 @@
-"""The large-area warning: a border that keeps off much of the map is probably a mistake.
+"""Warnings about a border that was probably not meant as it came out.
+
+The large-area warning: a border that keeps off much of the map is probably a mistake.
 
 A 2 m line whose keep-off point lies on the wrong side can cut off most of a map (63 % of the
 depot map in one trial; a keep-off point outside a polygon blocked 93 %). The web page's
@@ -8,6 +10,12 @@ border gets the same warning everywhere.
 The share is that of :attr:`BorderResult.free_share`: the free cells of the map the border was
 applied to (the prior plus the borders before it) that it turns into keep-off cells; unknown
 cells it fills do not count.
+
+The not-closed warning (:func:`not_closed_warning`): a recording that ends more than
+``close_distance_m`` from its start but nearly closes a loop becomes a separating curve
+extended to the walls, though a polygon was most likely meant. The teaching session logs it
+and beeps :attr:`~virtual_borders.interaction.feedback.Beep.NOT_CLOSED`, the ROS node logs it,
+``vborders teach`` prints it.
 """
 
 from __future__ import annotations
@@ -16,9 +24,10 @@ import math
 from dataclasses import dataclass
 
 from virtual_borders.borders.apply import BorderResult
+from virtual_borders.borders.model import Border, BorderConfig, BorderKind, open_loop_gap_m
 from virtual_borders.errors import ConfigError
 
-__all__ = ["AreaWarning", "AreaWarningConfig", "area_warning"]
+__all__ = ["AreaWarning", "AreaWarningConfig", "area_warning", "not_closed_warning"]
 
 
 @dataclass(frozen=True)
@@ -73,3 +82,19 @@ def area_warning(
     if share <= config.max_free_share:
         return None
     return AreaWarning(share, config.max_free_share, result.keep_off_area_m2)
+
+
+def not_closed_warning(border: Border, config: BorderConfig) -> str | None:
+    """The warning for a separating curve whose recording nearly closed (see
+    :func:`~virtual_borders.borders.model.open_loop_gap_m`), or None."""
+    if border.kind is not BorderKind.SEPARATING:
+        return None
+    gap = open_loop_gap_m(border.points, config)
+    if gap is None:
+        return None
+    return (
+        f"border {border.id}: the recording ended {gap:.2f} m from its start (a polygon must "
+        f"end within close_distance_m = {config.close_distance_m:.2f} m), so it became a "
+        "separating curve extended to the walls; if a polygon was meant, undo it (previous "
+        "in Start) and end the recording nearer its start"
+    )

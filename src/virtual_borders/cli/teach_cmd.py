@@ -13,15 +13,19 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from virtual_borders.borders.model import BorderConfig
 from virtual_borders.cli.options import add_config_options, config_from_args, out_dir
 
 if TYPE_CHECKING:
+    import numpy as np
+    import numpy.typing as npt
+
     from virtual_borders.borders import BorderResult
     from virtual_borders.borders.model import Border
     from virtual_borders.maps.grid import OccupancyGrid
+    from virtual_borders.store import StoreSnapshot
 
 __all__ = ["register", "run_teach"]
 
@@ -89,7 +93,9 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.set_defaults(handler=run_teach)
 
 
-def _summary(result: BorderResult, ids: tuple[str, ...], files: dict[str, str]) -> dict[str, Any]:
+def _summary(
+    result: BorderResult, ids: tuple[str, ...], files: dict[str, str]
+) -> dict[str, object]:
     border = result.border
     return {
         "id": border.id,
@@ -104,7 +110,7 @@ def _summary(result: BorderResult, ids: tuple[str, ...], files: dict[str, str]) 
     }
 
 
-def _teach_alone(args: argparse.Namespace, border: Border, prior: OccupancyGrid) -> Any:
+def _teach_alone(args: argparse.Namespace, border: Border, prior: OccupancyGrid) -> StoreSnapshot:
     """No ``--borders``: a layer of this one border, written to DIR with DIR/borders.geojson."""
     import secrets
 
@@ -115,7 +121,9 @@ def _teach_alone(args: argparse.Namespace, border: Border, prior: OccupancyGrid)
     return snap
 
 
-def _teach_into_store(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Any:
+def _teach_into_store(
+    args: argparse.Namespace, poses: npt.NDArray[np.float64], prior: OccupancyGrid
+) -> tuple[StoreSnapshot, Border, int]:
     """``--borders F``: the border is added to F's store (see :mod:`virtual_borders.store`)."""
     from virtual_borders.store import Author, StoreSnapshot, open_geojson
 
@@ -130,7 +138,7 @@ def _teach_into_store(args: argparse.Namespace, poses: Any, prior: OccupancyGrid
         return snap, border, change.revision
 
 
-def _make(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Border:
+def _make(args: argparse.Namespace, poses: npt.NDArray[np.float64], prior: OccupancyGrid) -> Border:
     from virtual_borders.borders import make_border
 
     return make_border(
@@ -146,7 +154,7 @@ def _make(args: argparse.Namespace, poses: Any, prior: OccupancyGrid) -> Border:
 
 def run_teach(args: argparse.Namespace) -> int:
     """Handler of ``vborders teach``."""
-    from virtual_borders.borders import area_warning, load_path_csv
+    from virtual_borders.borders import area_warning, load_path_csv, not_closed_warning
     from virtual_borders.maps.io import load_map
     from virtual_borders.store import write_derived
 
@@ -168,6 +176,8 @@ def run_teach(args: argparse.Namespace) -> int:
     summary["revision"] = revision  # the revision that added the border
     warning = area_warning(result)
     summary["warning"] = None if warning is None else warning.message
+    not_closed = not_closed_warning(border, args.config)
+    summary["not_closed_warning"] = not_closed
     if args.json:
         print(json.dumps(summary))
         return 0
@@ -178,6 +188,8 @@ def run_teach(args: argparse.Namespace) -> int:
     )
     if warning is not None:
         print(f"warning: {warning.message}")
+    if not_closed is not None:
+        print(f"warning: {not_closed}")
     at = f" at revision {revision}" if args.borders is not None else ""
     print(f"layer: {len(layer)} border(s){at}: {', '.join(layer.ids())}")
     print("wrote " + ", ".join(files.values()))

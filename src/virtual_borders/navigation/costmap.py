@@ -239,7 +239,7 @@ class Costmap:
         return table[self.costs]
 
 
-def _frozen(arr: npt.NDArray[np.generic]) -> npt.NDArray[np.generic]:
+def _frozen(arr: npt.NDArray[np.generic[object]]) -> npt.NDArray[np.generic[object]]:
     """A read-only C-contiguous copy (or the array itself when it already is one)."""
     if arr.flags.writeable or not arr.flags.c_contiguous:
         arr = np.ascontiguousarray(arr).copy()

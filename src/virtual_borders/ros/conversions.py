@@ -77,7 +77,7 @@ __all__ = [
 #: Colour encodings the node accepts, with their channel count.
 COLOR_ENCODINGS: dict[str, int] = {"bgr8": 3, "rgb8": 3}
 #: Depth encodings the node accepts, with their numpy dtype (millimetres or metres).
-DEPTH_ENCODINGS: dict[str, np.dtype[np.generic]] = {
+DEPTH_ENCODINGS: dict[str, np.dtype[np.generic[object]]] = {
     "16UC1": np.dtype(np.uint16),
     "mono16": np.dtype(np.uint16),
     "32FC1": np.dtype(np.float32),
@@ -109,7 +109,9 @@ def _header(frame_id: str, t_s: float) -> Header:
 
 
 # -- images ----------------------------------------------------------------------------------
-def _image_array(msg: Image, dtype: np.dtype[np.generic], channels: int) -> npt.NDArray[np.generic]:
+def _image_array(
+    msg: Image, dtype: np.dtype[np.generic[object]], channels: int
+) -> npt.NDArray[np.generic[object]]:
     """The pixels of ``msg`` as a native-endian (H, W[, C]) array, padding removed."""
     height, width, step = int(msg.height), int(msg.width), int(msg.step)
     pixel_bytes = dtype.itemsize * channels
@@ -163,7 +165,7 @@ def image_to_depth(msg: Image) -> npt.NDArray[np.uint16] | npt.NDArray[np.float3
 
 
 def _array_to_image(
-    pixels: npt.NDArray[np.generic], encoding: str, frame_id: str, t_s: float
+    pixels: npt.NDArray[np.generic[object]], encoding: str, frame_id: str, t_s: float
 ) -> Image:
     arr = np.ascontiguousarray(pixels)
     msg = Image(header=_header(frame_id, t_s), encoding=encoding, is_bigendian=0)

@@ -425,6 +425,7 @@ class TeachNode(Node):
         session = TeachingSession(prior, self._feedback, self.teaching, borders)
         self.session = session
         session.add_listener(self._guarded(self._on_layer))
+        session.add_warning_listener(self.get_logger().warning)
         self.layer_out.publish(session.layer)
         if self.store is not None:
             self.create_timer(self.settings.store_poll_s, self._guarded(self._poll_store))

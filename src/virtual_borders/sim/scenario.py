@@ -12,7 +12,7 @@ import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import TypeVar
 
 import numpy as np
 import numpy.typing as npt
@@ -239,8 +239,11 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
         raise ScenarioError(f"{path}: malformed ({type(exc).__name__}: {exc})") from exc
 
 
-def _get(data: Mapping[str, Any], key: str, kind: type, default: Any = None) -> Any:
-    value = data.get(key, default)
+_T = TypeVar("_T")
+
+
+def _get(data: Mapping[str, object], key: str, kind: type[_T], default: _T | None = None) -> _T:
+    value: object = data.get(key, default)
     if value is None and default is None:
         raise ScenarioError(f"missing key {key!r}")
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
@@ -250,7 +253,7 @@ def _get(data: Mapping[str, Any], key: str, kind: type, default: Any = None) -> 
     return value
 
 
-def _points(value: Any, what: str, min_points: int = 1) -> FloatArray:
+def _points(value: object, what: str, min_points: int = 1) -> FloatArray:
     try:
         pts = np.asarray(value, dtype=np.float64)
     except (TypeError, ValueError) as exc:
@@ -260,12 +263,12 @@ def _points(value: Any, what: str, min_points: int = 1) -> FloatArray:
     return pts
 
 
-def _xy(value: Any, what: str) -> tuple[float, float]:
+def _xy(value: object, what: str) -> tuple[float, float]:
     pts = _points([value], what)
     return float(pts[0, 0]), float(pts[0, 1])
 
 
-def _room_grid(room: Mapping[str, Any], obstacles: Sequence[Any]) -> OccupancyGrid:
+def _room_grid(room: Mapping[str, object], obstacles: Sequence[object]) -> OccupancyGrid:
     width = _get(room, "width_m", float)
     height = _get(room, "height_m", float)
     res = _get(room, "resolution_m", float, 0.025)
@@ -288,14 +291,14 @@ def _room_grid(room: Mapping[str, Any], obstacles: Sequence[Any]) -> OccupancyGr
     return OccupancyGrid(cells, res, origin)
 
 
-def _parse_map(data: Mapping[str, Any], path: Path) -> OccupancyGrid:
+def _parse_map(data: Mapping[str, object], path: Path) -> OccupancyGrid:
     spec = _get(data, "map", dict)
     if "file" in spec:
         return read_map_file(path.parent / _get(spec, "file", str))
     return _room_grid(_get(spec, "room", dict), _get(spec, "obstacles", list, []))
 
 
-def _parse_border(item: Any, index: int) -> GroundTruthBorder:
+def _parse_border(item: object, index: int) -> GroundTruthBorder:
     if not isinstance(item, dict):
         raise ScenarioError(f"border {index} must be a mapping")
     name = str(item.get("name", f"border-{index + 1}"))
@@ -310,7 +313,7 @@ def _parse_border(item: Any, index: int) -> GroundTruthBorder:
     )
 
 
-def _parse_floor(data: Mapping[str, Any]) -> tuple[str, tuple[FloorRegion, ...]]:
+def _parse_floor(data: Mapping[str, object]) -> tuple[str, tuple[FloorRegion, ...]]:
     floor = _get(data, "floor", dict, {})
     base = _get(floor, "appearance", str, "wood")
     regions = []
@@ -332,7 +335,7 @@ def _parse_floor(data: Mapping[str, Any]) -> tuple[str, tuple[FloorRegion, ...]]
     return base, tuple(regions)
 
 
-def _parse_lighting(data: Mapping[str, Any]) -> Lighting:
+def _parse_lighting(data: Mapping[str, object]) -> Lighting:
     spec = _get(data, "lighting", dict, {})
     ambient = _get(spec, "ambient", float, 1.0)
     if not 0.05 <= ambient <= 3.0:
@@ -344,7 +347,7 @@ def _parse_lighting(data: Mapping[str, Any]) -> Lighting:
     return Lighting(ambient, patches)
 
 
-def _parse_distractors(data: Mapping[str, Any]) -> tuple[Distractor, ...]:
+def _parse_distractors(data: Mapping[str, object]) -> tuple[Distractor, ...]:
     out = []
     for item in _get(data, "distractors", list, []):
         kind = _get(item, "kind", str)
@@ -361,7 +364,7 @@ def _parse_distractors(data: Mapping[str, Any]) -> tuple[Distractor, ...]:
     return tuple(out)
 
 
-def _parse(data: Mapping[str, Any], path: Path) -> Scenario:
+def _parse(data: Mapping[str, object], path: Path) -> Scenario:
     prior = _parse_map(data, path)
     base, regions = _parse_floor(data)
     borders = tuple(_parse_border(b, i) for i, b in enumerate(_get(data, "borders", list)))

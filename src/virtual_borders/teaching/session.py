@@ -27,7 +27,7 @@ from virtual_borders.borders import (
     make_border,
     polygonal_chain,
 )
-from virtual_borders.borders.model import open_loop_gap_m
+from virtual_borders.borders.warning import not_closed_warning
 from virtual_borders.control import STOP, FollowerConfig, SpotFollower, VelocityCommand
 from virtual_borders.detection import (
     DetectorConfig,
@@ -121,22 +121,6 @@ class CommittedBorder:
     warning: str | None = None
 
 
-def not_closed_warning(border: Border, config: BorderConfig) -> str | None:
-    """The warning for a separating curve whose recording nearly closed (see
-    :func:`~virtual_borders.borders.open_loop_gap_m`), or None."""
-    if border.kind is not BorderKind.SEPARATING:
-        return None
-    gap = open_loop_gap_m(border.points, config)
-    if gap is None:
-        return None
-    return (
-        f"border {border.id}: the recording ended {gap:.2f} m from its start (a polygon must "
-        f"end within close_distance_m = {config.close_distance_m:.2f} m), so it became a "
-        "separating curve extended to the walls; if a polygon was meant, undo it (previous "
-        "in Start) and end the recording nearer its start"
-    )
-
-
 class TeachingSession:
     """One robot's teaching process; call :meth:`process_frame` for every RGB-D frame.
 
@@ -162,6 +146,7 @@ class TeachingSession:
         self._decoder = BlinkDecoder(self.config.blink)
         self._machine = TeachingStateMachine(feedback)
         self._listeners: list[Callable[[BorderLayer], None]] = []
+        self._warning_listeners: list[Callable[[str], None]] = []
         self._recording: list[tuple[float, float, float, float]] = []
         self._record_time_s = 0.0
         self._state_since_s: float | None = None
@@ -197,6 +182,12 @@ class TeachingSession:
     def add_listener(self, callback: Callable[[BorderLayer], None]) -> None:
         """Call ``callback(layer)`` after every change of the border layer."""
         self._listeners.append(callback)
+
+    def add_warning_listener(self, callback: Callable[[str], None]) -> None:
+        """Call ``callback(text)`` with each warning about a committed border (a recording
+        that did not close, :func:`~virtual_borders.borders.not_closed_warning`), e.g. to log
+        it where the Python log is not seen (the ROS node's logger)."""
+        self._warning_listeners.append(callback)
 
     def set_borders(self, borders: Sequence[Border]) -> None:
         """Replace the taught borders (an outside change, e.g. from the border store) and
@@ -411,6 +402,8 @@ class TeachingSession:
         if warning is not None:
             _LOG.warning(warning)
             self._feedback.beep(Beep.NOT_CLOSED)
+            for warn in self._warning_listeners:
+                warn(warning)
         self.committed.append(CommittedBorder(border, self._record_time_s, now_s, warning))
         self._recording.clear()
         self._keep_off_spot = None

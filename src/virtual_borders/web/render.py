@@ -32,7 +32,10 @@ __all__ = [
     "mask_outline",
 ]
 
-_find_contours: Callable[..., list[npt.NDArray[np.float64]]] = measure.find_contours
+#: skimage's ``find_contours(image, level)`` (the package has no type hints).
+_find_contours: Callable[[npt.NDArray[np.float64], float], list[npt.NDArray[np.float64]]] = (
+    measure.find_contours
+)
 
 #: Grey level of free cells in the map picture (map_server's saver uses 254).
 FREE_GREY = 254
