@@ -380,3 +380,34 @@ def test_zero_velocity_comes_within_0_35_s_of_the_last_input(graph: Graph, kille
     assert (zero.linear.x, zero.angular.z) == (0.0, 0.0)
     assert earliest <= after[-1][0] - last_input <= 0.35
     assert node.active
+
+
+class _Log:
+    """A stand-in for the node's logger that keeps what it was told."""
+
+    def __init__(self) -> None:
+        self.warnings: list[str] = []
+
+    def warning(self, text: str) -> None:
+        self.warnings.append(text)
+
+    def info(self, text: str) -> None:
+        pass
+
+    def error(self, text: str) -> None:
+        pass
+
+
+def test_the_session_warnings_reach_the_node_log(
+    graph: Graph, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    """A border that did not close (the session's warning) is logged by the node (issue 16)."""
+    probe = Probe(graph)
+    node = _teach(graph)
+    log = _Log()
+    monkeypatch.setattr(node, "get_logger", lambda: log)
+    probe.map.publish(conv.grid_to_msg(_room()))
+    assert graph.spin_until(lambda: node.session is not None)
+    assert node.session is not None
+    node.session.warn("border b1: the recording ended 0.70 m from its start")
+    assert log.warnings == ["border b1: the recording ended 0.70 m from its start"]

@@ -16,7 +16,7 @@ import argparse
 import datetime as dt
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 from virtual_borders.cli.options import out_dir
 
@@ -116,7 +116,32 @@ def _iso(seconds: float) -> str:
     return dt.datetime.fromtimestamp(seconds, tz=dt.UTC).isoformat().replace("+00:00", "Z")
 
 
-def _describe(border: Border) -> dict[str, Any]:
+class _BorderRow(TypedDict):
+    """One border of ``borders list --json`` (metres, map frame; ``created`` ISO-8601 UTC)."""
+
+    id: str
+    name: str
+    note: str
+    kind: str
+    length_m: float
+    keep_off: list[float]
+    points: int
+    created: str
+
+
+class _ChangeRow(TypedDict):
+    """One change of ``borders history --json``."""
+
+    revision: int
+    kind: str
+    borders: list[str]
+    author: str
+    time: str
+    target_revision: int | None
+    state: str | None
+
+
+def _describe(border: Border) -> _BorderRow:
     return {
         "id": border.id,
         "name": border.name,
@@ -183,7 +208,7 @@ def run_list(args: argparse.Namespace) -> int:
     return 0
 
 
-def _change_row(change: Change) -> dict[str, Any]:
+def _change_row(change: Change) -> _ChangeRow:
     return {
         "revision": change.revision,
         "kind": change.kind.value,
@@ -200,6 +225,8 @@ def run_history(args: argparse.Namespace) -> int:
     revision, _, changes = _read(args.file)
     if args.limit is not None:
         changes = changes[-args.limit :] if args.limit > 0 else ()
+    from virtual_borders.store import ChangeState
+
     rows = [_change_row(c) for c in changes]
     if args.json:
         print(json.dumps({"file": str(args.file), "revision": revision, "changes": rows}))
@@ -210,11 +237,11 @@ def run_history(args: argparse.Namespace) -> int:
     print(f"{args.file}: revision {revision}, {len(rows)} change(s) shown")
     if rows:
         table = [["rev", "change", "by", "time", "borders"]]
-        for r in rows:
+        for r, change in zip(rows, changes, strict=True):
             what = r["kind"]
             if r["target_revision"] is not None:
                 what += f" of {r['target_revision']}"
-            if r["state"] in ("undone", "dropped"):
+            if change.state in (ChangeState.UNDONE, ChangeState.DROPPED):
                 what += f" ({r['state']})"
             shown = ", ".join(r["borders"][:5]) + (", ..." if len(r["borders"]) > 5 else "")
             table.append([str(r["revision"]), what, r["author"], r["time"], shown])

@@ -6,7 +6,7 @@ import argparse
 import json
 import math
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, NotRequired, TypedDict
 
 import cv2
 import numpy as np
@@ -173,26 +173,47 @@ def _camera_for(image: npt.NDArray[np.uint8], given: CameraInfo | None, path: Pa
     return given
 
 
+class _Record(TypedDict):
+    """One image's line of ``detect --json`` (pixels; x, y, z optical-frame metres)."""
+
+    image: str
+    found: bool
+    u: float | None
+    v: float | None
+    value: int | None
+    area_px: float | None
+    circularity: float | None
+    x: NotRequired[float | None]
+    y: NotRequired[float | None]
+    z: NotRequired[float | None]
+
+
 def _record(
     path: Path,
     det: SpotDetection | None,
-    depth: npt.NDArray[np.generic] | None,
+    depth: npt.NDArray[np.generic[object]] | None,
     info: CameraInfo,
-) -> dict[str, Any]:
-    record: dict[str, Any] = {"image": str(path), "found": det is not None}
-    for key in ("u", "v", "value", "area_px", "circularity"):
-        record[key] = None if det is None else getattr(det, key)
+) -> _Record:
+    record: _Record = {
+        "image": str(path),
+        "found": det is not None,
+        "u": None if det is None else det.u,
+        "v": None if det is None else det.v,
+        "value": None if det is None else det.value,
+        "area_px": None if det is None else det.area_px,
+        "circularity": None if det is None else det.circularity,
+    }
     if depth is not None:
         xyz: list[float | None] = [None, None, None]
         if det is not None:
             z = spot_depth_m(depth, det.u, det.v)
             if z is not None:
                 xyz = [float(c) for c in pixel_to_optical(det.u, det.v, z, info)]
-        record.update(zip(("x", "y", "z"), xyz, strict=True))
+        record["x"], record["y"], record["z"] = xyz
     return record
 
 
-def _line(record: dict[str, Any]) -> str:
+def _line(record: _Record) -> str:
     if not record["found"]:
         return f"{record['image']}: no spot"
     text = (
@@ -330,7 +351,7 @@ def _debug_names(paths: list[Path]) -> list[str]:
     return names
 
 
-def _clean(record: dict[str, Any]) -> dict[str, Any]:
+def _clean(record: _Record) -> dict[str, object]:
     """JSON-safe: NaN and inf become null."""
     return {
         k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in record.items()

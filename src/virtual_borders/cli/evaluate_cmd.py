@@ -6,14 +6,14 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from virtual_borders.cli.options import out_dir
 from virtual_borders.errors import ConfigError
 
 if TYPE_CHECKING:
     from virtual_borders.evaluation.experiments import Progress
-    from virtual_borders.evaluation.runs import RunResult, RunSpec
+    from virtual_borders.evaluation.runs import JSONValue, RunResult, RunSpec
     from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = ["register"]
@@ -112,7 +112,7 @@ def _execute(
     args: argparse.Namespace,
     name: str,
     specs: list[RunSpec],
-    extra: dict[str, Any] | None = None,
+    extra: dict[str, JSONValue] | None = None,
 ) -> int:
     from dataclasses import asdict
 
@@ -140,7 +140,7 @@ def _execute(
     write_runs_csv(out / "runs.csv", results)
     devices = sorted({r.device for r in results}, key=("pointer", "marker").index)
     by_device = {d: summarize([r for r in results if r.device == d]) for d in devices}
-    info: dict[str, Any] = {"wall_time_s": wall, **(extra or {})}
+    info: dict[str, JSONValue] = {"wall_time_s": wall, **(extra or {})}
     if devices != ["pointer"]:
         info["devices"] = {d: asdict(s) for d, s in by_device.items()}
     write_summary_json(out / "summary.json", name, summary, info)
@@ -261,5 +261,5 @@ def _sweep(args: argparse.Namespace) -> int:
     from virtual_borders.evaluation.experiments import sweep_specs
 
     specs = sweep_specs(args.parameter, args.values, args.runs, args.seed, args.scenario)
-    extra = {"parameter": args.parameter, "values": list(args.values)}
+    extra: dict[str, JSONValue] = {"parameter": args.parameter, "values": list(args.values)}
     return _execute(args, "sweep", specs, extra)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 import json
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, TypedDict
 
 from virtual_borders.maps.formats import IMAGE_FORMATS, MAP_MODES
 
@@ -18,10 +18,28 @@ if TYPE_CHECKING:
     from virtual_borders.maps.grid import OccupancyGrid
     from virtual_borders.maps.io import MapMetadata
 
-__all__ = ["map_info", "register"]
+__all__ = ["MapReport", "map_info", "register"]
 
 
-def map_info(grid: OccupancyGrid, meta: MapMetadata) -> dict[str, Any]:
+class MapReport(TypedDict):
+    """What ``map info`` reports (``--json``): cells, metres per cell, origin [x m, y m, yaw
+    rad], cell counts by value and the map_server YAML's reading settings."""
+
+    width: int
+    height: int
+    resolution: float
+    origin: list[float]
+    free: int
+    occupied: int
+    unknown: int
+    image: str
+    mode: str
+    negate: bool
+    occupied_thresh: float
+    free_thresh: float
+
+
+def map_info(grid: OccupancyGrid, meta: MapMetadata) -> MapReport:
     """The facts ``map info`` prints: JSON-ready (metres, radians, cell counts)."""
     counts = grid.counts()
     return {
@@ -40,7 +58,7 @@ def map_info(grid: OccupancyGrid, meta: MapMetadata) -> dict[str, Any]:
     }
 
 
-def _info_text(info: dict[str, Any]) -> str:
+def _info_text(info: MapReport) -> str:
     width_m = info["width"] * info["resolution"]
     height_m = info["height"] * info["resolution"]
     x, y, yaw = info["origin"]

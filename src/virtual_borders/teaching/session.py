@@ -189,6 +189,12 @@ class TeachingSession:
         it where the Python log is not seen (the ROS node's logger)."""
         self._warning_listeners.append(callback)
 
+    def warn(self, text: str) -> None:
+        """Log the warning ``text`` and give it to every warning listener."""
+        _LOG.warning(text)
+        for callback in self._warning_listeners:
+            callback(text)
+
     def set_borders(self, borders: Sequence[Border]) -> None:
         """Replace the taught borders (an outside change, e.g. from the border store) and
         recompute the posterior from the prior; listeners are told."""
@@ -400,10 +406,8 @@ class TeachingSession:
         self._layer.add(border)
         warning = not_closed_warning(border, self.config.borders)
         if warning is not None:
-            _LOG.warning(warning)
+            self.warn(warning)
             self._feedback.beep(Beep.NOT_CLOSED)
-            for warn in self._warning_listeners:
-                warn(warning)
         self.committed.append(CommittedBorder(border, self._record_time_s, now_s, warning))
         self._recording.clear()
         self._keep_off_spot = None
