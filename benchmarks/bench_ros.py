@@ -8,7 +8,6 @@ from __future__ import annotations
 import json
 import time
 from collections.abc import Callable
-from typing import Any
 
 import numpy as np
 from rclpy.serialization import deserialize_message, serialize_message
@@ -19,7 +18,7 @@ from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
 
 
-def _ms_per_call(fn: Callable[[], Any], repeat: int = 30) -> float:
+def _ms_per_call(fn: Callable[[], object], repeat: int = 30) -> float:
     fn()
     start = time.perf_counter()
     for _ in range(repeat):

@@ -2,8 +2,9 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING
 
 import pytest
 
@@ -14,14 +15,26 @@ from virtual_borders.cli import main, serve_cmd
 DEPOT = SHARED_MAPS / "nav2" / "depot.yaml"
 LOCAL = "http://127.0.0.1:8080"
 
+if TYPE_CHECKING:
+    from starlette.applications import Starlette
+
+
+@dataclass(frozen=True)
+class Served:
+    """One call of ``run_server``: the app and where it would listen."""
+
+    app: Starlette
+    host: str
+    port: int
+
 
 @pytest.fixture
-def served(monkeypatch: pytest.MonkeyPatch) -> list[dict[str, Any]]:
+def served(monkeypatch: pytest.MonkeyPatch) -> list[Served]:
     """Replace uvicorn with a recorder of (app, host, port)."""
-    calls: list[dict[str, Any]] = []
+    calls: list[Served] = []
 
-    def fake_run(app: Any, host: str, port: int) -> None:
-        calls.append({"app": app, "host": host, "port": port})
+    def fake_run(app: Starlette, host: str, port: int) -> None:
+        calls.append(Served(app, host, port))
 
     monkeypatch.setattr(serve_cmd, "run_server", fake_run)
     monkeypatch.delenv(serve_cmd.TOKEN_ENV, raising=False)
@@ -48,14 +61,14 @@ def test_help_names_the_command_and_the_files(capsys: pytest.CaptureFixture[str]
 
 
 def test_serves_on_localhost_by_default(
-    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    served: list[Served], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     borders = tmp_path / "depot.borders.geojson"
     assert main(["serve", "--map", str(DEPOT), "--borders", str(borders)]) == 0
-    assert [(c["host"], c["port"]) for c in served] == [("127.0.0.1", 8080)]
+    assert [(c.host, c.port) for c in served] == [("127.0.0.1", 8080)]
     out = capsys.readouterr().out
     assert "open http://localhost:8080/" in out and "0 border(s)" in out
-    client = TestClient(served[0]["app"], base_url=LOCAL)
+    client = TestClient(served[0].app, base_url=LOCAL)
     body = client.get("/api/map").json()
     assert (body["width"], body["height"], body["name"]) == (604, 307, "depot")
     # serving opens (creates) the store beside the file, exports it and its derived maps
@@ -65,7 +78,7 @@ def test_serves_on_localhost_by_default(
 
 
 def test_refuses_a_network_host_without_token(
-    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    served: list[Served], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     args = ["serve", "--map", str(DEPOT), "--borders", str(tmp_path / "b.geojson")]
     assert main([*args, "--host", "0.0.0.0"]) == 2
@@ -75,24 +88,24 @@ def test_refuses_a_network_host_without_token(
 
 
 def test_network_host_with_token_requires_it(
-    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    served: list[Served], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     args = ["serve", "--map", str(DEPOT), "--borders", str(tmp_path / "b.geojson")]
     assert main([*args, "--host", "0.0.0.0", "--port", "9000", "--token", "t0k"]) == 0
-    assert (served[0]["host"], served[0]["port"]) == ("0.0.0.0", 9000)
+    assert (served[0].host, served[0].port) == ("0.0.0.0", 9000)
     assert "#token=t0k" in capsys.readouterr().out
-    client = TestClient(served[0]["app"], base_url=LOCAL)
+    client = TestClient(served[0].app, base_url=LOCAL)
     assert client.get("/api/borders").status_code == 401
     assert client.get("/api/borders", headers={"Authorization": "Bearer t0k"}).status_code == 200
 
 
 def test_token_from_the_environment_and_public_read(
-    served: list[dict[str, Any]], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+    served: list[Served], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv(serve_cmd.TOKEN_ENV, "from-env")
     args = ["serve", "--map", str(DEPOT), "--borders", str(tmp_path / "b.geojson")]
     assert main([*args, "--host", "192.168.1.5", "--public-read"]) == 0
-    client = TestClient(served[0]["app"], base_url=LOCAL)
+    client = TestClient(served[0].app, base_url=LOCAL)
     assert client.get("/api/borders").status_code == 200
     resp = client.post("/api/borders/undo", headers={"If-Match": "x"})
     assert resp.status_code == 401
@@ -106,7 +119,7 @@ def test_token_from_the_environment_and_public_read(
     ],
 )
 def test_bad_arguments_are_one_error_line(
-    served: list[dict[str, Any]],
+    served: list[Served],
     tmp_path: Path,
     capsys: pytest.CaptureFixture[str],
     extra: list[str],
@@ -119,7 +132,7 @@ def test_bad_arguments_are_one_error_line(
 
 
 def test_bad_map_and_corrupt_borders_fail_before_serving(
-    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    served: list[Served], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     broken = SHARED_MAPS / "nav2" / "invalid_image.yaml"
     assert main(["serve", "--map", str(broken), "--borders", str(tmp_path / "b.geojson")]) == 2
@@ -135,14 +148,14 @@ def test_bad_map_and_corrupt_borders_fail_before_serving(
 
 
 def test_sim_serves_the_scenario_map_with_the_live_view(
-    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    served: list[Served], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     borders = tmp_path / "carpet.borders.geojson"
     assert (
         main(["serve", "--sim", "carpet", "--borders", str(borders), "--out", str(tmp_path / "o")])
         == 0
     )
-    client = TestClient(served[0]["app"], base_url=LOCAL)
+    client = TestClient(served[0].app, base_url=LOCAL)
     body = client.get("/api/map").json()
     assert (body["name"], body["live"], body["width"]) == ("carpet", True, 204)
     assert body["files"]["keepout"] == "o/keepout.yaml"
@@ -150,7 +163,7 @@ def test_sim_serves_the_scenario_map_with_the_live_view(
 
 
 def test_without_map_or_sim_it_says_what_to_give(
-    served: list[dict[str, Any]], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    served: list[Served], tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
     assert main(["serve", "--borders", str(tmp_path / "b.geojson")]) == 2
     assert "give --map" in capsys.readouterr().err

@@ -7,7 +7,6 @@ import subprocess
 import sys
 import typing
 from dataclasses import dataclass, replace
-from typing import Any
 
 import pytest
 
@@ -35,7 +34,7 @@ class WithState:
     state: TeachingState = TeachingState.START
 
 
-def _flat(config: object, prefix: str = "") -> dict[str, Any]:
+def _flat(config: object, prefix: str = "") -> dict[str, object]:
     return {s.name: s.value for s in flatten_config(config, prefix)}
 
 
@@ -77,7 +76,9 @@ def test_rebuild_with_the_defaults_returns_the_default_itself() -> None:
         ("detector.hue_ranges", [45, 85], ((45, 85),)),
     ],
 )
-def test_a_changed_leaf_changes_exactly_that_field(name: str, value: Any, expected: Any) -> None:
+def test_a_changed_leaf_changes_exactly_that_field(
+    name: str, value: object, expected: object
+) -> None:
     base = TeachingConfig()
     cfg = rebuild_config(base, {name: value}, strict=True)
     group, _, leaf = name.rpartition(".")

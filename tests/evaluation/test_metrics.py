@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given
 from hypothesis.extra.numpy import arrays
@@ -42,7 +43,7 @@ def test_bad_input() -> None:
 
 
 @given(arrays(np.bool_, (5, 7)), arrays(np.bool_, (5, 7)))
-def test_symmetric_and_bounded(a: np.ndarray, b: np.ndarray) -> None:
+def test_symmetric_and_bounded(a: npt.NDArray[np.bool_], b: npt.NDArray[np.bool_]) -> None:
     j = jaccard_index(a, b)
     assert j == jaccard_index(b, a)
     assert 0.0 <= j <= 1.0

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
@@ -36,9 +37,11 @@ def _grid(origin: Pose2D = YAWED, resolution: float = 0.1) -> OccupancyGrid:
         np.array([[255]], dtype=np.uint8),
     ],
 )
-def test_bad_cells(cells: np.ndarray) -> None:
+def test_bad_cells(
+    cells: npt.NDArray[np.int64] | npt.NDArray[np.int8] | npt.NDArray[np.uint8],
+) -> None:
     with pytest.raises(MapError):
-        OccupancyGrid(cells, 0.1)
+        OccupancyGrid(cells, 0.1)  # type: ignore[arg-type]  # wrong values and dtypes on purpose
 
 
 @pytest.mark.parametrize("resolution", [0.0, -0.05, math.nan, math.inf, "fine"])

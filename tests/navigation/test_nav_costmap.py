@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -61,7 +62,9 @@ def test_inflation_cost_function_known_values() -> None:
     )
 
 
-def brute_force(cells: np.ndarray, resolution: float, cfg: CostmapConfig) -> np.ndarray:
+def brute_force(
+    cells: npt.NDArray[np.int8], resolution: float, cfg: CostmapConfig
+) -> npt.NDArray[np.uint8]:
     """Nav2's rule cell by cell: the nearest obstacle by Euclidean distance in cells."""
     obstacles = np.argwhere(cells >= cfg.lethal_threshold)
     out = np.zeros(cells.shape, dtype=np.uint8)
@@ -83,7 +86,7 @@ def brute_force(cells: np.ndarray, resolution: float, cfg: CostmapConfig) -> np.
     scaling=st.floats(0.5, 20.0),
 )
 def test_distance_transform_matches_brute_force(
-    cells: np.ndarray, resolution: float, scaling: float
+    cells: npt.NDArray[np.int8], resolution: float, scaling: float
 ) -> None:
     cfg = CostmapConfig(robot_radius_m=0.15, inflation_radius_m=0.5, cost_scaling_factor=scaling)
     got = build_costmap(OccupancyGrid(cells, resolution), cfg).costs

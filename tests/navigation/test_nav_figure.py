@@ -6,6 +6,7 @@ import io
 from pathlib import Path
 
 import numpy as np
+import numpy.typing as npt
 from PIL import Image
 
 from tests.navigation.nav_cases import GOAL, START, carpet, depot
@@ -26,11 +27,11 @@ PATH_RGB = np.array([0x1F, 0x4F, 0xD8])
 BORDER_RGB = np.array([0xB0, 0x17, 0x9C])
 
 
-def pixels(png: bytes) -> np.ndarray:
+def pixels(png: bytes) -> npt.NDArray[np.int16]:
     return np.asarray(Image.open(io.BytesIO(png)).convert("RGB"), dtype=np.int16)
 
 
-def count_colour(img: np.ndarray, rgb: np.ndarray) -> int:
+def count_colour(img: npt.NDArray[np.int16], rgb: npt.NDArray[np.int_]) -> int:
     return int((np.abs(img - rgb).sum(axis=2) < 30).sum())
 
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -265,7 +266,7 @@ def test_bad_planner_config_is_refused(kwargs: dict[str, object]) -> None:
     factor=st.sampled_from([1, 3]),
 )
 def test_path_exists_exactly_when_start_and_goal_are_connected(
-    cells: np.ndarray, picks: tuple[int, int], factor: int
+    cells: npt.NDArray[np.int8], picks: tuple[int, int], factor: int
 ) -> None:
     cfg = CostmapConfig(robot_radius_m=0.05, inflation_radius_m=0.2)
     cm = build_costmap(OccupancyGrid(cells, 0.05), cfg)

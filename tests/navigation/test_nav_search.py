@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -33,7 +34,9 @@ TABLE = np.where(np.arange(256) < 253, 1.0 + np.arange(256) / 100.0, np.inf)
     ),
     factor=st.integers(2, 5),
 )
-def test_coarsen_is_the_mean_of_passable_cells_per_block(costs: np.ndarray, factor: int) -> None:
+def test_coarsen_is_the_mean_of_passable_cells_per_block(
+    costs: npt.NDArray[np.uint8], factor: int
+) -> None:
     got = coarsen(costs, TABLE, factor)
     h, w = costs.shape
     assert got.shape == (-(-h // factor), -(-w // factor))

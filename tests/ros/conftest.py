@@ -5,7 +5,7 @@ from __future__ import annotations
 import os
 import time
 from collections.abc import Callable, Iterator
-from typing import Any
+from typing import TypeVar
 
 import pytest
 import rclpy
@@ -24,6 +24,9 @@ def ros_domain_id() -> int:
     return 1 + (os.getpid() % 50) * 2 + index % 2
 
 
+_N = TypeVar("_N", bound=Node)
+
+
 class Graph:
     """One rclpy context with an executor; nodes added to it spin together."""
 
@@ -33,7 +36,7 @@ class Graph:
         self.nodes: list[Node] = []
         self.probe = self.add(Node("probe", context=context))
 
-    def add(self, node: Any) -> Any:
+    def add(self, node: _N) -> _N:
         self.nodes.append(node)
         self.executor.add_node(node)
         return node

@@ -4,7 +4,6 @@ node publishes, and the node's own example parameters are accepted by the node."
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import pytest
 import rclpy
@@ -20,36 +19,48 @@ pytestmark = pytest.mark.ros
 DOCS = Path(__file__).resolve().parents[2] / "docs" / "nav2"
 
 
-def _load(name: str) -> dict[str, Any]:
-    data = yaml.safe_load((DOCS / name).read_text(encoding="utf-8"))
+def _section(data: object, *keys: str) -> dict[str, object]:
+    """The mapping at ``data[keys[0]][keys[1]]...`` (each level must be a mapping)."""
+    for key in keys:
+        assert isinstance(data, dict), key
+        data = data[key]
     assert isinstance(data, dict)
     return data
 
 
+def _load(name: str, *keys: str) -> dict[str, object]:
+    """The mapping at ``keys`` in the YAML file ``name`` of docs/nav2."""
+    return _section(yaml.safe_load((DOCS / name).read_text(encoding="utf-8")), *keys)
+
+
 def test_keepout_params_name_the_mask_the_node_publishes() -> None:
     params = _load("keepout_params.yaml")
-    info = params["costmap_filter_info_server"]["ros__parameters"]
+    info = _section(params, "costmap_filter_info_server", "ros__parameters")
     assert info["type"] == 0
     assert (info["base"], info["multiplier"]) == (0.0, 1.0)
     assert info["mask_topic"] == "/" + MASK_TOPIC  # the node's relative name at the root
     assert info["filter_info_topic"] == "/costmap_filter_info"
-    manager = params["lifecycle_manager_costmap_filters"]["ros__parameters"]
+    manager = _section(params, "lifecycle_manager_costmap_filters", "ros__parameters")
     assert manager["node_names"] == ["costmap_filter_info_server"]
     assert manager["autostart"] is True
     for costmap in ("global_costmap", "local_costmap"):
-        costmap_params = params[costmap][costmap]["ros__parameters"]
+        costmap_params = _section(params, costmap, costmap, "ros__parameters")
         plugins = costmap_params["plugins"]
+        assert isinstance(plugins, list)
         # after the inflation layer: the keep-out cells are not inflated (see the file)
         assert plugins.index("keepout_filter") > plugins.index("inflation_layer")
-        keepout = costmap_params["keepout_filter"]
+        keepout = _section(costmap_params, "keepout_filter")
         assert keepout["plugin"] == "nav2_costmap_2d::KeepoutFilter"
         assert keepout["filter_info_topic"] == info["filter_info_topic"]
 
 
 def test_twist_mux_gives_the_teaching_node_priority_over_nav2() -> None:
-    topics = _load("twist_mux.yaml")["twist_mux"]["ros__parameters"]["topics"]
-    assert topics["teaching"]["topic"] == CMD_TOPIC
-    assert topics["teaching"]["priority"] > topics["navigation"]["priority"]
+    topics = _load("twist_mux.yaml", "twist_mux", "ros__parameters", "topics")
+    teaching, navigation = _section(topics, "teaching"), _section(topics, "navigation")
+    assert teaching["topic"] == CMD_TOPIC
+    priority, other = teaching["priority"], navigation["priority"]
+    assert isinstance(priority, int) and isinstance(other, int)
+    assert priority > other
 
 
 def test_the_node_reads_the_example_parameters(ros_env: dict[str, str]) -> None:
@@ -58,7 +69,8 @@ def test_the_node_reads_the_example_parameters(ros_env: dict[str, str]) -> None:
     rclpy.init(args=args, context=context, domain_id=int(ros_env["ROS_DOMAIN_ID"]))
     try:
         node = TeachNode(context=context)
-        expected = _load("vborders_params.yaml")["virtual_borders"]["ros__parameters"]
+        expected = _load("vborders_params.yaml", "virtual_borders", "ros__parameters")
+        assert isinstance(expected["pose_source"], str)
         assert node.settings.pose_source is PoseSource(expected["pose_source"])
         assert node.settings.max_age_s == expected["max_age_s"]
         assert node.teaching.follower.max_linear_mps == expected["follower.max_linear_mps"]

@@ -22,15 +22,17 @@ import sys
 import time
 from collections.abc import Iterator
 from pathlib import Path
-from typing import IO, Any
+from typing import IO
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Odometry
 from rcl_interfaces.msg import Parameter, ParameterType, ParameterValue
 from rcl_interfaces.srv import SetParameters
+from rclpy.client import Client
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from std_msgs.msg import Bool, String
@@ -127,22 +129,29 @@ class Watcher:
     def first_after(self, t: float) -> tuple[float, Twist] | None:
         return next(((s, c) for s, c in self.cmds if s > t), None)
 
-    def call(self, service: str) -> Any:
-        client = self.graph.probe.create_client(Trigger, f"virtual_borders/{service}")
+    def call(self, service: str) -> Trigger.Response:
+        client: Client[Trigger.Request, Trigger.Response] = self.graph.probe.create_client(
+            Trigger, f"virtual_borders/{service}"
+        )
         assert self.graph.spin_until(client.service_is_ready, 5.0)
         future = client.call_async(Trigger.Request())
         assert self.graph.spin_until(future.done, 5.0)
-        return future.result()
+        result = future.result()
+        assert result is not None
+        return result
 
     def inject_fault(self) -> None:
         """Set ``fault_at_frame`` to 1: the teach node raises in its next frame callback."""
-        client = self.graph.probe.create_client(SetParameters, "virtual_borders/set_parameters")
+        client: Client[SetParameters.Request, SetParameters.Response] = (
+            self.graph.probe.create_client(SetParameters, "virtual_borders/set_parameters")
+        )
         assert self.graph.spin_until(client.service_is_ready, 5.0)
         value = ParameterValue(type=ParameterType.PARAMETER_INTEGER, integer_value=1)
         request = SetParameters.Request(parameters=[Parameter(name="fault_at_frame", value=value)])
         future = client.call_async(request)
         assert self.graph.spin_until(future.done, 5.0)
-        assert future.result().results[0].successful
+        result = future.result()
+        assert result is not None and result.results[0].successful
 
 
 def _is_zero(cmd: Twist) -> bool:
@@ -157,7 +166,7 @@ def _collapse(states: list[str]) -> list[str]:
     return out
 
 
-def _cells(msg: OccupancyGridMsg) -> np.ndarray[Any, np.dtype[np.int8]]:
+def _cells(msg: OccupancyGridMsg) -> npt.NDArray[np.int8]:
     return conv.grid_from_msg(msg).cells
 
 

@@ -4,8 +4,7 @@ tests/test_configtree.py)."""
 from __future__ import annotations
 
 import math
-from collections.abc import Iterator
-from typing import Any
+from collections.abc import Iterator, Sequence
 
 import pytest
 import rclpy
@@ -41,7 +40,7 @@ def context() -> Iterator[Context]:
 
 
 def test_declare_and_read_on_a_node(context: Context) -> None:
-    overrides: list[Parameter[Any]] = [
+    overrides: list[Parameter[float | list[float]]] = [
         Parameter("follower.max_linear_mps", value=0.15),
         Parameter("inner.weights", value=[0.5, 0.25]),
         Parameter("mount.z_m", value=0.9),
@@ -65,7 +64,7 @@ def test_declare_and_read_on_a_node(context: Context) -> None:
         node.destroy_node()
 
 
-def _node(context: Context, name: str, **overrides: Any) -> Node:
+def _node(context: Context, name: str, **overrides: Sequence[float]) -> Node:
     parameters = [Parameter(k, value=v) for k, v in overrides.items()]
     return Node(name, context=context, parameter_overrides=parameters)
 

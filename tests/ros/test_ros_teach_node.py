@@ -6,13 +6,14 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Odometry
+from rclpy.client import Client
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image
@@ -127,20 +128,24 @@ class Probe:
             self.graph.executor.spin_once(timeout_sec=0.002)
         return sent
 
-    def call(self, service: str) -> Any:
-        client = self.graph.probe.create_client(Trigger, f"virtual_borders/{service}")
+    def call(self, service: str) -> Trigger.Response:
+        client: Client[Trigger.Request, Trigger.Response] = self.graph.probe.create_client(
+            Trigger, f"virtual_borders/{service}"
+        )
         assert self.graph.spin_until(client.service_is_ready, 5.0)
         future = client.call_async(Trigger.Request())
         assert self.graph.spin_until(future.done, 5.0)
-        return future.result()
+        result = future.result()
+        assert result is not None
+        return result
 
 
-def _teach(graph: Graph, **params: Any) -> TeachNode:
+def _teach(graph: Graph, **params: object) -> TeachNode:
     overrides = [Parameter(k, value=v) for k, v in params.items()]
-    return graph.add(TeachNode(context=graph.context, parameter_overrides=overrides))  # type: ignore[no-any-return]
+    return graph.add(TeachNode(context=graph.context, parameter_overrides=overrides))
 
 
-def _cells(msg: OccupancyGridMsg) -> np.ndarray[Any, np.dtype[np.int8]]:
+def _cells(msg: OccupancyGridMsg) -> npt.NDArray[np.int8]:
     return conv.grid_from_msg(msg).cells
 
 
@@ -280,7 +285,7 @@ def test_services_move_the_state_machine(graph: Graph) -> None:
     assert graph.spin_until(lambda: probe.states[-1:] == ["start"])
 
 
-def _started(graph: Graph, probe: Probe, **params: Any) -> TeachNode:
+def _started(graph: Graph, probe: Probe, **params: object) -> TeachNode:
     node = _teach(graph, **params)
     probe.map.publish(conv.grid_to_msg(_room()))
     assert graph.spin_until(lambda: bool(probe.states))

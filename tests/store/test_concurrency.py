@@ -13,11 +13,11 @@ import subprocess
 import sys
 import time
 from pathlib import Path
-from typing import Any
 
 import pytest
 
 from tests.store.checks import check_consistent
+from tests.store.writers import WriterLog
 from virtual_borders.data.examples import example_map_path
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.store import ChangeKind, read_store
@@ -55,7 +55,7 @@ def test_concurrent_writers_lose_nothing(tmp_path: Path, prior: OccupancyGrid) -
     (tmp_path / "out").mkdir()
     roles = ["cli-teach", "cli-remove", "robot", "web"]
     procs = [_writer(role, tmp_path, DURATION_S, seed) for seed, role in enumerate(roles)]
-    logs: dict[str, Any] = {}
+    logs: dict[str, WriterLog] = {}
     for role, (proc, log) in zip(roles, procs, strict=True):
         _, err = proc.communicate(timeout=DURATION_S + 120)
         assert proc.returncode == 0, err

@@ -17,8 +17,9 @@ import random
 import subprocess
 import sys
 import time
+from collections.abc import Callable
 from pathlib import Path
-from typing import Any
+from typing import TypedDict
 
 import numpy as np
 
@@ -28,6 +29,32 @@ SIZE_M = 0.4
 #: A CLI writer goes on this long past its time until one change of its was acknowledged, s.
 EXTRA_S = 90.0
 _CLI = "import sys; from virtual_borders.cli import main; sys.exit(main(sys.argv[1:]))"
+
+
+class Acked(TypedDict):
+    """A change a writer had acknowledged: its revision, kind, border ids and author."""
+
+    revision: int
+    kind: str
+    ids: list[str]
+    author: str
+
+
+class Refused(TypedDict, total=False):
+    """A refused change: the store error's class and message (API), or the CLI's exit status
+    and stderr (``error`` is then ``"cli"``)."""
+
+    error: str
+    message: str
+    status: int
+    stderr: str
+
+
+class WriterLog(TypedDict):
+    """The LOG file of one writer."""
+
+    ok: list[Acked]
+    refused: list[Refused]
 
 
 def square_path_csv(path: Path, x: float, y: float) -> tuple[float, float]:
@@ -53,18 +80,19 @@ def _cli(*args: str) -> subprocess.CompletedProcess[str]:
     )
 
 
-def _record_cli(
-    proc: subprocess.CompletedProcess[str], ok: list[dict[str, Any]], refused: list[dict[str, Any]]
-) -> dict[str, Any] | None:
+def _record_cli(proc: subprocess.CompletedProcess[str], refused: list[Refused]) -> str | None:
+    """The JSON output of a CLI call that succeeded, else None (the refusal recorded)."""
     if proc.returncode == 0:
-        return dict(json.loads(proc.stdout))
+        return proc.stdout
     refused.append({"error": "cli", "status": proc.returncode, "stderr": proc.stderr})
     return None
 
 
-def run_cli_teach(borders: str, map_yaml: str, out: str, until: float, rng: random.Random) -> Any:
-    ok: list[dict[str, Any]] = []
-    refused: list[dict[str, Any]] = []
+def run_cli_teach(
+    borders: str, map_yaml: str, out: str, until: float, rng: random.Random
+) -> WriterLog:
+    ok: list[Acked] = []
+    refused: list[Refused] = []
     csv = Path(out) / f"path-{os.getpid()}.csv"
     n = 0
     while time.time() < until or (not ok and time.time() < until + EXTRA_S):
@@ -76,16 +104,19 @@ def run_cli_teach(borders: str, map_yaml: str, out: str, until: float, rng: rand
             "teach", "--map", map_yaml, "--path", str(csv), "--keep-off", str(kx), str(ky),
             "--out", out, "--borders", borders, "--id", border_id, "--json",
         )  # fmt: skip
-        result = _record_cli(proc, ok, refused)
-        if result is not None:
+        stdout = _record_cli(proc, refused)
+        if stdout is not None:
+            result = json.loads(stdout)
             ok.append({"revision": result["revision"], "kind": "add", "ids": [border_id],
                        "author": "cli"})  # fmt: skip
-    return ok, refused
+    return {"ok": ok, "refused": refused}
 
 
-def run_cli_remove(borders: str, map_yaml: str, out: str, until: float, rng: random.Random) -> Any:
-    ok: list[dict[str, Any]] = []
-    refused: list[dict[str, Any]] = []
+def run_cli_remove(
+    borders: str, map_yaml: str, out: str, until: float, rng: random.Random
+) -> WriterLog:
+    ok: list[Acked] = []
+    refused: list[Refused] = []
     while time.time() < until or (not ok and time.time() < until + EXTRA_S):
         listing = _cli("borders", "list", borders, "--json")
         ids = [row["id"] for row in json.loads(listing.stdout)["borders"]] if listing.stdout else []
@@ -96,23 +127,23 @@ def run_cli_remove(borders: str, map_yaml: str, out: str, until: float, rng: ran
             proc = _cli(
                 "borders", "remove", borders, border_id, "--map", map_yaml, "--out", out, "--json"
             )
-        result = _record_cli(proc, ok, refused)
-        if result is not None:
-            change = result["change"]
+        stdout = _record_cli(proc, refused)
+        if stdout is not None:
+            change = json.loads(stdout)["change"]
             ok.append({"revision": change["revision"], "kind": change["kind"],
                        "ids": change["borders"], "author": "cli"})  # fmt: skip
         time.sleep(rng.uniform(0.0, 0.3))
-    return ok, refused
+    return {"ok": ok, "refused": refused}
 
 
-def run_api(role: str, borders: str, map_yaml: str, until: float, rng: random.Random) -> Any:
+def run_api(role: str, borders: str, map_yaml: str, until: float, rng: random.Random) -> WriterLog:
     from tests.store.conftest import square
     from virtual_borders.maps.io import load_map
     from virtual_borders.store import Author, StoreError, open_geojson
 
     author = Author.ROBOT if role == "robot" else Author.WEB
-    ok: list[dict[str, Any]] = []
-    refused: list[dict[str, Any]] = []
+    ok: list[Acked] = []
+    refused: list[Refused] = []
     n = 0
     with open_geojson(borders, load_map(map_yaml)) as store:
         while time.time() < until or (not ok and time.time() < until + EXTRA_S):
@@ -150,10 +181,10 @@ def run_api(role: str, borders: str, map_yaml: str, until: float, rng: random.Ra
             ok.append({"revision": change.revision, "kind": change.kind.value,
                        "ids": list(change.border_ids), "author": author.value})  # fmt: skip
             time.sleep(rng.uniform(0.1, 0.8))
-    return ok, refused
+    return {"ok": ok, "refused": refused}
 
 
-def _store_cli() -> Any:
+def _store_cli() -> Callable[[list[str]], int]:
     """The ``vborders`` entry point restricted to ``teach`` and ``borders`` (the same handlers
     and error handling, without importing every other command module)."""
     import argparse
@@ -222,12 +253,12 @@ def main_(argv: list[str]) -> int:
         return 0
     until = time.time() + float(seconds)
     if role == "cli-teach":
-        ok, refused = run_cli_teach(borders, map_yaml, out, until, rng)
+        written = run_cli_teach(borders, map_yaml, out, until, rng)
     elif role == "cli-remove":
-        ok, refused = run_cli_remove(borders, map_yaml, out, until, rng)
+        written = run_cli_remove(borders, map_yaml, out, until, rng)
     else:
-        ok, refused = run_api(role, borders, map_yaml, until, rng)
-    Path(log).write_text(json.dumps({"ok": ok, "refused": refused}))
+        written = run_api(role, borders, map_yaml, until, rng)
+    Path(log).write_text(json.dumps(written))
     return 0
 
 

@@ -9,9 +9,9 @@ The room is 80 x 50 cells of 0.1 m (8 m x 5 m), walls on the outer ring, free in
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 import pytest
@@ -64,7 +64,16 @@ def world(tmp_path: Path) -> World:
     return World(map_yaml, borders, prior)
 
 
-ClientFactory = Callable[..., TestClient]
+class ClientFactory(Protocol):
+    """``make_client``: a test client of the app over the room's store."""
+
+    def __call__(
+        self,
+        token: str | None = None,
+        public_read: bool = False,
+        max_body_bytes: int = 32768,
+        **client_kwargs: object,
+    ) -> TestClient: ...
 
 
 @pytest.fixture

@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 from tests.web.browser import (
@@ -146,7 +147,7 @@ def _teach_cli(
     keep_off: list[float],
     closed: bool,
     borders: Path | None = None,
-) -> np.ndarray:
+) -> npt.NDArray[np.int8]:
     """The keep-out mask cells ``vborders teach`` makes of the same points."""
     path = np.array(points + (points[:1] if closed else []), dtype=np.float64)
     csv = tmp_path / f"{name}.csv"

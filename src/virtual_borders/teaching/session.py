@@ -20,7 +20,6 @@ import numpy.typing as npt
 from virtual_borders.borders import (
     Border,
     BorderConfig,
-    BorderKind,
     BorderLayer,
     apply_border,
     chain_length_m,
@@ -146,7 +145,7 @@ class TeachingSession:
         self._decoder = BlinkDecoder(self.config.blink)
         self._machine = TeachingStateMachine(feedback)
         self._listeners: list[Callable[[BorderLayer], None]] = []
-        self._warning_listeners: list[Callable[[str], None]] = []
+        self._warning_listeners: list[Callable[[str], object]] = []
         self._recording: list[tuple[float, float, float, float]] = []
         self._record_time_s = 0.0
         self._state_since_s: float | None = None
@@ -183,7 +182,7 @@ class TeachingSession:
         """Call ``callback(layer)`` after every change of the border layer."""
         self._listeners.append(callback)
 
-    def add_warning_listener(self, callback: Callable[[str], None]) -> None:
+    def add_warning_listener(self, callback: Callable[[str], object]) -> None:
         """Call ``callback(text)`` with each warning about a committed border (a recording
         that did not close, :func:`~virtual_borders.borders.not_closed_warning`), e.g. to log
         it where the Python log is not seen (the ROS node's logger)."""
