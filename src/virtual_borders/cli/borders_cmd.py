@@ -22,7 +22,7 @@ from virtual_borders.cli.options import out_dir
 
 if TYPE_CHECKING:
     from virtual_borders.borders.model import Border
-    from virtual_borders.store import BorderStore, Change, StoreSnapshot
+    from virtual_borders.store import BorderStore, Change, ChangeKind, StoreSnapshot
 
 __all__ = ["register"]
 
@@ -282,23 +282,23 @@ def _finish(args: argparse.Namespace, store: BorderStore, change: Change) -> int
     return 0
 
 
-def _run_change(args: argparse.Namespace, what: str) -> int:
-    from virtual_borders.store import Author
+def _run_change(args: argparse.Namespace, what: ChangeKind) -> int:
+    from virtual_borders.store import Author, ChangeKind
 
     with _open(args) as store:
         expected = store.revision if args.expect_revision is None else args.expect_revision
         cli = Author.CLI
-        if what == "remove":
+        if what is ChangeKind.REMOVE:
             change = store.remove(args.border_id, expected_revision=expected, author=cli)
-        elif what == "undo":
+        elif what is ChangeKind.UNDO:
             change = store.undo(expected_revision=expected, author=cli)
-        elif what == "redo":
+        elif what is ChangeKind.REDO:
             change = store.redo(expected_revision=expected, author=cli)
-        elif what == "rename":
+        elif what is ChangeKind.RENAME:
             change = store.rename(
                 args.border_id, args.name, args.note, expected_revision=expected, author=cli
             )
-        else:
+        else:  # ChangeKind.IMPORT
             from virtual_borders.borders.geojson import load_borders
 
             borders = load_borders(args.source, expect_map=store.prior)
@@ -308,27 +308,37 @@ def _run_change(args: argparse.Namespace, what: str) -> int:
 
 def run_remove(args: argparse.Namespace) -> int:
     """Handler of ``vborders borders remove``."""
-    return _run_change(args, "remove")
+    from virtual_borders.store import ChangeKind
+
+    return _run_change(args, ChangeKind.REMOVE)
 
 
 def run_undo(args: argparse.Namespace) -> int:
     """Handler of ``vborders borders undo``."""
-    return _run_change(args, "undo")
+    from virtual_borders.store import ChangeKind
+
+    return _run_change(args, ChangeKind.UNDO)
 
 
 def run_redo(args: argparse.Namespace) -> int:
     """Handler of ``vborders borders redo``."""
-    return _run_change(args, "redo")
+    from virtual_borders.store import ChangeKind
+
+    return _run_change(args, ChangeKind.REDO)
 
 
 def run_rename(args: argparse.Namespace) -> int:
     """Handler of ``vborders borders rename``."""
-    return _run_change(args, "rename")
+    from virtual_borders.store import ChangeKind
+
+    return _run_change(args, ChangeKind.RENAME)
 
 
 def run_import(args: argparse.Namespace) -> int:
     """Handler of ``vborders borders import``."""
-    return _run_change(args, "import")
+    from virtual_borders.store import ChangeKind
+
+    return _run_change(args, ChangeKind.IMPORT)
 
 
 def run_export(args: argparse.Namespace) -> int:

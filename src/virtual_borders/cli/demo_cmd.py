@@ -95,8 +95,8 @@ def _print_summary(result: object) -> None:
     assert isinstance(result, DemoResult)
     print(f"scenario {result.scenario} (simulated person, robot and camera)")
     print("state changes (time, state, LED, beep):")
-    for t, state, led, beep in result.events:
-        print(f"  {t:7.1f} s  {state:<9} LED {led:<6} beep {beep or '-'}")
+    for e in result.events:
+        print(f"  {e.t_s:7.1f} s  {e.state.value:<9} LED {e.led.name:<6} beep {e.beep_text or '-'}")
     print("borders taught:")
     if not result.borders:
         print("  none")

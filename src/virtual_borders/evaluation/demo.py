@@ -28,6 +28,7 @@ from virtual_borders.evaluation.runs import (
     ground_truth_layer,
     teach,
 )
+from virtual_borders.interaction.feedback import Beep, LedColor, TeachingState
 from virtual_borders.navigation import (
     Outline,
     PlanPanel,
@@ -38,7 +39,14 @@ from virtual_borders.navigation import (
 )
 from virtual_borders.teaching import TeachingLog
 
-__all__ = ["BorderSummary", "DemoResult", "navigation_endpoints", "run_demo", "view_box"]
+__all__ = [
+    "BorderSummary",
+    "DemoEvent",
+    "DemoResult",
+    "navigation_endpoints",
+    "run_demo",
+    "view_box",
+]
 
 
 @dataclass(frozen=True)
@@ -55,13 +63,38 @@ class BorderSummary:
 
 
 @dataclass(frozen=True)
+class DemoEvent:
+    """A state change of the demo run: when (simulated s), the state, its LED colour and the
+    beeps of that instant (a commit and a warning can come together)."""
+
+    t_s: float
+    state: TeachingState
+    led: LedColor
+    beeps: tuple[Beep, ...]
+
+    @property
+    def beep_text(self) -> str:
+        """The beep patterns, comma-separated (``""`` for none)."""
+        return ", ".join(b.value for b in self.beeps)
+
+    def as_json(self) -> dict[str, JSONValue]:
+        """The JSON edge: the state's and the beeps' values, the LED's name."""
+        return {
+            "t_s": round(self.t_s, 2),
+            "state": self.state.value,
+            "led": self.led.name,
+            "beep": self.beep_text,
+        }
+
+
+@dataclass(frozen=True)
 class DemoResult:
     """What the demo did and wrote."""
 
     scenario: str
     borders: tuple[BorderSummary, ...]
     jaccard: float
-    events: tuple[tuple[float, str, str, str], ...]  # (t, state, LED colour, beep)
+    events: tuple[DemoEvent, ...]
     files: dict[str, Path]
     simulated_time_s: float
     completed: bool
@@ -87,10 +120,7 @@ class DemoResult:
                 }
                 for b in self.borders
             ],
-            "events": [
-                {"t_s": round(t, 2), "state": s, "led": led, "beep": beep}
-                for t, s, led, beep in self.events
-            ],
+            "events": [e.as_json() for e in self.events],
             "navigation": {"before_m": self.plan_before_m, "after_m": self.plan_after_m},
             "files": {k: str(v) for k, v in self.files.items()},
         }
@@ -144,15 +174,15 @@ def _border_summaries(taught: TaughtRun) -> tuple[BorderSummary, ...]:
     return tuple(out)
 
 
-def _events(taught: TaughtRun) -> tuple[tuple[float, str, str, str], ...]:
-    beeps: dict[float, str] = {}
+def _events(taught: TaughtRun) -> tuple[DemoEvent, ...]:
+    beeps: dict[float, tuple[Beep, ...]] = {}
     for t, b in taught.feedback.beeps:  # two at one instant (commit, then a warning): both
         key = round(t, 3)
-        beeps[key] = f"{beeps[key]}, {b.value}" if key in beeps else b.value
-    rows = []
-    for t, state, led in taught.feedback.states:
-        rows.append((t, state.value, led.name, beeps.get(round(t, 3), "")))
-    return tuple(rows)
+        beeps[key] = (*beeps.get(key, ()), b)
+    return tuple(
+        DemoEvent(t, state, led, beeps.get(round(t, 3), ()))
+        for t, state, led in taught.feedback.states
+    )
 
 
 def _extent(taught: TaughtRun) -> tuple[float, float, float, float]:

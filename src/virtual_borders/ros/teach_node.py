@@ -83,6 +83,7 @@ from virtual_borders.errors import ConfigError, VirtualBordersError
 from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import Beep, LedColor, TeachingState
+from virtual_borders.interaction.statemachine import Action
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.layer_out import LayerPublisher
@@ -637,7 +638,7 @@ class TeachNode(Node):
         if event is Event.NEXT:
             self._next_seen()
         actions = [a.name for a in transition.actions]
-        response.success = "REJECT" not in actions
+        response.success = Action.REJECT not in transition.actions
         response.message = (
             f"{transition.source.value} -> {transition.target.value} ({', '.join(actions)})"
         )
