@@ -11,9 +11,24 @@ import os
 import sys
 from typing import NoReturn
 
+from virtual_borders.cli.options import add_config_options, config_from_args
 from virtual_borders.errors import ConfigError
+from virtual_borders.ros.sim_config import SimNodeConfig
 
 __all__ = ["register"]
+
+#: The SimNodeConfig values ``ros sim`` takes as options (flags, defaults and help from it);
+#: ``realistic`` is ``--ideal`` (its opposite, by hand: a mode switch, not a default).
+_SIM_OPTIONS = (
+    "scenario",
+    "seed",
+    "profile",
+    "start_index",
+    "speed",
+    "max_duration_s",
+    "camera_rate_hz",
+    "exit_when_done",
+)
 
 _ROS_EPILOG = (
     "ROS settings: ROS_DOMAIN_ID selects the DDS domain and RMW_IMPLEMENTATION the middleware "
@@ -92,19 +107,9 @@ def _leave_process(status: int) -> NoReturn:
 def _sim(args: argparse.Namespace) -> int:
     _check_ros(args)
     from virtual_borders.ros.runner import ros_arguments, spin_node
-    from virtual_borders.ros.sim_node import SimNode, SimNodeConfig, make_simulation
+    from virtual_borders.ros.sim_node import SimNode, make_simulation
 
-    config = SimNodeConfig(
-        scenario=args.scenario,
-        seed=args.seed,
-        profile=args.profile,
-        start_index=args.start_index,
-        speed=args.speed,
-        max_duration_s=args.max_duration_s,
-        exit_when_done=args.exit_when_done,
-        realistic=not args.ideal,
-        camera_rate_hz=args.camera_rate_hz,
-    )
+    config = config_from_args(args, "sim", SimNodeConfig(realistic=not args.ideal))
     scenario, simulation = make_simulation(config)
     ros_args = ros_arguments(args.param, args.remap, args.params_file)
     mount = simulation.renderer.mount
@@ -171,19 +176,7 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         ),
         epilog=_ROS_EPILOG,
     )
-    sim.add_argument("--scenario", default="carpet", help="scenario name or YAML (default carpet)")
-    sim.add_argument("--seed", type=int, default=0, help="simulation seed (default 0)")
-    sim.add_argument("--profile", default="expert", help="simulated person (default expert)")
-    sim.add_argument("--start-index", type=int, default=0, help="start pose index (default 0)")
-    sim.add_argument(
-        "--speed", type=float, default=1.0, help="simulated s per wall s (default 1.0)"
-    )
-    sim.add_argument(
-        "--max-duration-s",
-        type=float,
-        default=600.0,
-        help="simulated seconds after which the person gives up (default 600)",
-    )
+    add_config_options(sim, "sim", SimNodeConfig(), _SIM_OPTIONS)
     sim.add_argument(
         "--ideal",
         action="store_true",
@@ -191,17 +184,6 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "publish the estimated pose on 'pose' with every frame instead of odom + amcl_pose "
             "(run the teach node with -p pose_source:=pose); allows --speed other than 1"
         ),
-    )
-    sim.add_argument(
-        "--camera-rate-hz",
-        type=float,
-        default=15.0,
-        help="camera frames per second (default 15: what the renderer keeps up with here)",
-    )
-    sim.add_argument(
-        "--exit-when-done",
-        action="store_true",
-        help="exit when the person is done (default: keep publishing, robot idle)",
     )
     _add_ros_options(sim)
     sim.set_defaults(handler=_sim)

@@ -1,43 +1,50 @@
 """ROS 2 adapter: message conversions, QoS, parameters, the teach node and the sim node.
 
-Importing this package needs the ROS 2 wheels (the ``ros`` extra); nothing else in
-``virtual_borders`` imports it. The nodes themselves live in ``teach_node`` and ``sim_node``
-and are started by ``vborders ros teach`` / ``vborders ros sim``.
+Its names are re-exported lazily (PEP 562): using one needs the ROS 2 wheels (the ``ros``
+extra); nothing else in ``virtual_borders`` imports them. ``sim_config`` is plain Python (the
+CLI builds ``ros sim``'s options from it without rclpy). The nodes themselves live in
+``teach_node`` and ``sim_node`` and are started by ``vborders ros teach`` / ``vborders ros
+sim``.
 """
 
-from virtual_borders.ros.conversions import (
-    COLOR_ENCODINGS,
-    DEPTH_ENCODINGS,
-    ImageMessageError,
-    MapMessageError,
-    beep_from_msg,
-    beep_to_msg,
-    borders_to_markers,
-    camera_info_from_msg,
-    camera_info_to_msg,
-    color_to_image,
-    depth_to_image,
-    grid_from_msg,
-    grid_to_msg,
-    image_to_bgr,
-    image_to_depth,
-    led_to_msg,
-    pose_from_msg,
-    pose_to_msg,
-    quaternion_to_yaw,
-    twist_from_msg,
-    twist_to_msg,
-    yaw_to_quaternion,
-)
-from virtual_borders.ros.dds import LARGE_DATA_PROFILE, apply_large_data_profile
-from virtual_borders.ros.params import (
-    ParamSpec,
-    declare_config,
-    flatten_config,
-    read_config,
-    rebuild_config,
-)
-from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
+from typing import TYPE_CHECKING
+
+from virtual_borders._lazy import lazy_exports
+
+if TYPE_CHECKING:
+    from virtual_borders.ros.conversions import (
+        COLOR_ENCODINGS,
+        DEPTH_ENCODINGS,
+        ImageMessageError,
+        MapMessageError,
+        beep_from_msg,
+        beep_to_msg,
+        borders_to_markers,
+        camera_info_from_msg,
+        camera_info_to_msg,
+        color_to_image,
+        depth_to_image,
+        grid_from_msg,
+        grid_to_msg,
+        image_to_bgr,
+        image_to_depth,
+        led_to_msg,
+        pose_from_msg,
+        pose_to_msg,
+        quaternion_to_yaw,
+        twist_from_msg,
+        twist_to_msg,
+        yaw_to_quaternion,
+    )
+    from virtual_borders.ros.dds import LARGE_DATA_PROFILE, apply_large_data_profile
+    from virtual_borders.ros.params import (
+        ParamSpec,
+        declare_config,
+        flatten_config,
+        read_config,
+        rebuild_config,
+    )
+    from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
 
 __all__ = [
     "COLOR_ENCODINGS",
@@ -73,3 +80,49 @@ __all__ = [
     "twist_to_msg",
     "yaw_to_quaternion",
 ]
+
+_EXPORTS: dict[str, tuple[str, ...]] = {
+    "conversions": (
+        "COLOR_ENCODINGS",
+        "DEPTH_ENCODINGS",
+        "ImageMessageError",
+        "MapMessageError",
+        "beep_from_msg",
+        "beep_to_msg",
+        "borders_to_markers",
+        "camera_info_from_msg",
+        "camera_info_to_msg",
+        "color_to_image",
+        "depth_to_image",
+        "grid_from_msg",
+        "grid_to_msg",
+        "image_to_bgr",
+        "image_to_depth",
+        "led_to_msg",
+        "pose_from_msg",
+        "pose_to_msg",
+        "quaternion_to_yaw",
+        "twist_from_msg",
+        "twist_to_msg",
+        "yaw_to_quaternion",
+    ),
+    "dds": (
+        "LARGE_DATA_PROFILE",
+        "apply_large_data_profile",
+    ),
+    "params": (
+        "ParamSpec",
+        "declare_config",
+        "flatten_config",
+        "read_config",
+        "rebuild_config",
+    ),
+    "qos": (
+        "COMMAND_QOS",
+        "LATCHED_QOS",
+        "SENSOR_QOS",
+    ),
+}
+
+if not TYPE_CHECKING:
+    __getattr__, __dir__ = lazy_exports(__name__, _EXPORTS)
