@@ -19,7 +19,21 @@ from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig
 from virtual_borders.errors import BorderError
 from virtual_borders.maps.grid import OCCUPIED, OccupancyGrid
 
-__all__ = ["BorderLayer"]
+__all__ = ["BorderLayer", "border_ids", "border_index"]
+
+
+def border_ids(borders: Sequence[Border]) -> tuple[str, ...]:
+    """The ids of ``borders``, in order (the layer's and a store snapshot's ``ids()``)."""
+    return tuple(b.id for b in borders)
+
+
+def border_index(borders: Sequence[Border], border_id: str) -> int | None:
+    """Where the border ``border_id`` is in ``borders``, or None (the layer, a store snapshot
+    and the store's changes look borders up with this one function)."""
+    for i, border in enumerate(borders):
+        if border.id == border_id:
+            return i
+    return None
 
 
 class BorderLayer:
@@ -70,7 +84,7 @@ class BorderLayer:
 
     def ids(self) -> tuple[str, ...]:
         """The border ids in order."""
-        return tuple(r.border.id for r in self._results)
+        return border_ids(self.borders)
 
     def get(self, border_id: str) -> Border:
         """The border with ``border_id``; :class:`BorderError` when there is none."""
@@ -130,9 +144,9 @@ class BorderLayer:
 
     # -- helpers -----------------------------------------------------------------------------
     def _index(self, border_id: str) -> int:
-        for i, result in enumerate(self._results):
-            if result.border.id == border_id:
-                return i
+        index = border_index(self.borders, border_id)
+        if index is not None:
+            return index
         known = ", ".join(self.ids()) or "none"
         raise BorderError(f"no border with id {border_id!r} (borders: {known})")
 

@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.borders.layer import BorderLayer
+from virtual_borders.borders.layer import BorderLayer, border_ids, border_index
 from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig
 from virtual_borders.maps.grid import OccupancyGrid
 
@@ -124,12 +124,10 @@ class StoreSnapshot:
         return self.layer().keep_off_mask()
 
     def ids(self) -> tuple[str, ...]:
-        """The border ids in order."""
-        return tuple(b.id for b in self.borders)
+        """The border ids in order (as :meth:`BorderLayer.ids`, without building the layer)."""
+        return border_ids(self.borders)
 
     def get(self, border_id: str) -> Border | None:
-        """The border with ``border_id``, or None."""
-        for border in self.borders:
-            if border.id == border_id:
-                return border
-        return None
+        """The border with ``border_id``, or None (looked up as the layer does)."""
+        index = border_index(self.borders, border_id)
+        return None if index is None else self.borders[index]

@@ -1,4 +1,18 @@
-"""The store's SQLite file: schema, creation, connection and the checks of :meth:`open`."""
+"""The store's SQLite file: schema, creation, connection and the checks of :meth:`open`.
+
+Schema (SQLite from the standard library, WAL journal, ``synchronous=FULL``)::
+
+    meta(key TEXT PRIMARY KEY, value TEXT)     schema_version, store_id, map (width, height,
+                                               resolution, origin), prior_sha256, config,
+                                               revision, exported (GeoJSON mirror state)
+    borders(position INTEGER PRIMARY KEY,      the borders of the current revision, in the
+            id TEXT UNIQUE, data TEXT)         order they are applied (data: border JSON)
+    changes(revision INTEGER PRIMARY KEY,      one row per revision: kind, author, time_s,
+            kind, author, time_s, border_ids,  border_ids (JSON list), target (the revision an
+            target, state, removed, added)     undo/redo reverses), state (undo stack), and the
+                                               delta: ``removed``/``added`` are JSON lists of
+                                               [position, border] in the state before/after
+"""
 
 from __future__ import annotations
 

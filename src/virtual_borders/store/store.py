@@ -1,17 +1,8 @@
 """One border store per map: an SQLite file that every writer (CLI, web page, robot) changes.
 
-Schema (SQLite from the standard library, WAL journal, ``synchronous=FULL``)::
-
-    meta(key TEXT PRIMARY KEY, value TEXT)     schema_version, store_id, map (width, height,
-                                               resolution, origin), prior_sha256, config,
-                                               revision, exported (GeoJSON mirror state)
-    borders(position INTEGER PRIMARY KEY,      the borders of the current revision, in the
-            id TEXT UNIQUE, data TEXT)         order they are applied (data: border JSON)
-    changes(revision INTEGER PRIMARY KEY,      one row per revision: kind, author, time_s,
-            kind, author, time_s, border_ids,  border_ids (JSON list), target (the revision an
-            target, state, removed, added)     undo/redo reverses), state (undo stack), and the
-                                               delta: ``removed``/``added`` are JSON lists of
-                                               [position, border] in the state before/after
+The schema is in :mod:`.schema`; what each change does is in :mod:`.plans` (pure functions of
+the border list) and how it is read and written in :mod:`.rows` (SQL); this module holds the
+API, the locking and the transactions.
 
 **Revisions and compare-and-swap.** A new store is at revision 0 with no border. Every change
 is one ``BEGIN IMMEDIATE`` transaction (so writers in any process on the machine take turns;
@@ -43,13 +34,9 @@ or one made with other drawing settings (:class:`StoreConfigMismatchError`:
 from __future__ import annotations
 
 import contextlib
-import dataclasses
-import json
 import sqlite3
 import threading
-import time
 from collections.abc import Callable, Iterator, Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -59,28 +46,18 @@ from virtual_borders.borders.layer import BorderLayer
 from virtual_borders.borders.model import DEFAULT_CONFIG, Border, BorderConfig
 from virtual_borders.errors import BorderError
 from virtual_borders.maps.grid import OccupancyGrid
-from virtual_borders.store.codec import (
-    Slots,
-    apply_delta,
-    border_from_json,
-    border_to_json,
-    dump_slots,
-    load_slots,
-)
+from virtual_borders.store import plans, rows
+from virtual_borders.store.codec import apply_delta
 from virtual_borders.store.errors import (
     ChangeRefusedError,
-    NothingToRedoError,
-    NothingToUndoError,
     StaleRevisionError,
     StoreCorruptError,
     StoreError,
     StoreNotFoundError,
-    UnknownBorderError,
 )
-from virtual_borders.store.model import Author, Change, ChangeKind, ChangeState, StoreSnapshot
+from virtual_borders.store.model import Author, Change, ChangeState, StoreSnapshot
 from virtual_borders.store.schema import (
     DEFAULT_BUSY_TIMEOUT_S,
-    change_from_row,
     check_store,
     connect,
     create_store,
@@ -88,18 +65,6 @@ from virtual_borders.store.schema import (
 )
 
 __all__ = ["BorderStore", "LockedStore"]
-
-
-@dataclass(frozen=True)
-class _Plan:
-    """What a change will do: computed inside the transaction from the current borders."""
-
-    kind: ChangeKind
-    border_ids: tuple[str, ...]
-    removed: Slots
-    added: Slots
-    target: int | None = None
-    target_state: ChangeState | None = None  # the new state of ``target``
 
 
 class BorderStore:
@@ -213,15 +178,8 @@ class BorderStore:
 
     def history(self, *, limit: int | None = None) -> tuple[Change, ...]:
         """The changes, oldest first; with ``limit`` only the newest ``limit`` of them."""
-        sql = "SELECT revision, kind, border_ids, author, time_s, target, state FROM changes"
         with self._lock:
-            if limit is None:
-                rows = self._conn.execute(sql + " ORDER BY revision").fetchall()
-            else:
-                rows = self._conn.execute(
-                    sql + " ORDER BY revision DESC LIMIT ?", (max(0, limit),)
-                ).fetchall()[::-1]
-        return tuple(change_from_row(row) for row in rows)
+            return rows.history(self._conn, limit)
 
     def borders_at(self, revision: int) -> tuple[Border, ...]:
         """The borders of an earlier (or the current) ``revision``, rebuilt from the history.
@@ -232,47 +190,30 @@ class BorderStore:
             return self._borders_at_in_txn(revision)
 
     def _borders_at_in_txn(self, revision: int) -> tuple[Border, ...]:
-        current = meta_int(self._conn, "revision")
-        if not 0 <= revision <= current:
-            raise StoreError(self._path, f"no revision {revision} (store is at {current})")
-        borders = self._current_borders()
-        rows = self._conn.execute(
-            "SELECT removed, added FROM changes WHERE revision > ? ORDER BY revision DESC",
-            (revision,),
-        ).fetchall()
-        for removed, added in rows:
-            borders = apply_delta(borders, load_slots(added), load_slots(removed))
-        return tuple(borders)
+        return rows.borders_at(self._conn, self._path, revision)
 
     def can_undo(self) -> bool:
         """True when there is a change that :meth:`undo` would reverse."""
         with self._lock:
-            return self._stack_top(ChangeState.DONE) is not None
+            return rows.stack_top(self._conn, ChangeState.DONE) is not None
 
     def can_redo(self) -> bool:
         """True when there is an undone change that :meth:`redo` would re-apply."""
         with self._lock:
-            return self._stack_top(ChangeState.UNDONE) is not None
+            return rows.stack_top(self._conn, ChangeState.UNDONE) is not None
 
     # -- changes -----------------------------------------------------------------------------
     def add(self, border: Border, *, expected_revision: int, author: Author) -> Change:
         """Append ``border`` (applied after every other one)."""
-
-        def plan(borders: list[Border]) -> _Plan:
-            if any(b.id == border.id for b in borders):
-                raise ChangeRefusedError(self._path, f"a border with id {border.id} exists")
-            return _Plan(ChangeKind.ADD, (border.id,), [], [(len(borders), border)])
-
-        return self._change(expected_revision, author, plan)
+        return self._change(
+            expected_revision, author, lambda b: plans.plan_add(self._path, b, border)
+        )
 
     def remove(self, border_id: str, *, expected_revision: int, author: Author) -> Change:
         """Remove border ``border_id`` (undo puts it back at its place)."""
-
-        def plan(borders: list[Border]) -> _Plan:
-            pos = self._position(borders, border_id)
-            return _Plan(ChangeKind.REMOVE, (border_id,), [(pos, borders[pos])], [])
-
-        return self._change(expected_revision, author, plan)
+        return self._change(
+            expected_revision, author, lambda b: plans.plan_remove(self._path, b, border_id)
+        )
 
     def rename(
         self,
@@ -285,15 +226,11 @@ class BorderStore:
     ) -> Change:
         """Give border ``border_id`` a new ``name`` (``""``: its id) and, unless ``note`` is
         None, a new note (``""`` clears it)."""
-
-        def plan(borders: list[Border]) -> _Plan:
-            pos = self._position(borders, border_id)
-            old = borders[pos]
-            new_note = old.note if note is None else note
-            new = self._replaced(lambda: dataclasses.replace(old, name=name, note=new_note))
-            return _Plan(ChangeKind.RENAME, (border_id,), [(pos, old)], [(pos, new)])
-
-        return self._change(expected_revision, author, plan)
+        return self._change(
+            expected_revision,
+            author,
+            lambda b: plans.plan_rename(self._path, b, border_id, name, note),
+        )
 
     def replace_points(
         self,
@@ -305,16 +242,11 @@ class BorderStore:
     ) -> Change:
         """Give border ``border_id`` new ``points`` (N, 2, map metres; same kind, same L*):
         moving a vertex. The layer must stay valid."""
-
-        def plan(borders: list[Border]) -> _Plan:
-            pos = self._position(borders, border_id)
-            old = borders[pos]
-            new = self._replaced(
-                lambda: dataclasses.replace(old, points=np.array(points, dtype=np.float64))
-            )
-            return _Plan(ChangeKind.UPDATE, (border_id,), [(pos, old)], [(pos, new)])
-
-        return self._change(expected_revision, author, plan)
+        return self._change(
+            expected_revision,
+            author,
+            lambda b: plans.plan_points(self._path, b, border_id, points),
+        )
 
     def replace_all(
         self,
@@ -326,40 +258,25 @@ class BorderStore:
     ) -> Change:
         """Replace every border by ``borders`` (an import; undo brings the old set back)."""
         new = list(borders)
-
-        def plan(current: list[Border]) -> _Plan:
-            ids = tuple(dict.fromkeys([b.id for b in current] + [b.id for b in new]))
-            return _Plan(ChangeKind.IMPORT, ids, list(enumerate(current)), list(enumerate(new)))
-
-        return self._change(expected_revision, author, plan, hooks=_hooks)
+        return self._change(
+            expected_revision, author, lambda b: plans.plan_import(b, new), hooks=_hooks
+        )
 
     def undo(self, *, expected_revision: int, author: Author) -> Change:
         """Reverse the newest change still in effect, of any kind and any writer."""
-
-        def plan(_borders: list[Border]) -> _Plan:
-            top = self._stack_top(ChangeState.DONE)
-            if top is None:
-                raise NothingToUndoError(self._path, "nothing to undo")
-            revision, ids, removed, added = top
-            return _Plan(
-                ChangeKind.UNDO, ids, added, removed, revision, target_state=ChangeState.UNDONE
-            )
-
-        return self._change(expected_revision, author, plan)
+        return self._change(
+            expected_revision,
+            author,
+            lambda _b: plans.plan_undo(self._path, rows.stack_top(self._conn, ChangeState.DONE)),
+        )
 
     def redo(self, *, expected_revision: int, author: Author) -> Change:
         """Re-apply the change the last undo reversed (none after a new change)."""
-
-        def plan(_borders: list[Border]) -> _Plan:
-            top = self._stack_top(ChangeState.UNDONE)
-            if top is None:
-                raise NothingToRedoError(self._path, "nothing to redo")
-            revision, ids, removed, added = top
-            return _Plan(
-                ChangeKind.REDO, ids, removed, added, revision, target_state=ChangeState.DONE
-            )
-
-        return self._change(expected_revision, author, plan)
+        return self._change(
+            expected_revision,
+            author,
+            lambda _b: plans.plan_redo(self._path, rows.stack_top(self._conn, ChangeState.UNDONE)),
+        )
 
     # -- internals ---------------------------------------------------------------------------
     @contextlib.contextmanager
@@ -399,33 +316,7 @@ class BorderStore:
             self._conn.execute("COMMIT")
 
     def _current_borders(self) -> list[Border]:
-        rows = self._conn.execute("SELECT data FROM borders ORDER BY position").fetchall()
-        return [border_from_json(json.loads(data)) for (data,) in rows]
-
-    def _position(self, borders: list[Border], border_id: str) -> int:
-        for i, border in enumerate(borders):
-            if border.id == border_id:
-                return i
-        raise UnknownBorderError(self._path, border_id, tuple(b.id for b in borders))
-
-    def _replaced(self, make: Callable[[], Border]) -> Border:
-        """``make()``, a changed border; one it refuses (bad points) is a ChangeRefusedError."""
-        try:
-            return make()
-        except (BorderError, TypeError, ValueError) as exc:
-            raise ChangeRefusedError(self._path, str(exc)) from None
-
-    def _stack_top(self, state: ChangeState) -> tuple[int, tuple[str, ...], Slots, Slots] | None:
-        order = "DESC" if state is ChangeState.DONE else "ASC"
-        row = self._conn.execute(
-            "SELECT revision, border_ids, removed, added FROM changes WHERE state = ? "
-            f"ORDER BY revision {order} LIMIT 1",
-            (state.value,),
-        ).fetchone()
-        if row is None:
-            return None
-        revision, ids, removed, added = row
-        return int(revision), tuple(json.loads(ids)), load_slots(removed), load_slots(added)
+        return rows.current_borders(self._conn)
 
     def _validated(self, borders: list[Border]) -> BorderLayer:
         try:
@@ -439,7 +330,7 @@ class BorderStore:
         self,
         expected_revision: int,
         author: Author,
-        make: Callable[[list[Border]], _Plan],
+        make: Callable[[list[Border]], plans.Plan],
         *,
         hooks: bool = True,
     ) -> Change:
@@ -459,7 +350,7 @@ class BorderStore:
                 except ValueError as exc:
                     raise StoreCorruptError(self._path, f"history does not fit: {exc}") from None
                 layer = self._validated(new)
-                change = self._commit(conn, current + 1, author, plan, new)
+                change = rows.commit_change(conn, current + 1, author, plan, new)
             snap = StoreSnapshot(
                 self._store_id, change.revision, tuple(new), self._prior, self._config
             )
@@ -468,55 +359,6 @@ class BorderStore:
             if hooks and self.after_change is not None:
                 self.after_change(self)
         return change
-
-    def _commit(
-        self,
-        conn: sqlite3.Connection,
-        revision: int,
-        author: Author,
-        plan: _Plan,
-        borders: list[Border],
-    ) -> Change:
-        conn.execute("DELETE FROM borders")
-        conn.executemany(
-            "INSERT INTO borders (position, id, data) VALUES (?, ?, ?)",
-            [(i, b.id, json.dumps(border_to_json(b))) for i, b in enumerate(borders)],
-        )
-        editing = plan.target is None
-        if editing:
-            conn.execute("UPDATE changes SET state = ? WHERE state = ?", ("dropped", "undone"))
-        else:
-            assert plan.target_state is not None
-            conn.execute(
-                "UPDATE changes SET state = ? WHERE revision = ?",
-                (plan.target_state.value, plan.target),
-            )
-        now_s = time.time()
-        conn.execute(
-            "INSERT INTO changes (revision, kind, author, time_s, border_ids, target, state, "
-            "removed, added) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)",
-            (
-                revision,
-                plan.kind.value,
-                author.value,
-                now_s,
-                json.dumps(list(plan.border_ids)),
-                plan.target,
-                ChangeState.DONE.value if editing else None,
-                dump_slots(plan.removed),
-                dump_slots(plan.added),
-            ),
-        )
-        conn.execute("UPDATE meta SET value = ? WHERE key = 'revision'", (str(revision),))
-        return Change(
-            revision,
-            plan.kind,
-            plan.border_ids,
-            author,
-            now_s,
-            plan.target,
-            ChangeState.DONE if editing else None,
-        )
 
 
 class LockedStore:
@@ -542,13 +384,8 @@ class LockedStore:
     @property
     def exported_revision(self) -> int:
         """The revision whose GeoJSON export last completed (-1: none)."""
-        row = self._store._conn.execute("SELECT value FROM meta WHERE key = 'exported'").fetchone()
-        return int(row[0]) if row is not None else -1
+        return rows.exported_revision(self._store._conn)
 
     def mark_exported(self, revision: int) -> None:
         """Record that the GeoJSON export of ``revision`` completed."""
-        self._store._conn.execute(
-            "INSERT INTO meta (key, value) VALUES ('exported', ?) "
-            "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
-            (str(revision),),
-        )
+        rows.mark_exported(self._store._conn, revision)
