@@ -104,6 +104,7 @@ if TYPE_CHECKING:
     from rclpy.parameter import AllowableParameterValue, Parameter
 
     from virtual_borders.borders import BorderLayer
+    from virtual_borders.ros.web_link import NodeWebPage
     from virtual_borders.teaching.session import TeachingSession
 
 __all__ = ["CMD_TOPIC", "TeachNode", "TeachNodeConfig"]
@@ -153,6 +154,9 @@ class TeachNodeConfig:
         fault_at_frame: for tests: raise once in the callback of the first processed frame
             whose count reaches this (0: never); the one parameter that may be set at run
             time (the others are read at start-up, and setting them is refused).
+        web_port: serve the web page with the live teaching view on this TCP port (0: no
+            page); see :mod:`virtual_borders.ros.web_link`.
+        web_host: the page's address; anything but the loopback needs ``VBORDERS_TOKEN``.
     """
 
     map_frame: str = "map"
@@ -170,6 +174,8 @@ class TeachNodeConfig:
     watchdog_period_s: float = 0.02
     activate_on_next: bool = False
     fault_at_frame: int = 0
+    web_port: int = 0
+    web_host: str = "127.0.0.1"
 
     def __post_init__(self) -> None:
         if not (self.max_age_s > 0 and self.watchdog_period_s > 0):
@@ -234,6 +240,7 @@ class TeachNode(Node):
         self._dropped: Counter[str] = Counter()
         self._reported = 0
         self._fault_at = self.settings.fault_at_frame
+        self.web = self._bind_web()
         self.add_on_set_parameters_callback(self._on_set_parameters)
         from virtual_borders.detection import LaserSpotDetector
 
@@ -422,15 +429,17 @@ class TeachNode(Node):
 
         self.store = self._open_store(prior)
         borders = self.store.synced.borders if self.store is not None else ()
-        session = TeachingSession(prior, self._feedback, self.teaching, borders)
+        feedback = self._feedback if self.web is None else self.web.feedback(self._feedback)
+        session = TeachingSession(prior, feedback, self.teaching, borders)
         self.session = session
         session.add_listener(self._guarded(self._on_layer))
         self.layer_out.publish(session.layer)
+        self._start_web(session, prior)
         if self.store is not None:
             self.create_timer(self.settings.store_poll_s, self._guarded(self._poll_store))
 
     def _open_store(self, prior: OccupancyGrid) -> StoreLink | None:
-        path = self.settings.borders_file
+        path = self.settings.borders_file or (self.web.borders_file if self.web else "")
         if not path:
             return None
         from virtual_borders.store import open_geojson
@@ -590,6 +599,8 @@ class TeachNode(Node):
             self._fault_at = 0
             raise RuntimeError(f"fault injected at frame {self._frames} (fault_at_frame)")
         before = len(self.session.transitions)
+        if self.web is not None:
+            self.web.frame_seen(frame)
         cmd = self.session.process_frame(frame)
         if any(t.event is Event.NEXT for _, t in self.session.transitions[before:]):
             self._next_seen()
@@ -599,6 +610,8 @@ class TeachNode(Node):
             self._spot_pub.publish(
                 conv.point_stamped(spot.map_xyz, self.settings.map_frame, frame.stamp_s)
             )
+        if self.web is not None:
+            self.web.frame_processed()
 
     def _frame(
         self, color: Image, depth_msg: Image | None, info: CameraInfo, pose: Pose2D
@@ -682,6 +695,38 @@ class TeachNode(Node):
         self.deactivate()
         response.success, response.message = True, "inactive"
         return response
+
+    # -- the node's own web page (web_port) ----------------------------------------------------
+    def _bind_web(self) -> NodeWebPage | None:
+        if not self.settings.web_port:
+            return None
+        from virtual_borders.ros.web_link import NodeWebConfig, NodeWebPage
+
+        try:
+            config = NodeWebConfig.from_environment(self.settings.web_port, self.settings.web_host)
+            return NodeWebPage.bind(config, self.settings.borders_file)
+        except VirtualBordersError as exc:
+            self.get_logger().error(f"no web page: {exc}")
+            return None
+
+    def _start_web(self, session: TeachingSession, prior: OccupancyGrid) -> None:
+        if self.web is None:
+            return
+        try:
+            self.web.start(session, prior, self.teaching.borders)
+        except (VirtualBordersError, OSError) as exc:
+            self.get_logger().error(f"no web page: {exc}")
+            self.web.stop()
+            self.web = None
+            return
+        self.get_logger().info(
+            f"web page with the live view: {self.web.url} (borders {self.web.borders_file})"
+        )
+
+    def destroy_node(self) -> None:
+        if self.web is not None:
+            self.web.stop()
+        super().destroy_node()
 
 
 def _declared(node: Node, config: C, prefix: str = "") -> C:

@@ -1,0 +1,193 @@
+"""The teach node serving the web page itself (``-p web_port:=N``), driven by the sim node.
+
+The sim node (with the scripted stand-in for the simulator of ``test_ros_sim_node``: frames
+at 15 Hz, a person who presses ``next`` once the node shows Start) and the teach node run
+in-process over DDS as in the other tests here; the test reads the page's
+Server-Sent Events from a thread. The 0.5 s of the issue is measured from the moment the
+node's session changes state (its live hub is told, inside the node's callback) to the
+arrival of that state in the stream; start-up gets generous timeouts (a loaded 2-core machine).
+"""
+
+from __future__ import annotations
+
+import json
+import socket
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import httpx
+import numpy as np
+import pytest
+from rclpy.parameter import AllowableParameterValue, Parameter
+
+from virtual_borders.interaction.events import Event
+from virtual_borders.interaction.feedback import TeachingState
+from virtual_borders.ros.sim_node import SimNode, SimNodeConfig
+from virtual_borders.ros.teach_node import TeachNode
+from virtual_borders.ros.web_link import NodeWebConfig, NodeWebPage, WebLinkError
+from virtual_borders.store import store_path_for
+from virtual_borders.web import LiveUpdate
+
+from .conftest import Graph
+from .test_ros_sim_node import PRIOR, ScriptedSim
+
+pytestmark = pytest.mark.ros
+
+#: The live view must show a state change within this time (the issue: 0.5 s).
+LIVE_S = 0.5
+START_UP_S = 60.0  # generous: the node warms the detector up on a loaded machine
+
+
+@dataclass
+class HeldSim(ScriptedSim):
+    """The scripted sim, whose person presses ``next`` only once ``hold`` is cleared."""
+
+    hold: bool = True
+
+    def button_events(self) -> list[Event]:
+        return [] if self.hold else super().button_events()
+
+
+def _free_port() -> int:
+    with socket.socket() as sock:
+        sock.bind(("127.0.0.1", 0))
+        port: int = sock.getsockname()[1]
+        return port
+
+
+class StreamReader:
+    """Reads ``/api/live`` in a thread: (arrival time, state) of every event."""
+
+    def __init__(self, url: str) -> None:
+        self.url = url
+        self.events: list[tuple[float, str]] = []
+        self.error: BaseException | None = None
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._run, daemon=True)
+        self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            with httpx.stream("GET", self.url + "api/live", timeout=30.0) as resp:
+                assert resp.status_code == 200
+                for line in resp.iter_lines():
+                    if line.startswith("data: "):
+                        self.events.append((time.monotonic(), json.loads(line[6:])["state"]))
+                    if self._stop.is_set():
+                        return
+        except BaseException as exc:  # reported by the test
+            if not self._stop.is_set():
+                self.error = exc
+
+    def first(self, state: str) -> float | None:
+        return next((t for t, s in self.events if s == state), None)
+
+    def close(self) -> None:
+        self._stop.set()
+        self._thread.join(timeout=2.0)
+
+
+def _watch_state_changes(page: NodeWebPage) -> dict[TeachingState, float]:
+    """When the node's hub was first told each state (the session's state change)."""
+    seen: dict[TeachingState, float] = {}
+    publish = page.hub.publish
+
+    def spy(update: LiveUpdate) -> None:
+        seen.setdefault(update.state, time.monotonic())
+        publish(update)
+
+    page.hub.publish = spy  # type: ignore[method-assign]
+    return seen
+
+
+def _wait_for_page(graph: Graph, url: str, timeout_s: float) -> bool:
+    end = time.monotonic() + timeout_s
+    while time.monotonic() < end:
+        graph.spin_for(0.1)
+        try:
+            if httpx.get(url + "api/map", timeout=2.0).status_code == 200:
+                return True
+        except httpx.TransportError:
+            pass
+    return False
+
+
+def test_the_sim_node_drives_the_page_the_node_serves(graph: Graph, tmp_path: Path) -> None:
+    port = _free_port()
+    borders = tmp_path / "room.borders.geojson"
+    sim = HeldSim()  # presses next once it sees Start (and is let): Start -> Record
+    params: list[Parameter[AllowableParameterValue]] = [
+        Parameter("web_port", value=port),
+        Parameter("borders_file", value=str(borders)),
+    ]
+    teach: TeachNode = graph.add(TeachNode(context=graph.context, parameter_overrides=params))
+    assert teach.web is not None
+    url = f"http://127.0.0.1:{port}/"
+    changes = _watch_state_changes(teach.web)
+    # the page is served once the first map came (the sim node publishes it)
+    graph.add(SimNode(SimNodeConfig(scenario="scripted"), PRIOR, sim, context=graph.context))
+    assert _wait_for_page(graph, url, START_UP_S), "the node's page did not come up"
+    page = httpx.get(url, timeout=5.0)
+    assert page.status_code == 200 and "Teaching now" in page.text
+    info = httpx.get(url + "api/map", timeout=5.0).json()
+    assert info["live"] is True and (info["width"], info["height"]) == (40, 40)
+    assert TeachingState.RECORD not in changes
+    reader = StreamReader(url)
+    try:
+        assert graph.spin_until(lambda: reader.first("start") is not None, 10.0), reader.error
+        # the person presses next: Start -> Record in the node, then on the page
+        sim.hold = False
+        assert graph.spin_until(lambda: TeachingState.RECORD in changes, START_UP_S)
+        assert graph.spin_until(lambda: reader.first("record") is not None, 5.0), reader.error
+        arrived = reader.first("record")
+        assert arrived is not None
+        assert arrived - changes[TeachingState.RECORD] <= LIVE_S
+        # the pose and the path come with the frames the node processed
+        assert graph.spin_until(lambda: len(reader.events) >= 5, 10.0)
+        # the camera panel: the node's newest frame, as a JPEG of the camera's size
+        eyes = httpx.get(url + "api/live/eyes.jpg", timeout=5.0)
+        assert eyes.status_code == 200 and eyes.headers["content-type"] == "image/jpeg"
+        picture = cv2.imdecode(np.frombuffer(eyes.content, np.uint8), cv2.IMREAD_COLOR)
+        assert picture is not None
+        assert picture.shape == (120, 160, 3)
+        assert abs(float(picture.mean()) - 60.0) <= 2.0  # the sim's grey frame, no border in view
+    finally:
+        reader.close()
+    update = teach.web.hub.latest()[1]
+    assert update is not None and update.pose == sim.estimated_pose
+    assert store_path_for(borders).exists()  # the page edits the node's store
+    web = teach.web
+    graph.executor.remove_node(teach)
+    graph.nodes.remove(teach)
+    teach.destroy_node()
+    assert not web.serving
+    with pytest.raises(httpx.TransportError):
+        httpx.get(url + "api/map", timeout=2.0)
+
+
+def test_the_page_refuses_a_network_address_without_a_token_and_a_port_in_use() -> None:
+    with pytest.raises(WebLinkError, match="without a token"):
+        NodeWebPage.bind(NodeWebConfig(port=_free_port(), host="0.0.0.0"))
+    with pytest.raises(WebLinkError, match="web_port must be"):
+        NodeWebConfig(port=70000)
+    with socket.socket() as busy:
+        busy.bind(("127.0.0.1", 0))
+        busy.listen()
+        with pytest.raises(WebLinkError, match="cannot serve the page"):
+            NodeWebPage.bind(NodeWebConfig(port=busy.getsockname()[1]))
+    page = NodeWebPage.bind(NodeWebConfig(port=_free_port()))
+    try:
+        assert page.borders_file.endswith("borders.geojson")  # a scratch store
+        assert not page.serving
+    finally:
+        page.stop()
+
+
+def test_a_node_without_web_port_serves_no_page(graph: Graph) -> None:
+    teach = graph.add(TeachNode(context=graph.context))
+    assert teach.web is None
+    assert teach.get_parameter("web_port").value == 0
+    assert teach.get_parameter("web_host").value == "127.0.0.1"
