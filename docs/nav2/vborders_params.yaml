@@ -10,6 +10,8 @@ virtual_borders:
     max_age_s: 0.3               # frames / odometry older than this by stamp: stop
     clock_tolerance_s: 0.05      # camera and base clocks may differ this much (chrony/NTP)
     activate_on_next: false      # true: the first "next" from the pointer activates
+    web_port: 0                  # 8080: the node serves the web page with the live view
+    web_host: "127.0.0.1"        # other addresses need VBORDERS_TOKEN in the environment
     follower.max_linear_mps: 0.25
     mount.x_m: 0.1               # base_link -> camera (REP 103), from your URDF
     mount.y_m: 0.0

@@ -33,6 +33,9 @@ topic                           type                         QoS / meaning
 Services ``~/next``, ``~/previous``, ``~/undo`` (std_srvs/Trigger) are the robot's buttons;
 ``~/activate`` and ``~/deactivate`` (Trigger) switch the velocity output on and off.
 
+Web page: ``-p web_port:=8080`` serves the page of ``vborders serve`` from the node itself,
+its live view fed by this session (:mod:`virtual_borders.ros.web_link`).
+
 Poses: :mod:`virtual_borders.teaching.poses`: odometry interpolated at the colour image's
 stamp, corrected by the newest ``amcl_pose`` (map -> odom as TF composes it), or the ``pose``
 topic alone.
