@@ -16,6 +16,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 
 from tests.web.browser import (
@@ -146,7 +147,7 @@ def _teach_cli(
     keep_off: list[float],
     closed: bool,
     borders: Path | None = None,
-) -> np.ndarray:
+) -> npt.NDArray[np.int8]:
     """The keep-out mask cells ``vborders teach`` makes of the same points."""
     path = np.array(points + (points[:1] if closed else []), dtype=np.float64)
     csv = tmp_path / f"{name}.csv"
@@ -393,4 +394,79 @@ def test_live_view_shows_a_state_change_within_half_a_second(tmp_path: Path) -> 
         width = page.locator("#eyes").evaluate("img => img.naturalWidth")
         assert width == view.info.width
         screenshot(page, "page-live.png", "web-live.png")
+        assert errors == []
+
+
+def _tab_to(page: Page, element_id: str, limit: int = 60) -> None:
+    """Press Tab until ``element_id`` has the focus (keyboard only)."""
+    for _ in range(limit):
+        if page.evaluate("() => document.activeElement && document.activeElement.id") == element_id:
+            return
+        page.keyboard.press("Tab")
+    raise AssertionError(f"Tab never reached #{element_id}")
+
+
+def _crosshair(page: Page) -> tuple[float, float]:
+    g = page.locator("#crosshair")
+    return float(g.get_attribute("data-x") or "nan"), float(g.get_attribute("data-y") or "nan")
+
+
+def test_draw_an_area_by_keyboard_only_and_save_it(tmp_path: Path) -> None:
+    from playwright.sync_api import expect
+
+    with serve(tmp_path, []) as srv, browser() as b:
+        errors: list[str] = []
+        page = phone_page(b, srv.url, errors)
+        expect(page.locator("#empty")).to_be_visible()
+        _tab_to(page, "draw-polygon")
+        page.keyboard.press("Enter")
+        expect(page.locator("#map")).to_be_focused()
+        expect(page.locator("#map")).to_have_attribute("role", "application")
+        expect(page.locator("#kb-status")).to_contain_text("Crosshair at")
+        step = page.evaluate("() => kb.step")
+        x0, y0 = _crosshair(page)
+        corners = []
+        # a square of 4 x 4 steps, corner by corner: Enter, then arrows to the next corner
+        for key in ("ArrowRight", "ArrowDown", "ArrowLeft", None):
+            page.keyboard.press("Enter")
+            corners.append(_crosshair(page))
+            if key is not None:
+                for _ in range(4):
+                    page.keyboard.press(key)
+        expect(page.locator("#sketch circle.sketch-point")).to_have_count(4)
+        expect(page.locator("#kb-status")).to_contain_text("Point 4")
+        page.keyboard.press("d")
+        expect(page.locator("#kb-status")).to_contain_text("keep off")
+        page.keyboard.press("Shift+ArrowLeft")  # 5 steps back west: outside the square
+        page.keyboard.press("Shift+ArrowRight")
+        for key in ("ArrowRight", "ArrowRight", "ArrowUp", "ArrowUp"):
+            page.keyboard.press(key)  # the middle of the square
+        assert _crosshair(page) == pytest.approx((x0 + 2 * step, y0 - 2 * step), abs=1e-3)
+        page.keyboard.press("Enter")
+        expect(page.locator("#preview path.preview-area")).to_have_count(1)
+        expect(page.locator("#save-border")).to_be_enabled()
+        page.locator("#map").scroll_into_view_if_needed()
+        screenshot(page, "page-keyboard.png", "web-keyboard.png", full_page=False)
+        _tab_to(page, "new-name")
+        page.keyboard.type("Rug by keyboard")
+        _tab_to(page, "save-border")
+        page.keyboard.press("Enter")
+        expect(page.locator("#list li.item")).to_have_count(1)
+        expect(page.locator("#list .name")).to_have_text("Rug by keyboard")
+        expect(page.locator("#map")).to_have_attribute("role", "img")
+
+        (area,) = read_store(store_path_for(srv.borders)).borders
+        assert (area.kind.value, area.name) == ("polygon", "Rug by keyboard")
+        expected = [
+            (x0, y0),
+            (x0 + 4 * step, y0),
+            (x0 + 4 * step, y0 - 4 * step),
+            (x0, y0 - 4 * step),
+        ]
+        assert np.allclose(corners, expected, atol=1e-3)
+        assert np.allclose(area.points, expected, atol=1e-3)
+        assert area.keep_off == pytest.approx((x0 + 2 * step, y0 - 2 * step), abs=1e-3)
+        cells = load_map(srv.store.paths()["keepout"]).cells
+        side_cells = round(4 * step / load_map(HOUSE).resolution)
+        assert np.count_nonzero(cells) >= (side_cells - 2) ** 2  # the square, kept off
         assert errors == []

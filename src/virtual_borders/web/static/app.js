@@ -295,7 +295,7 @@ async function finishDrag() {
 }
 
 /* ---- drawing a new border ------------------------------------------------------------------- */
-function startDrawing(kind) {
+function startDrawing(kind, byKeyboard) {
   state.selected = null; state.moving = false;
   state.draw = { kind, points: [], phase: "points", keepOff: null, preview: null };
   $("mapbox").classList.add("drawing");
@@ -303,6 +303,7 @@ function startDrawing(kind) {
   $("save-card").hidden = true;
   render();
   drawSketch();
+  kbStart(byKeyboard); /* keyboard.js: the map takes the focus, arrows move a crosshair */
 }
 
 function stopDrawing() {
@@ -313,6 +314,7 @@ function stopDrawing() {
   $("preview").replaceChildren();
   $("sketch").replaceChildren();
   render();
+  kbStop();
 }
 
 function drawHint() {
@@ -348,6 +350,7 @@ function drawSketch() {
     const [x, y] = toPixel(d.keepOff[0], d.keepOff[1]);
     el("circle", { cx: x, cy: y, r: r * 1.4, class: "keep-off-point" }, g);
   }
+  drawCrosshair();
 }
 
 function addPoint(px, py) {
@@ -735,8 +738,9 @@ function bind() {
   });
   $("undo").addEventListener("click", undo);
   $("redo").addEventListener("click", redo);
-  $("draw-polygon").addEventListener("click", () => startDrawing("polygon"));
-  $("draw-line").addEventListener("click", () => startDrawing("separating"));
+  /* a click without a pointer (detail 0) is Enter or Space on the button: keyboard drawing */
+  $("draw-polygon").addEventListener("click", (ev) => startDrawing("polygon", ev.detail === 0));
+  $("draw-line").addEventListener("click", (ev) => startDrawing("separating", ev.detail === 0));
   $("draw-back").addEventListener("click", () => { state.draw.points.pop(); drawSketch(); });
   $("draw-done").addEventListener("click", pointsDone);
   $("draw-cancel").addEventListener("click", stopDrawing);
