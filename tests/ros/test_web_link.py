@@ -20,15 +20,20 @@ from pathlib import Path
 import cv2
 import httpx
 import numpy as np
+import numpy.typing as npt
 import pytest
 from rclpy.parameter import AllowableParameterValue, Parameter
 
+from tests.web.browser import chromium_or_skip, screenshot
+from virtual_borders.configtree import flatten_config
+from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import TeachingState
 from virtual_borders.ros.sim_node import SimNode, SimNodeConfig
 from virtual_borders.ros.teach_node import TeachNode
 from virtual_borders.ros.web_link import NodeWebConfig, NodeWebPage, WebLinkError
 from virtual_borders.store import store_path_for
+from virtual_borders.teaching.protocols import SensorFrame
 from virtual_borders.web import LiveUpdate
 
 from .conftest import Graph
@@ -191,3 +196,88 @@ def test_a_node_without_web_port_serves_no_page(graph: Graph) -> None:
     assert teach.web is None
     assert teach.get_parameter("web_port").value == 0
     assert teach.get_parameter("web_host").value == "127.0.0.1"
+
+
+@dataclass
+class RenderedSim(HeldSim):
+    """The held sim with one rendered RGB-D frame of the simulator's house, seen from
+    ``estimated_pose`` (the pose its odometry and AMCL give)."""
+
+    bgr: npt.NDArray[np.uint8] | None = None
+    depth: npt.NDArray[np.uint16] | None = None
+    info: CameraInfo | None = None
+
+    def sense(self) -> SensorFrame:
+        assert self.bgr is not None and self.info is not None
+        return SensorFrame(
+            self.clock_s, self.bgr, self.depth, self.info, CameraMount(), self.estimated_pose
+        )
+
+
+@pytest.mark.browser
+def test_the_page_the_node_serves_shows_its_state_in_a_browser(
+    graph: Graph, tmp_path: Path
+) -> None:
+    """The node's page in Chromium at phone width: the state a moment after the node changed
+    it, the camera panel with the house's borders drawn in (screenshot docs/web-live-node.png)."""
+    from playwright.sync_api import expect
+
+    from tests.web.test_web_browser import _house_scene, browser, phone_page
+    from virtual_borders.borders import save_borders
+    from virtual_borders.sim.scenario import load_scenario
+
+    chromium_or_skip()
+    borders, view = _house_scene()
+    prior = load_scenario("house").prior
+    borders_file = tmp_path / "house.borders.geojson"
+    save_borders(borders_file, borders, prior=prior)
+    depth = np.full(view.bgr.shape[:2], 2000, np.uint16)
+    sim = RenderedSim(
+        true_pose=view.pose, estimated_pose=view.pose, bgr=view.bgr, depth=depth, info=view.info
+    )
+    port = _free_port()
+    params: list[Parameter[AllowableParameterValue]] = [
+        Parameter("web_port", value=port),
+        Parameter("borders_file", value=str(borders_file)),
+    ]
+    params += [Parameter(s.name, value=s.value) for s in flatten_config(view.mount, "mount.")]
+    teach: TeachNode = graph.add(TeachNode(context=graph.context, parameter_overrides=params))
+    assert teach.web is not None
+    changes = _watch_state_changes(teach.web)
+    graph.add(SimNode(SimNodeConfig(scenario="house"), prior, sim, context=graph.context))
+    url = f"http://127.0.0.1:{port}/"
+    assert _wait_for_page(graph, url, START_UP_S), "the node's page did not come up"
+    spinning = threading.Event()
+    spinner = threading.Thread(target=_spin_while, args=(graph, spinning), daemon=True)
+    spinning.set()
+    spinner.start()
+    try:
+        with browser() as b:
+            errors: list[str] = []
+            page = phone_page(b, url, errors)
+            state = page.locator("#live-state")
+            expect(state).to_have_attribute("data-state", "start", timeout=10_000)
+            expect(page.locator("#eyes")).to_be_visible(timeout=10_000)
+            sim.hold = False
+            deadline = time.monotonic() + START_UP_S
+            while TeachingState.RECORD not in changes and time.monotonic() < deadline:
+                time.sleep(0.005)
+            assert TeachingState.RECORD in changes
+            expect(state).to_have_attribute("data-state", "record", timeout=5_000)
+            shown_after = time.monotonic() - changes[TeachingState.RECORD]
+            # Playwright polls the page; generous here, the stream test above measures 0.5 s
+            assert shown_after <= 2.0
+            expect(page.locator("#robot polygon.robot-pose")).to_have_count(1)
+            expect(page.locator("#list li.item")).to_have_count(2)
+            page.locator("#live").scroll_into_view_if_needed()
+            time.sleep(0.5)  # the next eyes picture
+            screenshot(page, "page-live-node.png", "web-live-node.png")
+            assert errors == []
+    finally:
+        spinning.clear()
+        spinner.join(timeout=5.0)
+
+
+def _spin_while(graph: Graph, running: threading.Event) -> None:
+    while running.is_set():
+        graph.executor.spin_once(timeout_sec=0.01)
