@@ -43,6 +43,8 @@ pytestmark = pytest.mark.ros
 
 #: The live view must show a state change within this time (the issue: 0.5 s).
 LIVE_S = 0.5
+#: The live view must be updated at least this often while frames come (the issue: 5 Hz).
+MIN_RATE_HZ = 5
 START_UP_S = 60.0  # generous: the node warms the detector up on a loaded machine
 
 
@@ -80,7 +82,7 @@ class StreamReader:
                 assert resp.status_code == 200
                 for line in resp.iter_lines():
                     if line.startswith("data: "):
-                        self.events.append((time.monotonic(), json.loads(line[6:])["state"]))
+                        self.events.append((time.time(), json.loads(line[6:])["state"]))
                     if self._stop.is_set():
                         return
         except BaseException as exc:  # reported by the test
@@ -96,12 +98,13 @@ class StreamReader:
 
 
 def _watch_state_changes(page: NodeWebPage) -> dict[TeachingState, float]:
-    """When the node's hub was first told each state (the session's state change)."""
+    """When the node's hub was first told each state (the session's state change), as
+    ``time.time()`` (the page's ``Date.now()`` is the same clock)."""
     seen: dict[TeachingState, float] = {}
     publish = page.hub.publish
 
     def spy(update: LiveUpdate) -> None:
-        seen.setdefault(update.state, time.monotonic())
+        seen.setdefault(update.state, time.time())
         publish(update)
 
     page.hub.publish = spy  # type: ignore[method-assign]
@@ -150,8 +153,10 @@ def test_the_sim_node_drives_the_page_the_node_serves(graph: Graph, tmp_path: Pa
         arrived = reader.first("record")
         assert arrived is not None
         assert arrived - changes[TeachingState.RECORD] <= LIVE_S
-        # the pose and the path come with the frames the node processed
-        assert graph.spin_until(lambda: len(reader.events) >= 5, 10.0)
+        # updates keep coming with the frames the node processes: at least 5 a second
+        graph.spin_for(2.0)
+        window = [t for t, _ in reader.events if arrived < t <= arrived + 2.0]
+        assert len(window) >= 2 * MIN_RATE_HZ, len(window)
         # the camera panel: the node's newest frame, as a JPEG of the camera's size
         eyes = httpx.get(url + "api/live/eyes.jpg", timeout=5.0)
         assert eyes.status_code == 200 and eyes.headers["content-type"] == "image/jpeg"
@@ -218,8 +223,9 @@ class RenderedSim(HeldSim):
 def test_the_page_the_node_serves_shows_its_state_in_a_browser(
     graph: Graph, tmp_path: Path
 ) -> None:
-    """The node's page in Chromium at phone width: the state a moment after the node changed
-    it, the camera panel with the house's borders drawn in (screenshot docs/web-live-node.png)."""
+    """The node's page in Chromium at phone width: the page shows the node's state change
+    within 0.5 s (from the node's hub to the page's DOM, one clock), and the camera panel has
+    the house's borders drawn in (screenshot docs/web-live-node.png)."""
     from playwright.sync_api import expect
 
     from tests.web.test_web_browser import _house_scene, browser, phone_page
@@ -258,15 +264,12 @@ def test_the_page_the_node_serves_shows_its_state_in_a_browser(
             state = page.locator("#live-state")
             expect(state).to_have_attribute("data-state", "start", timeout=10_000)
             expect(page.locator("#eyes")).to_be_visible(timeout=10_000)
+            page.evaluate(_RECORD_SHOWN_AT)
             sim.hold = False
-            deadline = time.monotonic() + START_UP_S
-            while TeachingState.RECORD not in changes and time.monotonic() < deadline:
-                time.sleep(0.005)
+            expect(state).to_have_attribute("data-state", "record", timeout=10_000)
             assert TeachingState.RECORD in changes
-            expect(state).to_have_attribute("data-state", "record", timeout=5_000)
-            shown_after = time.monotonic() - changes[TeachingState.RECORD]
-            # Playwright polls the page; generous here, the stream test above measures 0.5 s
-            assert shown_after <= 2.0
+            shown_at = page.evaluate("() => window.vbShownAt.record")
+            assert shown_at - changes[TeachingState.RECORD] <= LIVE_S
             expect(page.locator("#robot polygon.robot-pose")).to_have_count(1)
             expect(page.locator("#list li.item")).to_have_count(2)
             page.locator("#live").scroll_into_view_if_needed()
@@ -276,6 +279,18 @@ def test_the_page_the_node_serves_shows_its_state_in_a_browser(
     finally:
         spinning.clear()
         spinner.join(timeout=5.0)
+
+
+#: Notes (``Date.now()``, s) when the page first shows each state: a MutationObserver, so the
+#: time is when the page changed, not when Playwright's polling looked.
+_RECORD_SHOWN_AT = """() => {
+    window.vbShownAt = {};
+    const chip = document.getElementById("live-state");
+    new MutationObserver(() => {
+        const s = chip.dataset.state;
+        if (!(s in window.vbShownAt)) window.vbShownAt[s] = Date.now() / 1000;
+    }).observe(chip, { attributes: true, attributeFilter: ["data-state"] });
+}"""
 
 
 def _spin_while(graph: Graph, running: threading.Event) -> None:

@@ -182,6 +182,7 @@ def test_draw_an_area_and_a_line_with_preview_warning_and_save(tmp_path: Path) -
 
         # A closed area by four finger taps, then a tap inside it.
         page.get_by_role("button", name="Draw area").click()
+        expect(page.locator("#kb-help")).to_be_hidden()  # a pointer started it
         for x, y in [(-8.2, -2.8), (-5.5, -2.8), (-5.5, -5.25), (-8.2, -5.25)]:
             tap_map(page, x, y, touch=True)
         expect(page.locator("#sketch circle.sketch-point")).to_have_count(4)
@@ -423,6 +424,8 @@ def test_draw_an_area_by_keyboard_only_and_save_it(tmp_path: Path) -> None:
         expect(page.locator("#map")).to_be_focused()
         expect(page.locator("#map")).to_have_attribute("role", "application")
         expect(page.locator("#kb-status")).to_contain_text("Crosshair at")
+        expect(page.locator("#kb-help")).to_be_visible()
+        assert page.locator("#map").get_attribute("aria-describedby") == "kb-help"
         step = page.evaluate("() => kb.step")
         x0, y0 = _crosshair(page)
         corners = []

@@ -27,6 +27,7 @@ function kbStart(byKeyboard) {
   const [cx, cy] = toMetres(vx + vw / 2, vy + vh / 2);
   kb.x = kbSnap(cx); kb.y = kbSnap(cy);
   kb.shown = !!byKeyboard;
+  $("kb-help").hidden = !byKeyboard; /* still the map's description for a screen reader */
   const svg = $("map");
   svg.setAttribute("tabindex", "0");
   svg.setAttribute("role", "application");
@@ -106,6 +107,7 @@ function kbDone() {
 function kbKey(ev) {
   const d = state.draw;
   if (!d || ev.altKey || ev.ctrlKey || ev.metaKey) return;
+  $("kb-help").hidden = false;
   const n = ev.shiftKey ? KB_FAST : 1;
   const moves = { ArrowLeft: [-n, 0], ArrowRight: [n, 0], ArrowUp: [0, n], ArrowDown: [0, -n] };
   if (moves[ev.key]) kbMove(...moves[ev.key]);
