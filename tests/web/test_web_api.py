@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import io
+import re
 import threading
 from collections.abc import Iterator
 
@@ -314,6 +315,11 @@ def test_static_files_and_security_headers(make_client: ClientFactory) -> None:
     assert "default-src 'self'" in headers["content-security-policy"]
     assert headers["x-content-type-options"] == "nosniff"
     assert client.get("/static/../app.py").status_code == 404
+    # no internet needed: every script, style sheet and icon of the page is served from here
+    refs = re.findall(r'(?:src|href)="([^"]+)"', client.get("/").text)
+    assert "/static/keyboard.js" in refs
+    assert all(r.startswith(("/static/", "data:")) for r in refs), refs
+    assert all(client.get(r).status_code == 200 for r in refs if r.startswith("/"))
 
 
 def test_two_edits_at_once_cannot_both_win(world: World) -> None:
