@@ -722,8 +722,10 @@ class TeachNode(Node):
             self.web.stop()
             self.web = None
             return
+        token = " (token from VBORDERS_TOKEN)" if self.web.config.token else ""
         self.get_logger().info(
-            f"web page with the live view: {self.web.url} (borders {self.web.borders_file})"
+            f"web page with the live view: {self.web.config.url}{token}, borders in "
+            f"{self.web.borders_file}"
         )
 
     def destroy_node(self) -> None:
