@@ -14,7 +14,7 @@ import json
 import socket
 import threading
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import cv2
@@ -97,18 +97,27 @@ class StreamReader:
         self._thread.join(timeout=2.0)
 
 
-def _watch_state_changes(page: NodeWebPage) -> dict[TeachingState, float]:
-    """When the node's hub was first told each state (the session's state change), as
-    ``time.time()`` (the page's ``Date.now()`` is the same clock)."""
-    seen: dict[TeachingState, float] = {}
+@dataclass
+class Watched:
+    """What the node's hub was told, as ``time.time()`` (the page's ``Date.now()`` is the
+    same clock): when each state first came (the session's state change), and every update."""
+
+    changes: dict[TeachingState, float] = field(default_factory=dict)
+    published: list[float] = field(default_factory=list)
+
+
+def _watch(page: NodeWebPage) -> Watched:
+    watched = Watched()
     publish = page.hub.publish
 
     def spy(update: LiveUpdate) -> None:
-        seen.setdefault(update.state, time.time())
+        now = time.time()
+        watched.changes.setdefault(update.state, now)
+        watched.published.append(now)
         publish(update)
 
     page.hub.publish = spy  # type: ignore[method-assign]
-    return seen
+    return watched
 
 
 def _wait_for_page(graph: Graph, url: str, timeout_s: float) -> bool:
@@ -134,7 +143,8 @@ def test_the_sim_node_drives_the_page_the_node_serves(graph: Graph, tmp_path: Pa
     teach: TeachNode = graph.add(TeachNode(context=graph.context, parameter_overrides=params))
     assert teach.web is not None
     url = f"http://127.0.0.1:{port}/"
-    changes = _watch_state_changes(teach.web)
+    watched = _watch(teach.web)
+    changes = watched.changes
     # the page is served once the first map came (the sim node publishes it)
     graph.add(SimNode(SimNodeConfig(scenario="scripted"), PRIOR, sim, context=graph.context))
     assert _wait_for_page(graph, url, START_UP_S), "the node's page did not come up"
@@ -153,10 +163,14 @@ def test_the_sim_node_drives_the_page_the_node_serves(graph: Graph, tmp_path: Pa
         arrived = reader.first("record")
         assert arrived is not None
         assert arrived - changes[TeachingState.RECORD] <= LIVE_S
-        # updates keep coming with the frames the node processes: at least 5 a second
-        graph.spin_for(2.0)
-        window = [t for t, _ in reader.events if arrived < t <= arrived + 2.0]
-        assert len(window) >= 2 * MIN_RATE_HZ, len(window)
+        # updates come with the frames the node processes: over 2 s the page gets every one
+        # of them, or at least 5 a second when there are more (a loaded machine drops stale
+        # frames, so how many the node makes varies; the stream's own rate with a steady
+        # producer: tests/web/test_web_live.py)
+        graph.spin_for(2.5)
+        made = sum(arrived < t <= arrived + 2.0 for t in watched.published)
+        sent = sum(arrived < t <= arrived + 2.2 for t, _ in reader.events)
+        assert sent >= min(made, 2 * MIN_RATE_HZ) - 1, (made, sent)
         # the camera panel: the node's newest frame, as a JPEG of the camera's size
         eyes = httpx.get(url + "api/live/eyes.jpg", timeout=5.0)
         assert eyes.status_code == 200 and eyes.headers["content-type"] == "image/jpeg"
@@ -249,7 +263,8 @@ def test_the_page_the_node_serves_shows_its_state_in_a_browser(
     params += [Parameter(s.name, value=s.value) for s in flatten_config(view.mount, "mount.")]
     teach: TeachNode = graph.add(TeachNode(context=graph.context, parameter_overrides=params))
     assert teach.web is not None
-    changes = _watch_state_changes(teach.web)
+    watched = _watch(teach.web)
+    changes = watched.changes
     graph.add(SimNode(SimNodeConfig(scenario="house"), prior, sim, context=graph.context))
     url = f"http://127.0.0.1:{port}/"
     assert _wait_for_page(graph, url, START_UP_S), "the node's page did not come up"

@@ -238,3 +238,40 @@ def test_a_node_that_runs_the_session_itself_feeds_the_hub_without_a_robot() -> 
     assert update is not None and update.pose == Pose2D(1.0 + 0.6 * 0.3, 5.0, 0.0)
     assert hub.latest_camera()[0] == 4
     assert observer.sense() is None and observer.button_events() == ()
+
+
+def test_the_stream_sends_at_least_5_updates_a_second_from_a_steady_producer(
+    tmp_path: Path,
+) -> None:
+    """A producer at 20 Hz (a camera's rate); the stream is capped at ``stream_rate_hz`` (10)
+    and must deliver at least 5 a second (the issue), measured over 2 s of arrivals."""
+    with serve(tmp_path, house_borders(), live=True) as srv:
+        assert srv.hub is not None
+        hub = srv.hub
+        stop = threading.Event()
+
+        def produce() -> None:
+            record = TeachingState.RECORD
+            t = 0.0
+            while not stop.wait(0.05):
+                t += 0.05
+                pose = Pose2D(t, 0.0, 0.0)
+                path = np.empty((0, 2))
+                hub.publish(LiveUpdate(t, record, STATE_LED[record], pose, path, None, path))
+
+        producer = threading.Thread(target=produce, daemon=True)
+        producer.start()
+        arrivals: list[float] = []
+        try:
+            with httpx.stream("GET", srv.url + "api/live", timeout=5.0) as resp:
+                for line in resp.iter_lines():
+                    if line.startswith("data: "):
+                        arrivals.append(time.monotonic())
+                        if arrivals[-1] - arrivals[0] >= 2.0:
+                            break
+        finally:
+            stop.set()
+            producer.join(timeout=2.0)
+        in_two_s = [t for t in arrivals if t - arrivals[0] < 2.0]
+        assert len(in_two_s) >= 2 * 5, len(in_two_s)
+        assert len(in_two_s) <= 2 * 10 + 1  # the cap: a slow page is not flooded

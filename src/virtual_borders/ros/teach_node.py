@@ -213,6 +213,10 @@ class _TopicFeedback:
 class TeachNode(Node):
     """The ``virtual_borders`` node; call ``stop_robot()`` before destroying it."""
 
+    #: the node's own web page (``web_port``); a class default, as ``destroy_node`` also runs
+    #: for a node whose ``__init__`` failed on a bad parameter
+    web: NodeWebPage | None = None
+
     def __init__(
         self,
         node_name: str = NODE_NAME,

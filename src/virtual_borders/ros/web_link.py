@@ -214,11 +214,14 @@ class NodeWebPage:
     def stop(self) -> None:
         """End the server (open live streams are closed) and release the port and store."""
         server, thread = self._server, self._thread
+        self.hub.close()  # the open live streams end within one stream period
         if server is not None:
             server.should_exit = True
-            server.force_exit = True  # the live streams do not end by themselves
         if thread is not None:
-            thread.join(timeout=self.config.shutdown_s)
+            thread.join(timeout=self.config.shutdown_s / 2)
+            if thread.is_alive() and server is not None:
+                server.force_exit = True  # a client that does not let go
+                thread.join(timeout=self.config.shutdown_s / 2)
         self._server = self._thread = None
         if self._socket is not None:
             self._socket.close()

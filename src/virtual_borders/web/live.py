@@ -146,6 +146,11 @@ class LiveFeed(Protocol):
 
     def latest_camera(self) -> tuple[int, CameraView | None]: ...
 
+    @property
+    def closed(self) -> bool:
+        """No more updates will come: open streams end (the producer shuts down)."""
+        ...
+
 
 class LiveHub:
     """A thread-safe in-process :class:`LiveFeed`: producers publish, the app reads."""
@@ -156,6 +161,15 @@ class LiveHub:
         self._sequence = 0
         self._camera: CameraView | None = None
         self._camera_sequence = 0
+        self._closed = False
+
+    def close(self) -> None:
+        """The producer is done: the page's open streams end (before a server shuts down)."""
+        self._closed = True
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
 
     def publish(self, update: LiveUpdate) -> None:
         with self._lock:

@@ -3,7 +3,8 @@
 
 ``/api/live`` sends one ``data:`` line of JSON (:func:`~virtual_borders.web.live.update_json`)
 whenever the feed has a newer update, at most ``stream_rate_hz`` times a second, and a comment
-line after ``heartbeat_s`` of silence (so proxies and the page know the stream is alive). The
+line after ``heartbeat_s`` of silence (so proxies and the page know the stream is alive), and
+ends when the feed is closed (so a server can shut down without cutting streams off). The
 page reads it with ``fetch`` (which, unlike ``EventSource``, can send the bearer token).
 ``eyes.jpg`` answers 404 until a frame arrived; its ``ETag`` is the frame's sequence number and
 the store's ETag, so an unchanged picture is not sent again.
@@ -38,7 +39,7 @@ def live_routes(feed: LiveFeed, store: WebStore, config: LiveConfig) -> list[Rou
         quiet_since = time.monotonic()
         yield "retry: 1000\n\n"
         while True:
-            if await request.is_disconnected():
+            if feed.closed or await request.is_disconnected():
                 return
             sequence, update = feed.latest()
             now = time.monotonic()
