@@ -46,6 +46,9 @@ LIVE_S = 0.5
 #: The live view must be updated at least this often while frames come (the issue: 5 Hz).
 MIN_RATE_HZ = 5
 START_UP_S = 60.0  # generous: the node warms the detector up on a loaded machine
+#: The node's ``max_age_s`` here: on a loaded machine frames arrive late, and with the default
+#: (0.3 s) every one can be dropped as stale, leaving the camera panel empty.
+STALE_S = 3.0
 
 
 @dataclass
@@ -138,6 +141,7 @@ def test_the_sim_node_drives_the_page_the_node_serves(graph: Graph, tmp_path: Pa
     sim = HeldSim()  # presses next once it sees Start (and is let): Start -> Record
     params: list[Parameter[AllowableParameterValue]] = [
         Parameter("web_port", value=port),
+        Parameter("max_age_s", value=STALE_S),
         Parameter("borders_file", value=str(borders)),
     ]
     teach: TeachNode = graph.add(TeachNode(context=graph.context, parameter_overrides=params))
@@ -172,6 +176,9 @@ def test_the_sim_node_drives_the_page_the_node_serves(graph: Graph, tmp_path: Pa
         sent = sum(arrived < t <= arrived + 2.2 for t, _ in reader.events)
         assert sent >= min(made, 2 * MIN_RATE_HZ) - 1, (made, sent)
         # the camera panel: the node's newest frame, as a JPEG of the camera's size
+        assert graph.spin_until(
+            lambda: teach.web is not None and teach.web.hub.latest_camera()[0] > 0, 30.0
+        )
         eyes = httpx.get(url + "api/live/eyes.jpg", timeout=5.0)
         assert eyes.status_code == 200 and eyes.headers["content-type"] == "image/jpeg"
         picture = cv2.imdecode(np.frombuffer(eyes.content, np.uint8), cv2.IMREAD_COLOR)
@@ -258,6 +265,7 @@ def test_the_page_the_node_serves_shows_its_state_in_a_browser(
     port = _free_port()
     params: list[Parameter[AllowableParameterValue]] = [
         Parameter("web_port", value=port),
+        Parameter("max_age_s", value=STALE_S),
         Parameter("borders_file", value=str(borders_file)),
     ]
     params += [Parameter(s.name, value=s.value) for s in flatten_config(view.mount, "mount.")]
