@@ -61,6 +61,12 @@ class HeldSim(ScriptedSim):
         return [] if self.hold else super().button_events()
 
 
+def _scalar_parameter(name: str, value: object) -> Parameter[AllowableParameterValue]:
+    """A parameter override from a flattened config value (the mount's are all scalars)."""
+    assert isinstance(value, bool | int | float | str), (name, value)
+    return Parameter(name, value=value)
+
+
 def _free_port() -> int:
     with socket.socket() as sock:
         sock.bind(("127.0.0.1", 0))
@@ -268,7 +274,7 @@ def test_the_page_the_node_serves_shows_its_state_in_a_browser(
         Parameter("max_age_s", value=STALE_S),
         Parameter("borders_file", value=str(borders_file)),
     ]
-    params += [Parameter(s.name, value=s.value) for s in flatten_config(view.mount, "mount.")]
+    params += [_scalar_parameter(s.name, s.value) for s in flatten_config(view.mount, "mount.")]
     teach: TeachNode = graph.add(TeachNode(context=graph.context, parameter_overrides=params))
     assert teach.web is not None
     watched = _watch(teach.web)
