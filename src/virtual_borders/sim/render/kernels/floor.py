@@ -1,0 +1,270 @@
+"""The noise-free scene: each pixel's class, optical depth and colour (floor texture, wall
+shade, background)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from virtual_borders.sim.render.kernels.common import (
+    F32,
+    FLOOR,
+    I32,
+    NOTHING,
+    U8,
+    U32,
+    U64,
+    WALL,
+    compiled,
+    rint_u8,
+)
+
+__all__ = ["scene_pass"]
+
+
+@compiled
+def _row_gather(
+    brow: I32, wall_dist: F32, wall_shade: F32, wdr: F32, shr: F32
+) -> None:  # pragma: no cover - compiled
+    """One row: the wall distance and face shade of each pixel's azimuth bin."""
+    for u in range(brow.shape[0]):
+        b = brow[u]
+        wdr[u] = wall_dist[b]
+        shr[u] = wall_shade[b]
+
+
+@compiled
+def _row_z(
+    wdr: F32,
+    fdist: F32,
+    srow: F32,
+    ihor: F32,
+    fdepth: F32,
+    cam_z: np.float32,
+    wall_h: np.float32,
+    zrow: F32,
+) -> None:  # pragma: no cover - compiled
+    """One row: the optical depth (m) of the wall or the floor."""
+    for u in range(wdr.shape[0]):
+        wd = wdr[u]
+        wall = (wd < fdist[u]) & (cam_z + wd * srow[u] <= wall_h)
+        zrow[u] = wd * ihor[u] if wall else fdepth[u]
+
+
+@compiled
+def _row_class(
+    wdr: F32, fdist: F32, srow: F32, cam_z: np.float32, wall_h: np.float32, sel: I32
+) -> int:  # pragma: no cover - compiled
+    """One row: each pixel's class; the number of floor pixels."""
+    n_floor = 0
+    for u in range(wdr.shape[0]):
+        wd = wdr[u]
+        front = wd < fdist[u]
+        wall = front & (cam_z + wd * srow[u] <= wall_h)
+        s = np.int32(WALL) if wall else np.int32(NOTHING)
+        s = s if front else np.int32(FLOOR)
+        sel[u] = s
+        n_floor += s == FLOOR
+    return n_floor
+
+
+@compiled
+def _row_level(
+    wdr: F32, shr: F32, srow: F32, consts: F32, level: F32
+) -> None:  # pragma: no cover - compiled
+    """One row: the wall's brightness (the reference's ``_shade_walls`` before the gains)."""
+    cam_z, coef, bright, low_h, low_level = consts[0], consts[2], consts[3], consts[4], consts[5]
+    for u in range(wdr.shape[0]):
+        height = cam_z + wdr[u] * srow[u]
+        lv = shr[u] * (bright + coef * height)
+        level[u] = low_level if height < low_h else lv
+
+
+@compiled
+def _row_flags(sel: I32, frow: U8) -> None:  # pragma: no cover - compiled
+    for u in range(sel.shape[0]):
+        frow[u] = np.uint8(sel[u])
+
+
+@compiled
+def _row_classify(
+    brow: I32,
+    fdist: F32,
+    fdepth: F32,
+    ihor: F32,
+    srow: F32,
+    wall_dist: F32,
+    wall_shade: F32,
+    consts: F32,
+    level: F32,
+    sel: I32,
+    zrow: F32,
+    frow: U8,
+    wdr: F32,
+    shr: F32,
+) -> int:  # pragma: no cover - compiled
+    """One row: each pixel's class (``sel`` and ``frow``), optical depth and wall level; the
+    number of floor pixels. Separate loops, each over few arrays: a loop writing several
+    arrays needs more run-time overlap checks than LLVM makes, and would not vectorise."""
+    cam_z, wall_h = consts[0], consts[1]
+    _row_gather(brow, wall_dist, wall_shade, wdr, shr)
+    _row_z(wdr, fdist, srow, ihor, fdepth, cam_z, wall_h, zrow)
+    n_floor = _row_class(wdr, fdist, srow, cam_z, wall_h, sel)
+    _row_level(wdr, shr, srow, consts, level)
+    _row_flags(sel, frow)
+    return n_floor
+
+
+@compiled
+def _row_coords(
+    xrow: F32, yrow: F32, affine: F32, twp: int, thp: int, ax: F32, cy: F32, index: I32
+) -> None:  # pragma: no cover - compiled
+    """One row: texture coordinates (``cv2.transform``: ``fma(m0, x, m1 y) + m2``, float32),
+    the bilinear fractions and the index of the top-left tap in the padded texture (clamped
+    into its 2-texel border, which holds the border colour)."""
+    m0, m1, m2, m3, m4, m5 = affine[0], affine[1], affine[2], affine[3], affine[4], affine[5]
+    lo = np.float32(-2.0)
+    hi_x, hi_y = np.float32(twp - 4), np.float32(thp - 4)
+    for u in range(xrow.shape[0]):
+        x = xrow[u]
+        y = yrow[u]
+        tx = np.float32(np.float64(m0) * np.float64(x) + np.float64(m1 * y)) + m2
+        ty = np.float32(np.float64(m3) * np.float64(x) + np.float64(m4 * y)) + m5
+        fx0 = np.floor(tx)
+        fy0 = np.floor(ty)
+        ax[u] = tx - fx0
+        cy[u] = ty - fy0
+        fx0 = fx0 if fx0 > lo else lo
+        fx0 = fx0 if fx0 < hi_x else hi_x
+        fy0 = fy0 if fy0 > lo else lo
+        fy0 = fy0 if fy0 < hi_y else hi_y
+        index[u] = (np.int32(fy0) + 2) * twp + np.int32(fx0) + 2
+
+
+@compiled
+def _row_fetch(
+    pairs: U64, twp: int, index: I32, q00: U32, q01: U32, q10: U32, q11: U32
+) -> None:  # pragma: no cover - compiled
+    """One row: the four taps of each pixel, two loads of texel pairs."""
+    for u in range(index.shape[0]):
+        i = index[u]
+        t0 = pairs[i]
+        t1 = pairs[i + twp]
+        q00[u] = np.uint32(t0 & 0xFFFFFFFF)
+        q01[u] = np.uint32(t0 >> 32)
+        q10[u] = np.uint32(t1 & 0xFFFFFFFF)
+        q11[u] = np.uint32(t1 >> 32)
+
+
+@compiled
+def _row_channel(
+    shift: np.uint32,
+    gain: np.float32,
+    back: np.float32,
+    ax: F32,
+    cy: F32,
+    sel: I32,
+    level: F32,
+    q00: U32,
+    q01: U32,
+    q10: U32,
+    q11: U32,
+    plane: U8,
+) -> None:  # pragma: no cover - compiled
+    """One row, one channel: the floor's bilinear sample (``cv2.remap``'s float formula), the
+    wall's shade or the background, selected by class."""
+    for u in range(ax.shape[0]):
+        a = ax[u]
+        c = cy[u]
+        s = sel[u]
+        p00 = np.float32(np.int32((q00[u] >> shift) & 255))
+        p01 = np.float32(np.int32((q01[u] >> shift) & 255))
+        p10 = np.float32(np.int32((q10[u] >> shift) & 255))
+        p11 = np.float32(np.int32((q11[u] >> shift) & 255))
+        top = p00 + a * (p01 - p00)
+        bot = p10 + a * (p11 - p10)
+        floor = rint_u8(top + c * (bot - top))
+        shade = rint_u8(gain * level[u])
+        out = shade if s == WALL else back
+        out = out if s != FLOOR else floor
+        plane[u] = np.uint8(out)
+
+
+@compiled
+def _row_interleave(p0: U8, p1: U8, p2: U8, orow: U8) -> None:  # pragma: no cover - compiled
+    for u in range(p0.shape[0]):
+        orow[3 * u] = p0[u]
+        orow[3 * u + 1] = p1[u]
+        orow[3 * u + 2] = p2[u]
+
+
+@compiled
+def scene_pass(
+    bins: I32,
+    floor_x: F32,
+    floor_y: F32,
+    floor_dist: F32,
+    floor_depth: F32,
+    inv_horiz: F32,
+    slope: F32,
+    wall_dist: F32,
+    wall_shade: F32,
+    pairs: U64,
+    pairs_width: int,
+    affine: F32,
+    consts: F32,
+    base: U8,
+    z: F32,
+    flags: U8,
+) -> None:  # pragma: no cover - compiled
+    """The frame without noise: ``base`` colours, ``z`` optical depth (m) and ``flags``.
+
+    ``pairs`` is the floor texture with a 2-texel border of the border colour, one texel per
+    uint32 (B | G << 8 | R << 16) and each packed with its right neighbour into a uint64,
+    flattened, ``pairs_width`` a row; ``affine`` the 2x3 base_link -> texture pixel map of
+    this pose (float32, row-major, unpadded texture); ``consts`` = (camera height m, wall
+    height m, 0.25 / wall height, 0.8, 0.07 m, 0.45, wall gains B, G, R, background B, G, R).
+    Each row is a few short branch-free loops (classes, texture coordinates, taps, one loop
+    per channel, interleave) over row buffers made once, so that they vectorise."""
+    h, w = bins.shape
+    thp = pairs.shape[0] // pairs_width
+    g0, g1, g2, b0, b1, b2 = consts[6], consts[7], consts[8], consts[9], consts[10], consts[11]
+    s0, s1, s2 = np.uint32(0), np.uint32(8), np.uint32(16)
+    base2 = base.reshape(h, w * 3)
+    level = np.empty(w, np.float32)
+    sel = np.empty(w, np.int32)
+    wdr = np.empty(w, np.float32)
+    shr = np.empty(w, np.float32)
+    ax = np.zeros(w, np.float32)
+    cy = np.zeros(w, np.float32)
+    index = np.zeros(w, np.int32)
+    q00 = np.zeros(w, np.uint32)
+    q01 = np.zeros(w, np.uint32)
+    q10 = np.zeros(w, np.uint32)
+    q11 = np.zeros(w, np.uint32)
+    p0 = np.zeros(w, np.uint8)
+    p1 = np.zeros(w, np.uint8)
+    p2 = np.zeros(w, np.uint8)
+    for v in range(h):
+        n_floor = _row_classify(
+            bins[v],
+            floor_dist[v],
+            floor_depth[v],
+            inv_horiz[v],
+            slope[v],
+            wall_dist,
+            wall_shade,
+            consts,
+            level,
+            sel,
+            z[v],
+            flags[v],
+            wdr,
+            shr,
+        )
+        if n_floor > 0:
+            _row_coords(floor_x[v], floor_y[v], affine, pairs_width, thp, ax, cy, index)
+            _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
+        _row_channel(s0, g0, b0, ax, cy, sel, level, q00, q01, q10, q11, p0)
+        _row_channel(s1, g1, b1, ax, cy, sel, level, q00, q01, q10, q11, p1)
+        _row_channel(s2, g2, b2, ax, cy, sel, level, q00, q01, q10, q11, p2)
+        _row_interleave(p0, p1, p2, base2[v])
