@@ -96,6 +96,10 @@ class RgbdRenderer(RendererBase):
         self._bins = np.ascontiguousarray(rays.bin_index, dtype=np.int32)
         self._floor_x = np.ascontiguousarray(rays.floor_xy[..., 0])
         self._floor_y = np.ascontiguousarray(rays.floor_xy[..., 1])
+        self._row_reach = np.ascontiguousarray(rays.floor_dist.max(axis=1), dtype=np.float32)
+        self._row_bins = np.ascontiguousarray(
+            np.stack([self._bins.min(axis=1), self._bins.max(axis=1)], axis=1), dtype=np.int32
+        )
         self._pairs, self._pairs_width = _texel_pairs(self.world.texture, _BORDER_DN)
         self._occupied, self._safe, self._padded_width = self.world.cast_tables
         grid = self.world.scenario.prior
@@ -140,6 +144,11 @@ class RgbdRenderer(RendererBase):
         self._rot = [[float(x) for x in row] for row in self.mount.rotation_optical_to_base]
         self._trans = (self.mount.x_m, self.mount.y_m, self.mount.z_m)
         self._scene: _Scene | None = None
+        fits = np.abs(self._color_bank).max(initial=0) <= np.iinfo(np.int8).max
+        # the colour noise as int8 when it fits: half the bytes to read per frame
+        self._noise_bank: npt.NDArray[np.int8] | npt.NDArray[np.int16] = (
+            self._color_bank.astype(np.int8) if fits else self._color_bank
+        )
 
     # -- geometry ------------------------------------------------------------------------
     def _project(
@@ -229,6 +238,8 @@ class RgbdRenderer(RendererBase):
             self._pairs_width,
             affine,
             self._consts,
+            self._row_reach,
+            self._row_bins,
             scene.base,
             scene.z,
             scene.flags,
@@ -325,7 +336,7 @@ class RgbdRenderer(RendererBase):
             scene.z,
             scene.flags,
             np.float32(gain if use_gain else 0.0),
-            self._color_bank,
+            self._noise_bank,
             self._depth_bank,
             self._hole_bank,
             oy,

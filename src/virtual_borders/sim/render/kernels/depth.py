@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import numpy as np
+import numpy.typing as npt
 
 from virtual_borders.sim.render.kernels.common import (
     F32,
-    I16,
     I32,
     NOTHING,
     ROUND_MAGIC,
@@ -18,6 +18,8 @@ from virtual_borders.sim.render.kernels.common import (
 )
 
 __all__ = ["finish_pass", "redepth"]
+
+Noise = npt.NDArray[np.int8] | npt.NDArray[np.int16]  # the colour noise bank
 
 
 @compiled
@@ -54,7 +56,7 @@ def finish_pass(
     z: F32,
     flags: U8,
     gain: np.float32,
-    color_bank: I16,
+    color_bank: Noise,
     depth_bank: F32,
     hole_bank: Bools,
     oy: int,
@@ -65,13 +67,83 @@ def finish_pass(
     depth: U16,
 ) -> None:  # pragma: no cover - compiled
     """The sensor: exposure ``gain`` (``cv2.convertScaleAbs``; 0: none), colour noise from the
-    bank at offset (oy, ox) (a saturating add) into ``img``; the depth image (mm, 0: hole)
+    bank at offset (oy, ox) (a saturating add; int8, or int16 when the noise does not fit) into
+    ``img``; the depth image (mm, 0: hole)
     into ``depth``.
 
     ``dconsts`` = (noise per m (0: none), disparity constant k (0: no steps), min m, max m,
-    1e-3, 1, 1000, 0.5); ``iconsts`` = (saturation DN, dark DN, random holes on). The depth
-    loop is branch-free (selects, and the 2^23 rounding trick) so that it vectorises."""
+    1e-3, 1, 1000, 0.5); ``iconsts`` = (saturation DN, dark DN, random holes on). Per row, one
+    loop of colour that also marks the pixels whose colour leaves no depth, then one of depth
+    that reads those marks (not the interleaved colours), both branch-free (selects, the 2^23
+    rounding trick) so that they vectorise."""
     h, w = flags.shape
+    one_gain = gain if gain != 0 else np.float32(1.0)  # rint of an integer DN times 1: itself
+    base2 = base.reshape(h, w * 3)
+    img2 = img.reshape(h, w * 3)
+    bank2 = color_bank.reshape(color_bank.shape[0], color_bank.shape[1] * 3)
+    by_colour = np.empty(w, np.uint8)
+    for v in range(h):
+        _row_colour(
+            base2[v],
+            bank2[oy + v, 3 * ox : 3 * ox + 3 * w],
+            one_gain,
+            np.float32(iconsts[0]),
+            np.float32(iconsts[1]),
+            img2[v],
+            by_colour,
+        )
+        _row_depth(
+            z[v],
+            flags[v],
+            depth_bank[oy + v, ox : ox + w],
+            hole_bank[oy + v, ox : ox + w],
+            by_colour,
+            dconsts,
+            iconsts[2] != 0,
+            depth[v],
+        )
+
+
+@compiled
+def _row_colour(
+    brow: U8,
+    crow: Noise,
+    gain: np.float32,
+    sat: np.float32,
+    dark: np.float32,
+    orow: U8,
+    by_colour: U8,
+) -> None:  # pragma: no cover - compiled
+    """One row of colour: ``rint_u8(base * gain)`` plus the noise, saturated, per channel;
+    ``by_colour`` 1 where the result has no depth (every channel at or above ``sat`` or at
+    or below ``dark``)."""
+    zero, top = np.float32(0.0), np.float32(255.0)
+    for u in range(by_colour.shape[0]):
+        b = rint_u8(np.float32(brow[3 * u]) * gain) + np.float32(crow[3 * u])
+        g = rint_u8(np.float32(brow[3 * u + 1]) * gain) + np.float32(crow[3 * u + 1])
+        r = rint_u8(np.float32(brow[3 * u + 2]) * gain) + np.float32(crow[3 * u + 2])
+        b = min(max(b, zero), top)
+        g = min(max(g, zero), top)
+        r = min(max(r, zero), top)
+        orow[3 * u] = np.uint8(b)
+        orow[3 * u + 1] = np.uint8(g)
+        orow[3 * u + 2] = np.uint8(r)
+        hole = (min(b, g, r) >= sat) | (max(b, g, r) <= dark)
+        by_colour[u] = np.uint8(hole)
+
+
+@compiled
+def _row_depth(
+    zrow: F32,
+    frow: U8,
+    drow: F32,
+    hrow: Bools,
+    by_colour: U8,
+    dconsts: F32,
+    holes: bool,
+    dout: U16,
+) -> None:  # pragma: no cover - compiled
+    """One row of depth (``finish_pass``'s constants), branch-free so that it vectorises."""
     dn, k, zmin, zmax, eps, one = (
         dconsts[0],
         dconsts[1],
@@ -81,43 +153,17 @@ def finish_pass(
         dconsts[5],
     )
     thousand, half = dconsts[6], dconsts[7]
-    sat, dark, holes = iconsts[0], iconsts[1], iconsts[2] != 0
-    zero, top = np.float32(0.0), np.float32(255.0)
-    base2 = base.reshape(h, w * 3)
-    img2 = img.reshape(h, w * 3)
-    bank2 = color_bank.reshape(color_bank.shape[0], color_bank.shape[1] * 3)
-    use_gain = gain != 0
-    for v in range(h):
-        brow = base2[v]
-        orow = img2[v]
-        crow = bank2[oy + v, 3 * ox : 3 * ox + 3 * w]
-        if use_gain:
-            for i in range(3 * w):
-                x = rint_u8(np.float32(brow[i]) * gain)
-                x = x + np.float32(crow[i])
-                orow[i] = np.uint8(min(max(x, zero), top))
-        else:
-            for i in range(3 * w):
-                x = np.float32(brow[i]) + np.float32(crow[i])
-                orow[i] = np.uint8(min(max(x, zero), top))
-        zrow = z[v]
-        frow = flags[v]
-        drow = depth_bank[oy + v, ox : ox + w]
-        hrow = hole_bank[oy + v, ox : ox + w]
-        dout = depth[v]
-        for u in range(w):
-            zz = zrow[u]
-            zz = zz + dn * zz * zz * drow[u]
-            if k > 0:
-                zc = zz if zz > eps else eps
-                steps = (k / zc + ROUND_MAGIC) - ROUND_MAGIC
-                steps = steps if steps > one else one
-                zz = k / steps
-            b, g, r = orow[3 * u], orow[3 * u + 1], orow[3 * u + 2]
-            hole = (frow[u] == NOTHING) | (zz < zmin) | (zz > zmax) | (hrow[u] & holes)
-            hole = hole | ((b >= sat) & (g >= sat) & (r >= sat))
-            hole = hole | ((b <= dark) & (g <= dark) & (r <= dark))
-            dout[u] = np.uint16(0) if hole else np.uint16(zz * thousand + half)
+    steps_on = k > 0
+    for u in range(zrow.shape[0]):
+        zz = zrow[u]
+        zz = zz + dn * zz * zz * drow[u]
+        zc = zz if zz > eps else eps
+        steps = (k / zc + ROUND_MAGIC) - ROUND_MAGIC
+        steps = steps if steps > one else one
+        zz = k / steps if steps_on else zz
+        hole = (frow[u] == NOTHING) | (zz < zmin) | (zz > zmax) | (hrow[u] & holes)
+        hole = hole | (by_colour[u] != 0)
+        dout[u] = np.uint16(0) if hole else np.uint16(zz * thousand + half)
 
 
 @compiled

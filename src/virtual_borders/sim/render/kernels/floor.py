@@ -190,6 +190,34 @@ def _row_channel(
 
 
 @compiled
+def _row_floor_channel(
+    shift: np.uint32, ax: F32, cy: F32, q00: U32, q01: U32, q10: U32, q11: U32, plane: U8
+) -> None:  # pragma: no cover - compiled
+    """``_row_channel`` of a row that is all floor: the bilinear sample only."""
+    for u in range(ax.shape[0]):
+        a = ax[u]
+        c = cy[u]
+        p00 = np.float32(np.int32((q00[u] >> shift) & 255))
+        p01 = np.float32(np.int32((q01[u] >> shift) & 255))
+        p10 = np.float32(np.int32((q10[u] >> shift) & 255))
+        p11 = np.float32(np.int32((q11[u] >> shift) & 255))
+        top = p00 + a * (p01 - p00)
+        bot = p10 + a * (p11 - p10)
+        plane[u] = np.uint8(rint_u8(top + c * (bot - top)))
+
+
+@compiled
+def _all_floor(wall_dist: F32, lo: int, hi: int, reach: np.float32) -> bool:  # pragma: no cover
+    """Whether no wall bin in ``lo..hi`` is nearer than ``reach`` (a row's farthest floor
+    point): then every pixel of the row is floor (``_row_class``: floor unless the wall's
+    distance is below the pixel's floor distance)."""
+    nearest = np.float32(np.inf)
+    for b in range(lo, hi + 1):
+        nearest = min(nearest, wall_dist[b])
+    return bool(nearest >= reach)
+
+
+@compiled
 def _row_interleave(p0: U8, p1: U8, p2: U8, orow: U8) -> None:  # pragma: no cover - compiled
     for u in range(p0.shape[0]):
         orow[3 * u] = p0[u]
@@ -212,6 +240,8 @@ def scene_pass(
     pairs_width: int,
     affine: F32,
     consts: F32,
+    row_reach: F32,
+    row_bins: I32,
     base: U8,
     z: F32,
     flags: U8,
@@ -223,6 +253,9 @@ def scene_pass(
     flattened, ``pairs_width`` a row; ``affine`` the 2x3 base_link -> texture pixel map of
     this pose (float32, row-major, unpadded texture); ``consts`` = (camera height m, wall
     height m, 0.25 / wall height, 0.8, 0.07 m, 0.45, wall gains B, G, R, background B, G, R).
+    ``row_reach`` is each row's farthest floor distance (m, inf when a pixel has no floor),
+    ``row_bins`` its (lowest, highest) azimuth bin: a row no wall comes before is all floor,
+    its classes, depth and colours are set without the per-pixel tests.
     Each row is a few short branch-free loops (classes, texture coordinates, taps, one loop
     per channel, interleave) over row buffers made once, so that they vectorise."""
     h, w = bins.shape
@@ -245,6 +278,16 @@ def scene_pass(
     p1 = np.zeros(w, np.uint8)
     p2 = np.zeros(w, np.uint8)
     for v in range(h):
+        if _all_floor(wall_dist, row_bins[v, 0], row_bins[v, 1], row_reach[v]):
+            z[v] = floor_depth[v]
+            flags[v] = FLOOR
+            _row_coords(floor_x[v], floor_y[v], affine, pairs_width, thp, ax, cy, index)
+            _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
+            _row_floor_channel(s0, ax, cy, q00, q01, q10, q11, p0)
+            _row_floor_channel(s1, ax, cy, q00, q01, q10, q11, p1)
+            _row_floor_channel(s2, ax, cy, q00, q01, q10, q11, p2)
+            _row_interleave(p0, p1, p2, base2[v])
+            continue
         n_floor = _row_classify(
             bins[v],
             floor_dist[v],
