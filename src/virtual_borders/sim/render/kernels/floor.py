@@ -156,10 +156,8 @@ def _row_fetch(
 
 
 @compiled
-def _row_channel(
-    shift: np.uint32,
-    gain: np.float32,
-    back: np.float32,
+def _row_colours(
+    consts: F32,
     ax: F32,
     cy: F32,
     sel: I32,
@@ -168,42 +166,49 @@ def _row_channel(
     q01: U32,
     q10: U32,
     q11: U32,
-    plane: U8,
+    orow: U8,
 ) -> None:  # pragma: no cover - compiled
-    """One row, one channel: the floor's bilinear sample (``cv2.remap``'s float formula), the
-    wall's shade or the background, selected by class."""
+    """One row, its three channels interleaved into ``orow``: the floor's bilinear sample
+    (``cv2.remap``'s float formula), the wall's shade or the background, selected by class."""
     for u in range(ax.shape[0]):
         a = ax[u]
         c = cy[u]
         s = sel[u]
-        p00 = np.float32(np.int32((q00[u] >> shift) & 255))
-        p01 = np.float32(np.int32((q01[u] >> shift) & 255))
-        p10 = np.float32(np.int32((q10[u] >> shift) & 255))
-        p11 = np.float32(np.int32((q11[u] >> shift) & 255))
-        top = p00 + a * (p01 - p00)
-        bot = p10 + a * (p11 - p10)
-        floor = rint_u8(top + c * (bot - top))
-        shade = rint_u8(gain * level[u])
-        out = shade if s == WALL else back
-        out = out if s != FLOOR else floor
-        plane[u] = np.uint8(out)
+        lv = level[u]
+        t00, t01, t10, t11 = q00[u], q01[u], q10[u], q11[u]
+        for ch in range(3):
+            shift = np.uint32(8 * ch)
+            p00 = np.float32(np.int32((t00 >> shift) & 255))
+            p01 = np.float32(np.int32((t01 >> shift) & 255))
+            p10 = np.float32(np.int32((t10 >> shift) & 255))
+            p11 = np.float32(np.int32((t11 >> shift) & 255))
+            top = p00 + a * (p01 - p00)
+            bot = p10 + a * (p11 - p10)
+            floor = rint_u8(top + c * (bot - top))
+            shade = rint_u8(consts[6 + ch] * lv)
+            out = shade if s == WALL else consts[9 + ch]
+            out = out if s != FLOOR else floor
+            orow[3 * u + ch] = np.uint8(out)
 
 
 @compiled
-def _row_floor_channel(
-    shift: np.uint32, ax: F32, cy: F32, q00: U32, q01: U32, q10: U32, q11: U32, plane: U8
+def _row_floor_colours(
+    ax: F32, cy: F32, q00: U32, q01: U32, q10: U32, q11: U32, orow: U8
 ) -> None:  # pragma: no cover - compiled
-    """``_row_channel`` of a row that is all floor: the bilinear sample only."""
+    """``_row_colours`` of a row that is all floor: the bilinear samples only."""
     for u in range(ax.shape[0]):
         a = ax[u]
         c = cy[u]
-        p00 = np.float32(np.int32((q00[u] >> shift) & 255))
-        p01 = np.float32(np.int32((q01[u] >> shift) & 255))
-        p10 = np.float32(np.int32((q10[u] >> shift) & 255))
-        p11 = np.float32(np.int32((q11[u] >> shift) & 255))
-        top = p00 + a * (p01 - p00)
-        bot = p10 + a * (p11 - p10)
-        plane[u] = np.uint8(rint_u8(top + c * (bot - top)))
+        t00, t01, t10, t11 = q00[u], q01[u], q10[u], q11[u]
+        for ch in range(3):
+            shift = np.uint32(8 * ch)
+            p00 = np.float32(np.int32((t00 >> shift) & 255))
+            p01 = np.float32(np.int32((t01 >> shift) & 255))
+            p10 = np.float32(np.int32((t10 >> shift) & 255))
+            p11 = np.float32(np.int32((t11 >> shift) & 255))
+            top = p00 + a * (p01 - p00)
+            bot = p10 + a * (p11 - p10)
+            orow[3 * u + ch] = np.uint8(rint_u8(top + c * (bot - top)))
 
 
 @compiled
@@ -215,14 +220,6 @@ def _all_floor(wall_dist: F32, lo: int, hi: int, reach: np.float32) -> bool:  # 
     for b in range(lo, hi + 1):
         nearest = min(nearest, wall_dist[b])
     return bool(nearest >= reach)
-
-
-@compiled
-def _row_interleave(p0: U8, p1: U8, p2: U8, orow: U8) -> None:  # pragma: no cover - compiled
-    for u in range(p0.shape[0]):
-        orow[3 * u] = p0[u]
-        orow[3 * u + 1] = p1[u]
-        orow[3 * u + 2] = p2[u]
 
 
 @compiled
@@ -256,12 +253,10 @@ def scene_pass(
     ``row_reach`` is each row's farthest floor distance (m, inf when a pixel has no floor),
     ``row_bins`` its (lowest, highest) azimuth bin: a row no wall comes before is all floor,
     its classes, depth and colours are set without the per-pixel tests.
-    Each row is a few short branch-free loops (classes, texture coordinates, taps, one loop
-    per channel, interleave) over row buffers made once, so that they vectorise."""
+    Each row is a few short branch-free loops (classes, texture coordinates, taps, the
+    three channels) over row buffers made once, so that they vectorise."""
     h, w = bins.shape
     thp = pairs.shape[0] // pairs_width
-    g0, g1, g2, b0, b1, b2 = consts[6], consts[7], consts[8], consts[9], consts[10], consts[11]
-    s0, s1, s2 = np.uint32(0), np.uint32(8), np.uint32(16)
     base2 = base.reshape(h, w * 3)
     level = np.empty(w, np.float32)
     sel = np.empty(w, np.int32)
@@ -274,19 +269,13 @@ def scene_pass(
     q01 = np.zeros(w, np.uint32)
     q10 = np.zeros(w, np.uint32)
     q11 = np.zeros(w, np.uint32)
-    p0 = np.zeros(w, np.uint8)
-    p1 = np.zeros(w, np.uint8)
-    p2 = np.zeros(w, np.uint8)
     for v in range(h):
         if _all_floor(wall_dist, row_bins[v, 0], row_bins[v, 1], row_reach[v]):
             z[v] = floor_depth[v]
             flags[v] = FLOOR
             _row_coords(floor_x[v], floor_y[v], affine, pairs_width, thp, ax, cy, index)
             _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
-            _row_floor_channel(s0, ax, cy, q00, q01, q10, q11, p0)
-            _row_floor_channel(s1, ax, cy, q00, q01, q10, q11, p1)
-            _row_floor_channel(s2, ax, cy, q00, q01, q10, q11, p2)
-            _row_interleave(p0, p1, p2, base2[v])
+            _row_floor_colours(ax, cy, q00, q01, q10, q11, base2[v])
             continue
         n_floor = _row_classify(
             bins[v],
@@ -307,7 +296,4 @@ def scene_pass(
         if n_floor > 0:
             _row_coords(floor_x[v], floor_y[v], affine, pairs_width, thp, ax, cy, index)
             _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
-        _row_channel(s0, g0, b0, ax, cy, sel, level, q00, q01, q10, q11, p0)
-        _row_channel(s1, g1, b1, ax, cy, sel, level, q00, q01, q10, q11, p1)
-        _row_channel(s2, g2, b2, ax, cy, sel, level, q00, q01, q10, q11, p2)
-        _row_interleave(p0, p1, p2, base2[v])
+        _row_colours(consts, ax, cy, sel, level, q00, q01, q10, q11, base2[v])
