@@ -53,18 +53,22 @@ def _row_z(
 @compiled
 def _row_class(
     wdr: F32, fdist: F32, srow: F32, cam_z: np.float32, wall_h: np.float32, sel: I32
-) -> int:  # pragma: no cover - compiled
-    """One row: each pixel's class; the number of floor pixels."""
-    n_floor = 0
-    for u in range(wdr.shape[0]):
+) -> tuple[int, int]:  # pragma: no cover - compiled
+    """One row: each pixel's class; the span (first, last + 1) of its floor pixels (first
+    >= last + 1: none)."""
+    w = wdr.shape[0]
+    first, end = w, 0
+    for u in range(w):
         wd = wdr[u]
         front = wd < fdist[u]
         wall = front & (cam_z + wd * srow[u] <= wall_h)
         s = np.int32(WALL) if wall else np.int32(NOTHING)
         s = s if front else np.int32(FLOOR)
         sel[u] = s
-        n_floor += s == FLOOR
-    return n_floor
+        floor = s == FLOOR
+        first = min(first, u if floor else w)
+        end = max(end, u + 1 if floor else 0)
+    return first, end
 
 
 @compiled
@@ -101,17 +105,17 @@ def _row_classify(
     frow: U8,
     wdr: F32,
     shr: F32,
-) -> int:  # pragma: no cover - compiled
+) -> tuple[int, int]:  # pragma: no cover - compiled
     """One row: each pixel's class (``sel`` and ``frow``), optical depth and wall level; the
-    number of floor pixels. Separate loops, each over few arrays: a loop writing several
+    span of its floor pixels (``_row_class``). Separate loops, each over few arrays: a loop writing several
     arrays needs more run-time overlap checks than LLVM makes, and would not vectorise."""
     cam_z, wall_h = consts[0], consts[1]
     _row_gather(brow, wall_dist, wall_shade, wdr, shr)
     _row_z(wdr, fdist, srow, ihor, fdepth, cam_z, wall_h, zrow)
-    n_floor = _row_class(wdr, fdist, srow, cam_z, wall_h, sel)
+    span = _row_class(wdr, fdist, srow, cam_z, wall_h, sel)
     _row_level(wdr, shr, srow, consts, level)
     _row_flags(sel, frow)
-    return n_floor
+    return span
 
 
 @compiled
@@ -277,7 +281,7 @@ def scene_pass(
             _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
             _row_floor_colours(ax, cy, q00, q01, q10, q11, base2[v])
             continue
-        n_floor = _row_classify(
+        lo, hi = _row_classify(
             bins[v],
             floor_dist[v],
             floor_depth[v],
@@ -293,7 +297,18 @@ def scene_pass(
             wdr,
             shr,
         )
-        if n_floor > 0:
-            _row_coords(floor_x[v], floor_y[v], affine, pairs_width, thp, ax, cy, index)
-            _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
+        if hi > lo:  # texture taps only over the span of floor pixels
+            _row_coords(
+                floor_x[v, lo:hi],
+                floor_y[v, lo:hi],
+                affine,
+                pairs_width,
+                thp,
+                ax[lo:hi],
+                cy[lo:hi],
+                index[lo:hi],
+            )
+            _row_fetch(
+                pairs, pairs_width, index[lo:hi], q00[lo:hi], q01[lo:hi], q10[lo:hi], q11[lo:hi]
+            )
         _row_colours(consts, ax, cy, sel, level, q00, q01, q10, q11, base2[v])
