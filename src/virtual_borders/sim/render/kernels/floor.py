@@ -107,8 +107,9 @@ def _row_classify(
     shr: F32,
 ) -> tuple[int, int]:  # pragma: no cover - compiled
     """One row: each pixel's class (``sel`` and ``frow``), optical depth and wall level; the
-    span of its floor pixels (``_row_class``). Separate loops, each over few arrays: a loop writing several
-    arrays needs more run-time overlap checks than LLVM makes, and would not vectorise."""
+    span of its floor pixels (``_row_class``). Separate loops, each over few arrays: a loop
+    writing several arrays needs more run-time overlap checks than LLVM makes, and would not
+    vectorise."""
     cam_z, wall_h = consts[0], consts[1]
     _row_gather(brow, wall_dist, wall_shade, wdr, shr)
     _row_z(wdr, fdist, srow, ihor, fdepth, cam_z, wall_h, zrow)
