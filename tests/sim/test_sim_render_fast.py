@@ -124,6 +124,18 @@ def test_fast_frames_equal_the_reference_in_every_scenario(name: str) -> None:
     _run(name, 12)
 
 
+def test_noise_too_strong_for_an_int8_bank_still_equals_the_reference() -> None:
+    # the fast renderer keeps its colour noise as int8 when it fits; std 60 DN does not fit
+    config = CameraConfig(color_noise_std=60.0)
+    fast = RgbdRenderer(load_scenario("carpet"), config)
+    assert fast._noise_bank.dtype == np.int16
+    ref = ReferenceRenderer(fast.world, config)
+    for k, pose in enumerate(_poses(fast, 3, seed=4)):
+        f = fast.render(pose, _spot_ahead(pose, k), np.random.default_rng(k))
+        r = ref.render(pose, _spot_ahead(pose, k), np.random.default_rng(k))
+        _compare(f, r)
+
+
 def test_the_spot_is_where_the_reference_draws_it() -> None:
     fast, ref = _pair("led-room", ideal=True)
     pose = Pose2D(0.5, 1.5, 0.0)
