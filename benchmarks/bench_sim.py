@@ -99,9 +99,10 @@ def bench_step(name: str, frames: int) -> tuple[float, float]:
     return rate, seen / max(visible, 1)
 
 
-def bench_teach(name: str, duration_s: float) -> tuple[float, float, float]:
+def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int]:
     """A teaching run of ``name`` (at most ``duration_s`` simulated): simulated seconds, the
-    real-time factor (simulated s per wall s) and the share of wall time spent rendering."""
+    real-time factor (simulated s per wall s), the share of wall time spent rendering and the
+    number of steps (camera frames)."""
     rendering = [0.0]
     original = RgbdRenderer.render
 
@@ -125,7 +126,7 @@ def bench_teach(name: str, duration_s: float) -> tuple[float, float, float]:
     finally:
         RgbdRenderer.render = original  # type: ignore[method-assign]
     simulated = run.result.total_time_s
-    return simulated, simulated / wall, rendering[0] / wall
+    return simulated, simulated / wall, rendering[0] / wall, len(run.log.times_s)
 
 
 def main() -> None:
@@ -154,13 +155,18 @@ def main() -> None:
     figures["detected_fraction_carpet"] = round(detected, 3)
     print(f"whole step (render+detect+locate+follow+drive) carpet: {step_fps:6.1f} steps/s")
     print(f"  spot detected in {100 * detected:.1f}% of the frames with the spot in view")
-    simulated, factor, share = bench_teach("lab-01", args.teach_s)
+    simulated, factor, share, steps = bench_teach("lab-01", args.teach_s)
+    step_ms = 1000 * simulated / factor / max(steps, 1)
     figures["teach_simulated_s_lab-01"] = round(simulated, 1)
     figures["teach_realtime_factor_lab-01"] = round(factor, 2)
     figures["teach_render_share_lab-01"] = round(share, 3)
+    figures["teach_step_ms_render_lab-01"] = round(step_ms * share, 2)
+    figures["teach_step_ms_other_lab-01"] = round(step_ms * (1 - share), 2)
     print(
         f"teaching run lab-01: {simulated:.1f} s simulated at {factor:.2f} x real time "
-        f"(rendering {100 * share:.0f}% of the wall time)"
+        f"(rendering {100 * share:.0f}% of the wall time); per step {step_ms:.2f} ms: "
+        f"rendering {step_ms * share:.2f} ms, the rest (person, detector, session, robot) "
+        f"{step_ms * (1 - share):.2f} ms"
     )
     print(json.dumps(figures))
 
