@@ -4,11 +4,14 @@ step, and a whole simulated teaching run.
 - ``render``: frames per second of the fast renderer (``RgbdRenderer``, the simulator's) and
   of the reference (``ReferenceRenderer``, today's numpy/OpenCV one) on the same walk (the
   robot turning 0.05 rad a frame, so every frame is a new view), measured in the same run,
-  blocks of frames alternating between the two; the ratio of their rates.
+  blocks of frames alternating between the two; the ratio of their rates, by the wall clock
+  and by this process's CPU time (on a machine shared with other work the wall clock counts
+  the time the process waited for a core; the CPU-time ratio is the steadier one).
 - ``step``: render + detect + locate + follow + drive, steps per second.
 - ``teach``: a whole teaching run (``evaluation.runs.teach``: person, camera, detector,
   follower, session, robot) in simulated seconds per wall second (the real-time factor),
-  and the share of its wall time spent rendering.
+  the share of its wall time spent rendering, the milliseconds per step (rendering and the
+  rest), and the real-time factor by CPU time.
 
 Everything runs on one core: OpenCV with one thread, numba with one thread. The kernels are
 compiled (or loaded from numba's cache) before timing. Prints one line per figure; the last
@@ -44,17 +47,22 @@ from virtual_borders.sim import (
 from virtual_borders.sim.render import RendererBase
 
 
-def _rate(renderer: RendererBase, poses: list[Pose2D], spot: tuple[float, float]) -> float:
+def _rate(
+    renderer: RendererBase, poses: list[Pose2D], spot: tuple[float, float]
+) -> tuple[float, float]:
+    """Frames per wall second and per second of this process's CPU time."""
     rng = np.random.default_rng(0)
-    t0 = time.perf_counter()
+    t0, c0 = time.perf_counter(), time.process_time()
     for pose in poses:
         renderer.render(pose, spot, rng)  # type: ignore[attr-defined]
-    return len(poses) / (time.perf_counter() - t0)
+    wall, cpu = time.perf_counter() - t0, time.process_time() - c0
+    return len(poses) / wall, len(poses) / max(cpu, 1e-9)
 
 
-def bench_render(name: str, frames: int, blocks: int = 4) -> tuple[float, float]:
+def bench_render(name: str, frames: int, blocks: int = 4) -> tuple[float, float, float, float]:
     """Frames per second of the fast and of the reference renderer on a walk through
-    ``name``, blocks of ``frames / blocks`` frames alternating (the best block of each)."""
+    ``name``, blocks of ``frames / blocks`` frames alternating (the best block of each): by
+    the wall clock, then by CPU time (less sensitive to other processes on a busy machine)."""
     scenario = load_scenario(name)
     fast = RgbdRenderer(scenario, CameraConfig())
     ref = ReferenceRenderer(fast.world, CameraConfig())
@@ -64,12 +72,14 @@ def bench_render(name: str, frames: int, blocks: int = 4) -> tuple[float, float]
     for renderer in (fast, ref):
         _rate(renderer, poses[:3], spot)
     size = max(frames // blocks, 1)
-    fast_fps, ref_fps = 0.0, 0.0
+    fast_fps, ref_fps, fast_cpu, ref_cpu = 0.0, 0.0, 0.0, 0.0
     for b in range(blocks):
         block = poses[b * size : (b + 1) * size]
-        ref_fps = max(ref_fps, _rate(ref, block, spot))
-        fast_fps = max(fast_fps, _rate(fast, block, spot))
-    return fast_fps, ref_fps
+        wall, cpu = _rate(ref, block, spot)
+        ref_fps, ref_cpu = max(ref_fps, wall), max(ref_cpu, cpu)
+        wall, cpu = _rate(fast, block, spot)
+        fast_fps, fast_cpu = max(fast_fps, wall), max(fast_cpu, cpu)
+    return fast_fps, ref_fps, fast_cpu, ref_cpu
 
 
 def bench_step(name: str, frames: int) -> tuple[float, float]:
@@ -99,11 +109,11 @@ def bench_step(name: str, frames: int) -> tuple[float, float]:
     return rate, seen / max(visible, 1)
 
 
-def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int]:
+def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int, float]:
     """A teaching run of ``name`` (at most ``duration_s`` simulated): simulated seconds, the
-    real-time factor (simulated s per wall s), the share of wall time spent rendering and the
-    number of steps (camera frames)."""
-    rendering = [0.0]
+    real-time factor (simulated s per wall s), the share of wall time spent rendering, the
+    number of steps (camera frames) and simulated s per s of CPU time."""
+    rendering, cpu = [0.0], [0.0]
     original = RgbdRenderer.render
 
     def timed(
@@ -120,13 +130,15 @@ def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int]
     teach(RunSpec(name, max_duration_s=1.0))  # load the scenario's caches and the kernels
     RgbdRenderer.render = timed  # type: ignore[method-assign]
     try:
-        t0 = time.perf_counter()
+        t0, c0 = time.perf_counter(), time.process_time()
         run = teach(RunSpec(name, max_duration_s=duration_s))
         wall = time.perf_counter() - t0
+        cpu[0] = time.process_time() - c0
     finally:
         RgbdRenderer.render = original  # type: ignore[method-assign]
     simulated = run.result.total_time_s
-    return simulated, simulated / wall, rendering[0] / wall, len(run.log.times_s)
+    steps = len(run.log.times_s)
+    return simulated, simulated / wall, rendering[0] / wall, steps, simulated / max(cpu[0], 1e-9)
 
 
 def main() -> None:
@@ -142,31 +154,35 @@ def main() -> None:
     LaserSpotDetector().warm_up()
     figures: dict[str, float] = {}
     for name in ("lab-01", "carpet", "house"):
-        fast, ref = bench_render(name, args.frames)
+        fast, ref, fast_cpu, ref_cpu = bench_render(name, args.frames)
         figures[f"render_fps_{name}"] = round(fast, 1)
         figures[f"reference_fps_{name}"] = round(ref, 1)
         figures[f"render_speedup_{name}"] = round(fast / ref, 2)
+        figures[f"render_cpu_speedup_{name}"] = round(fast_cpu / ref_cpu, 2)
         print(
             f"render 640x480 {name:8s}: fast {fast:6.1f} frames/s ({1000 / fast:5.2f} ms), "
-            f"reference {ref:6.1f} frames/s ({1000 / ref:5.2f} ms): {fast / ref:5.2f} x"
+            f"reference {ref:6.1f} frames/s ({1000 / ref:5.2f} ms): {fast / ref:5.2f} x; "
+            f"by CPU time {fast_cpu:6.1f} against {ref_cpu:6.1f} frames/s: "
+            f"{fast_cpu / ref_cpu:5.2f} x"
         )
     step_fps, detected = bench_step("carpet", args.frames)
     figures["step_fps_carpet"] = round(step_fps, 1)
     figures["detected_fraction_carpet"] = round(detected, 3)
     print(f"whole step (render+detect+locate+follow+drive) carpet: {step_fps:6.1f} steps/s")
     print(f"  spot detected in {100 * detected:.1f}% of the frames with the spot in view")
-    simulated, factor, share, steps = bench_teach("lab-01", args.teach_s)
+    simulated, factor, share, steps, cpu_factor = bench_teach("lab-01", args.teach_s)
     step_ms = 1000 * simulated / factor / max(steps, 1)
     figures["teach_simulated_s_lab-01"] = round(simulated, 1)
     figures["teach_realtime_factor_lab-01"] = round(factor, 2)
     figures["teach_render_share_lab-01"] = round(share, 3)
+    figures["teach_cpu_realtime_factor_lab-01"] = round(cpu_factor, 2)
     figures["teach_step_ms_render_lab-01"] = round(step_ms * share, 2)
     figures["teach_step_ms_other_lab-01"] = round(step_ms * (1 - share), 2)
     print(
         f"teaching run lab-01: {simulated:.1f} s simulated at {factor:.2f} x real time "
         f"(rendering {100 * share:.0f}% of the wall time); per step {step_ms:.2f} ms: "
         f"rendering {step_ms * share:.2f} ms, the rest (person, detector, session, robot) "
-        f"{step_ms * (1 - share):.2f} ms"
+        f"{step_ms * (1 - share):.2f} ms; by CPU time {cpu_factor:.2f} x real time"
     )
     print(json.dumps(figures))
 
