@@ -10,10 +10,13 @@ passes:
 2. the scene (``scene_pass``, one pass over the pixels): each pixel is floor, wall or nothing
    from its bin's wall distance; walls are shaded, the floor texture is sampled bilinearly at
    the pixel's floor point moved by the pose; out come the noise-free colours, the optical
-   depth and the pixel's class. Steps 1-2 depend on the pose only: when the robot has not
-   moved since the last frame they are not redone;
-3. the sensor (``finish_pass``, one pass): exposure, colour noise, and the depth image with
-   its noise, disparity steps and holes;
+   depth and the pixel's class. A row whose farthest floor point is nearer than every wall
+   of its azimuth bins is all floor and skips the per-pixel classification; in the others
+   the texture is sampled only over the span of floor pixels. Steps 1-2 depend on the pose
+   only: when the robot has not moved since the last frame they are not redone;
+3. the sensor (``finish_pass``, one pass): exposure, colour noise (int8 when it fits), and
+   the depth image with its noise, disparity steps and holes (the colour loop marks the
+   pixels whose colour leaves no depth, so the depth loop reads no interleaved colours);
 4. the laser spot and standby LEDs are added in their small windows, whose depth holes are
    then recomputed (``redepth``).
 
