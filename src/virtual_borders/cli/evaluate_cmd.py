@@ -6,14 +6,14 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from virtual_borders.cli.options import out_dir
 from virtual_borders.errors import ConfigError
 
 if TYPE_CHECKING:
     from virtual_borders.evaluation.experiments import Progress
-    from virtual_borders.evaluation.runs import RunResult, RunSpec
+    from virtual_borders.evaluation.runs import JSONValue, RunResult, RunSpec
     from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = ["register"]
@@ -51,9 +51,37 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         description="USERS novices drawn from the profile's distribution teach the carpet once.",
     )
     multi.add_argument("--users", type=int, default=15, help="number of users (default 15)")
+    multi.add_argument(
+        "--novice",
+        type=Path,
+        metavar="FIT_JSON",
+        help="draw the users from the best model of a fit-novice result (fit.json) instead "
+        "of the built-in novice profile",
+    )
     _device_option(multi)
     _common(multi, "evaluation/multi-user")
     multi.set_defaults(handler=_multi_user)
+
+    fit = experiments.add_parser(
+        "fit-novice",
+        help="fit the novice distribution to the paper's multi-user pointer figures",
+        description=(
+            "Coarse coordinate search over the novice distribution's few numbers (tremor, "
+            "bias spread, hesitation rate and duration, code errors, reaction time) until the "
+            "pointer's multi-user means lie within the paper's band (66.4 +- 8.3 %, "
+            "112 +- 24 s). Each candidate: USERS participants, fixed seeds. Writes fit.json "
+            "after every candidate; check the best with multi-user --novice OUT/fit.json."
+        ),
+    )
+    fit.add_argument("--users", type=int, default=3, help="users per candidate (default 3)")
+    fit.add_argument(
+        "--levels",
+        nargs="+",
+        metavar="NAME=V1,V2",
+        help="the levels to try, in this order (default: the built-in coarse grid)",
+    )
+    _common(fit, "evaluation/fit-novice", seed=1)
+    fit.set_defaults(handler=_fit_novice)
 
     sweep = experiments.add_parser(
         "sweep",
@@ -91,8 +119,8 @@ def _devices(args: argparse.Namespace) -> list[DeviceKind]:
     return [DeviceKind(choice)]
 
 
-def _common(parser: argparse.ArgumentParser, default_out: str) -> None:
-    parser.add_argument("--seed", type=int, default=0, help="base seed (default 0)")
+def _common(parser: argparse.ArgumentParser, default_out: str, seed: int = 0) -> None:
+    parser.add_argument("--seed", type=int, default=seed, help=f"base seed (default {seed})")
     parser.add_argument(
         "--out", type=out_dir, default=default_out, help=f"output folder (default {default_out})"
     )
@@ -112,7 +140,7 @@ def _execute(
     args: argparse.Namespace,
     name: str,
     specs: list[RunSpec],
-    extra: dict[str, Any] | None = None,
+    extra: dict[str, JSONValue] | None = None,
 ) -> int:
     from dataclasses import asdict
 
@@ -140,7 +168,7 @@ def _execute(
     write_runs_csv(out / "runs.csv", results)
     devices = sorted({r.device for r in results}, key=("pointer", "marker").index)
     by_device = {d: summarize([r for r in results if r.device == d]) for d in devices}
-    info: dict[str, Any] = {"wall_time_s": wall, **(extra or {})}
+    info: dict[str, JSONValue] = {"wall_time_s": wall, **(extra or {})}
     if devices != ["pointer"]:
         info["devices"] = {d: asdict(s) for d, s in by_device.items()}
     write_summary_json(out / "summary.json", name, summary, info)
@@ -253,8 +281,67 @@ def _single_user(args: argparse.Namespace) -> int:
 def _multi_user(args: argparse.Namespace) -> int:
     from virtual_borders.evaluation.experiments import multi_user_specs, with_devices
 
-    specs = with_devices(multi_user_specs(args.users, args.seed), _devices(args))
-    return _execute(args, "multi-user", specs)
+    base = population = None
+    extra: dict[str, JSONValue] = {}
+    if args.novice is not None:
+        from dataclasses import asdict
+
+        from virtual_borders.evaluation.fit_novice import load_fit
+
+        model = load_fit(args.novice)
+        base, population = model.profile(), model.population()
+        extra["novice_model"] = asdict(model)
+    users = multi_user_specs(args.users, args.seed, base=base, population=population)
+    return _execute(args, "multi-user", with_devices(users, _devices(args)), extra)
+
+
+def _fit_novice(args: argparse.Namespace) -> int:
+    from virtual_borders.evaluation.experiments import run_specs
+    from virtual_borders.evaluation.fit_novice import (
+        Candidate,
+        fit_novice,
+        parse_levels,
+        write_fit,
+    )
+    from virtual_borders.warmup import ensure_warm
+
+    if args.jobs < 1:
+        raise ConfigError("--jobs must be at least 1")
+    levels = parse_levels(args.levels) if args.levels else None
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    ensure_warm()
+    tried: list[Candidate] = []
+
+    def report(candidate: Candidate) -> None:
+        tried.append(candidate)
+        write_fit(out / "fit.json", tried, args.users, args.seed)
+        if not args.quiet:
+            m = candidate.model
+            print(
+                f"[{len(tried)}] tremor {m.tremor_rad:g} rad, bias sd {m.bias_std_m:g} m, "
+                f"hesitation {m.hesitation_rate_hz:g} Hz x {m.hesitation_duration_s:g} s, "
+                f"miscount {m.miscount_rate:g}, reaction {m.reaction_time_s:g} s: "
+                f"Jaccard {100 * candidate.jaccard_mean:.1f} %, {candidate.time_mean_s:.0f} s "
+                f"(z {candidate.z_jaccard:+.2f}, {candidate.z_time:+.2f})"
+                f"{' IN BAND' if candidate.in_band else ''}",
+                flush=True,
+            )
+
+    result = fit_novice(
+        args.users,
+        args.seed,
+        levels,
+        evaluate=lambda specs: run_specs(specs, args.jobs, cluster=args.cluster),
+        on_candidate=report,
+    )
+    best = result.best
+    print(
+        f"best: Jaccard {100 * best.jaccard_mean:.1f} %, {best.time_mean_s:.0f} s on "
+        f"{best.runs} users ({'inside' if best.in_band else 'OUTSIDE'} the paper's band "
+        f"66.4 +- 8.3 %, 112 +- 24 s); wrote {out}/fit.json. Figures are simulated."
+    )
+    return 0 if best.in_band else 1
 
 
 def _sweep(args: argparse.Namespace) -> int:

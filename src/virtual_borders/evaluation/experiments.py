@@ -19,6 +19,7 @@ from virtual_borders.errors import ConfigError
 from virtual_borders.evaluation.runs import RunResult, RunSpec, run_once, with_run
 from virtual_borders.sim import PersonProfile, load_scenario, scenario_names
 from virtual_borders.sim.marker_sim import CardHandling
+from virtual_borders.sim.person.profile import NovicePopulation
 from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = [
@@ -78,19 +79,27 @@ def single_user_specs(
     return specs
 
 
-def multi_user_specs(users: int = 15, seed: int = 0, scenario: str = "carpet") -> list[RunSpec]:
-    """The multiple-user experiment: ``users`` novices drawn from the profile's distribution."""
+def multi_user_specs(
+    users: int = 15,
+    seed: int = 0,
+    scenario: str = "carpet",
+    *,
+    base: PersonProfile | None = None,
+    population: NovicePopulation | None = None,
+) -> list[RunSpec]:
+    """The multiple-user experiment: ``users`` novices drawn from the profile's distribution
+    (around ``base``, default :meth:`PersonProfile.novice`, with ``population``'s spreads)."""
     if users < 1:
         raise ConfigError("users must be at least 1")
     starts = len(load_scenario(scenario).start_poses)
     specs = []
     for u in range(users):
         rng = np.random.default_rng(_seed(seed, 2, u))
-        profile = PersonProfile.sample(rng)
+        profile = PersonProfile.sample(rng, population, base=base)
         # the same user's marker handling, from its own stream (the profile's draws unchanged)
         cards = CardHandling.sample(np.random.default_rng(_seed(seed, 5, u)))
-        base = RunSpec(scenario=scenario, profile=profile, cards=cards)
-        specs.append(with_run(base, u, _seed(seed, 3, u), u % starts))
+        user = RunSpec(scenario=scenario, profile=profile, cards=cards)
+        specs.append(with_run(user, u, _seed(seed, 3, u), u % starts))
     return specs
 
 

@@ -43,6 +43,7 @@ from virtual_borders.control.follower import FollowMode
 from virtual_borders.errors import StateMachineError
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import STATE_LED, Beep, Feedback, LedColor, TeachingState
+from virtual_borders.tables import check_one_row_each, check_row, unreachable
 
 __all__ = [
     "DEFAULT_TABLE",
@@ -160,19 +161,15 @@ def all_guards() -> list[Guards]:
 
 
 def _check_row(index: int, row: object) -> Transition:
-    if not isinstance(row, Transition):
-        raise StateMachineError(f"row {index} is not a Transition: {row!r}")
-    typed = (
-        isinstance(row.source, TeachingState)
-        and isinstance(row.target, TeachingState)
-        and isinstance(row.event, Event)
-        and isinstance(row.guard, Guard)
-        and isinstance(row.beep, Beep)
-        and isinstance(row.actions, tuple)
-        and all(isinstance(a, Action) for a in row.actions)
-    )
-    if not typed:
-        raise StateMachineError(f"row {index} has a field of the wrong type: {row!r}")
+    row = check_row(
+        "",
+        index,
+        row,
+        Transition,
+        {"source": TeachingState, "target": TeachingState, "event": Event, "guard": Guard,
+         "beep": Beep},
+        tuple_fields={"actions": Action},
+    )  # fmt: skip
     rejects = Action.REJECT in row.actions
     if rejects and (row.actions != (Action.REJECT,) or row.target is not row.source):
         raise StateMachineError(f"row {index}: REJECT must be alone and stay: {row.describe()}")
@@ -184,29 +181,19 @@ def _check_row(index: int, row: object) -> Transition:
 
 
 def _check_coverage(table: Sequence[Transition]) -> None:
-    for state, event in itertools.product(TeachingState, Event):
-        rows = [t for t in table if t.source is state and t.event is event]
-        for guards in all_guards():
-            matching = [t for t in rows if t.guard.holds(guards)]
-            if len(matching) != 1:
-                kind = "no row" if not matching else "overlapping rows"
-                listed = "; ".join(t.describe() for t in matching)
-                raise StateMachineError(
-                    f"{kind} for ({state.value}, {event.value}) with {guards}"
-                    + (f": {listed}" if listed else "")
-                )
+    cases = (
+        (
+            f"({state.value}, {event.value}) with {guards}",
+            [t for t in table if t.source is state and t.event is event and t.guard.holds(guards)],
+        )
+        for state, event in itertools.product(TeachingState, Event)
+        for guards in all_guards()
+    )
+    check_one_row_each(cases, Transition.describe)
 
 
 def _check_reachable(table: Sequence[Transition], initial: TeachingState) -> None:
-    reached = {initial}
-    frontier = [initial]
-    while frontier:
-        state = frontier.pop()
-        for row in table:
-            if row.source is state and row.target not in reached:
-                reached.add(row.target)
-                frontier.append(row.target)
-    missing = [s.value for s in TeachingState if s not in reached]
+    missing = [s.value for s in unreachable(table, TeachingState, initial)]
     if missing:
         raise StateMachineError(f"states unreachable from {initial.value}: {', '.join(missing)}")
 

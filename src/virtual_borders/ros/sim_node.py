@@ -68,6 +68,7 @@ from virtual_borders.ros import conversions as conv
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
 from virtual_borders.ros.sim_sensors import OdometrySample, RealisticSensors
 from virtual_borders.ros.teach_node import CMD_TOPIC, ODOM_QOS
+from virtual_borders.teaching.devices import DeviceKind
 from virtual_borders.teaching.poses import StampedPose
 from virtual_borders.teaching.protocols import SensorFrame
 
@@ -77,7 +78,14 @@ if TYPE_CHECKING:
     from virtual_borders.sim.scenario import Scenario
     from virtual_borders.sim.simulation import Simulation
 
-__all__ = ["SimNode", "SimNodeConfig", "SimulatedRobot", "make_simulation", "mount_arguments"]
+__all__ = [
+    "SimNode",
+    "SimNodeConfig",
+    "SimulatedRobot",
+    "device_parameters",
+    "make_simulation",
+    "mount_arguments",
+]
 
 NODE_NAME = "vborders_sim"
 _MAX_STEPS_PER_TICK = 3
@@ -121,6 +129,9 @@ class SimNodeConfig:
         camera_rate_hz: camera frames (and simulation steps) per second.
         camera_latency_s: realistic: images are published this long after their stamp (s).
         activate: call the teach node's ``~/activate`` once it is up.
+        device: what the simulated person guides with: the laser pointer, or marker cards
+            (the frames then show the card, no spot; run the teach node with the
+            :func:`device_parameters`).
     """
 
     scenario: str = "carpet"
@@ -137,6 +148,7 @@ class SimNodeConfig:
     camera_rate_hz: float = 15.0
     camera_latency_s: float = 0.04
     activate: bool = True
+    device: DeviceKind = DeviceKind.POINTER
 
     def __post_init__(self) -> None:
         if not (0 < self.speed <= 20):
@@ -159,7 +171,12 @@ def make_simulation(config: SimNodeConfig) -> tuple[Scenario, Simulation]:
     if config.profile not in profiles:
         raise ConfigError(f"unknown person profile {config.profile!r} (try expert or novice)")
     scenario = load_scenario(config.scenario)
-    simulation = Simulation(
+    kind: type[Simulation] = Simulation
+    if config.device is DeviceKind.MARKER:
+        from virtual_borders.sim.marker_sim import MarkerSimulation
+
+        kind = MarkerSimulation
+    simulation = kind(
         scenario,
         profiles[config.profile](),
         config.seed,
@@ -168,6 +185,17 @@ def make_simulation(config: SimNodeConfig) -> tuple[Scenario, Simulation]:
         max_duration_s=config.max_duration_s,
     )
     return scenario, simulation
+
+
+def device_parameters(simulation: SimulatedRobot) -> list[str]:
+    """``NAME:=VALUE`` parameters telling the teach node which device the simulated person
+    uses (and, for marker cards, the cards' dictionary, ids and printed side)."""
+    from virtual_borders.sim.marker_sim import MarkerSimulation
+
+    if not isinstance(simulation, MarkerSimulation):
+        return ["device:=pointer"]
+    cards = flatten_config(simulation.handling.markers, "marker.markers.")
+    return ["device:=marker", *(f"{s.name}:={s.value}" for s in cards)]
 
 
 def mount_arguments(mount: CameraMount) -> list[str]:
@@ -221,6 +249,8 @@ class SimNode(Node):
         log.info(f"scenario {config.scenario}, {mode}: waiting for the teach node's state")
         if mount is not None:
             log.info(f"camera mount for the teach node: {' '.join(mount_arguments(mount))}")
+        device = " ".join(f"-p {p}" for p in device_parameters(simulation))
+        log.info(f"device for the teach node: {device}")
 
     def _make_topics(self) -> None:
         self._color = self.create_publisher(Image, "camera/color/image_raw", SENSOR_QOS)

@@ -56,6 +56,8 @@ Parameters: the node's own (:class:`TeachNodeConfig`), every leaf of the core's
 and the camera mount as ``mount.*`` (see :mod:`virtual_borders.ros.params`). The pointer colour
 is ``detector.hue_ranges``, an INTEGER_ARRAY of inclusive (low, high) OpenCV hue pairs
 (0..179) given one after another: ``[0, 8, 168, 179]`` (red, the default) or ``[45, 85]``.
+``device`` is ``pointer`` (default) or ``marker`` (ArUco cards, their settings ``marker.*``:
+:mod:`virtual_borders.ros.device`).
 """
 
 from __future__ import annotations
@@ -85,6 +87,7 @@ from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import Beep, LedColor, TeachingState
 from virtual_borders.maps.grid import OccupancyGrid
 from virtual_borders.ros import conversions as conv
+from virtual_borders.ros.device import read_device
 from virtual_borders.ros.layer_out import LayerPublisher
 from virtual_borders.ros.params import declare_config, read_config
 from virtual_borders.ros.qos import COMMAND_QOS, LATCHED_QOS, SENSOR_QOS
@@ -217,6 +220,7 @@ class TeachNode(Node):
         self.settings = read_config(self, _declared(self, TeachNodeConfig()))
         self.teaching = read_config(self, _declared(self, TeachingConfig()))
         self.mount = read_config(self, _declared(self, CameraMount(), "mount."), "mount.")
+        self.device = read_device(self)  # device:=pointer|marker and the marker.* cards
         self.session: TeachingSession | None = None
         self.store: StoreLink | None = None
         self._syncing = False  # the session is being set from the store: publish only
@@ -249,6 +253,7 @@ class TeachNode(Node):
             f"inactive until ~/activate; poses from {self.settings.pose_source.value}; "
             "waiting for a map on 'map'"
         )
+        self.get_logger().info(self.device.describe())
 
     @property
     def last_frame_stamp_s(self) -> float:
@@ -422,7 +427,8 @@ class TeachNode(Node):
 
         self.store = self._open_store(prior)
         borders = self.store.synced.borders if self.store is not None else ()
-        session = TeachingSession(prior, self._feedback, self.teaching, borders)
+        device = self.device.make()
+        session = TeachingSession(prior, self._feedback, self.teaching, borders, device=device)
         self.session = session
         session.add_listener(self._guarded(self._on_layer))
         self.layer_out.publish(session.layer)

@@ -37,6 +37,7 @@ from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 from virtual_borders.errors import StateMachineError
+from virtual_borders.tables import check_ends, check_one_row_each, check_row, unreachable
 
 __all__ = [
     "FINAL_PHASES",
@@ -134,66 +135,38 @@ FINAL_PHASES: frozenset[PersonPhase] = frozenset({PersonPhase.DONE})
 
 
 def _check_row(index: int, row: object) -> PhaseTransition:
-    if not isinstance(row, PhaseTransition):
-        raise StateMachineError(f"person table row {index} is not a PhaseTransition: {row!r}")
-    typed = (
-        isinstance(row.source, PersonPhase)
-        and isinstance(row.target, PersonPhase)
-        and isinstance(row.cue, Cue)
-        and isinstance(row.guard, PhaseGuard)
-        and isinstance(row.actions, tuple)
-        and all(isinstance(a, PhaseAction) for a in row.actions)
+    return check_row(
+        "person table",
+        index,
+        row,
+        PhaseTransition,
+        {"source": PersonPhase, "target": PersonPhase, "cue": Cue, "guard": PhaseGuard},
+        tuple_fields={"actions": PhaseAction},
     )
-    if not typed:
-        raise StateMachineError(f"person table row {index} has a field of the wrong type: {row!r}")
-    return row
 
 
 def _check_coverage(rows: Sequence[PhaseTransition]) -> None:
-    for phase, cue in itertools.product(PersonPhase, Cue):
-        matching_rows = [t for t in rows if t.source is phase and t.cue is cue]
-        if not matching_rows:
-            continue
-        for last in (False, True):
-            matching = [t for t in matching_rows if t.guard.holds(last)]
-            if len(matching) != 1:
-                kind = "no row" if not matching else "overlapping rows"
-                listed = "; ".join(t.describe() for t in matching)
-                raise StateMachineError(
-                    f"person table: {kind} for ({phase.value}, {cue.value}) with "
-                    f"last_border={last}" + (f": {listed}" if listed else "")
-                )
-
-
-def _reached(rows: Sequence[PhaseTransition], start: PersonPhase) -> set[PersonPhase]:
-    reached, frontier = {start}, [start]
-    while frontier:
-        phase = frontier.pop()
-        for row in rows:
-            if row.source is phase and row.target not in reached:
-                reached.add(row.target)
-                frontier.append(row.target)
-    return reached
+    cases = (
+        (
+            f"({phase.value}, {cue.value}) with last_border={last}",
+            [t for t in matching_rows if t.guard.holds(last)],
+        )
+        for phase, cue in itertools.product(PersonPhase, Cue)
+        if (matching_rows := [t for t in rows if t.source is phase and t.cue is cue])
+        for last in (False, True)
+    )
+    check_one_row_each(cases, PhaseTransition.describe, "person table")
 
 
 def _check_graph(
     rows: Sequence[PhaseTransition], initial: PersonPhase, final: frozenset[PersonPhase]
 ) -> None:
-    missing = [p.value for p in PersonPhase if p not in _reached(rows, initial)]
+    missing = [p.value for p in unreachable(rows, PersonPhase, initial)]
     if missing:
         raise StateMachineError(
             f"person phases unreachable from {initial.value}: {', '.join(missing)}"
         )
-    exits = {row.source for row in rows if row.target is not row.source}
-    trapped = [p.value for p in PersonPhase if p not in final and p not in exits]
-    if trapped:
-        raise StateMachineError(f"person phases with no way out: {', '.join(trapped)}")
-    leaving = sorted({row.source.value for row in rows if row.source in final})
-    if leaving:
-        raise StateMachineError(f"final person phases with a way out: {', '.join(leaving)}")
-    stuck = [p.value for p in PersonPhase if not _reached(rows, p) & final]
-    if stuck:
-        raise StateMachineError(f"person phases that never lead to the end: {', '.join(stuck)}")
+    check_ends(rows, PersonPhase, final, "person phase")
 
 
 def validate_person_table(

@@ -197,11 +197,16 @@ class PersonProfile:
 
     @classmethod
     def sample(
-        cls, rng: np.random.Generator, population: NovicePopulation | None = None
+        cls,
+        rng: np.random.Generator,
+        population: NovicePopulation | None = None,
+        *,
+        base: PersonProfile | None = None,
     ) -> PersonProfile:
-        """A first-time user drawn around :meth:`novice` (log-normal spreads, random bias
-        side; rates and jitter vary by a factor of about 2): see :class:`NovicePopulation`."""
-        base, n = cls.novice(), population or NovicePopulation()
+        """A first-time user drawn around ``base`` (default :meth:`novice`; log-normal spreads,
+        random bias side; rates and jitter vary by a factor of about 2): see
+        :class:`NovicePopulation`."""
+        base, n = base or cls.novice(), population or NovicePopulation()
 
         def spread(value: float, sigma: float = n.default_sigma) -> float:
             return float(value * math.exp(sigma * rng.standard_normal()))

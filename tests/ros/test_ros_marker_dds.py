@@ -1,0 +1,104 @@
+"""Marker cards over real DDS: the teach node with ``-p device:=marker`` and the simulator
+with a marker person (the frames show the ArUco card, no laser spot) run as separate
+processes in a private ROS_DOMAIN_ID, in real time, as in :mod:`.test_ros_integration`. The
+person teaches the carpet with the cards: the state goes start -> record -> keep_off -> start,
+and the keep-out mask and the posterior then carry the carpet's keep-off area (Jaccard >= 0.8
+against the ground truth); the borders file holds the border; SIGINT gives a last zero.
+
+``vborders ros sim`` has no device option yet (cli/ros_cmd.py), so the sim process is started
+from this file's SIM_SCRIPT: the same steps as the command, with ``device`` set to marker.
+"""
+
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+from typing import IO
+
+import pytest
+
+from virtual_borders.ros.sim_node import SimNodeConfig, device_parameters, make_simulation
+from virtual_borders.teaching.devices import DeviceKind
+
+from .conftest import Graph
+from .test_ros_integration import (
+    VBORDERS,
+    Watcher,
+    _check_the_taught_carpet,
+    _diagnosis,
+    _is_zero,
+    _stop,
+    logs,  # noqa: F401 (the fixture)
+)
+
+pytestmark = pytest.mark.ros
+
+TEACH_TIMEOUT_S = 360.0  # a marker run takes about 90 s of simulated time; under load the sim runs at half speed
+SIM_SCRIPT = """
+import os, sys
+from virtual_borders.ros.dds import apply_large_data_profile
+apply_large_data_profile()
+from virtual_borders.ros.runner import ros_arguments, spin_node
+from virtual_borders.ros.sim_node import SimNode, SimNodeConfig, make_simulation
+from virtual_borders.teaching.devices import DeviceKind
+config = SimNodeConfig(scenario="carpet", device=DeviceKind.MARKER)
+scenario, simulation = make_simulation(config)
+mount = simulation.renderer.mount
+status = spin_node(
+    lambda context: SimNode(config, scenario.prior, simulation, mount=mount, context=context),
+    ros_arguments(),
+    should_stop=lambda node: node.finished,
+)
+sys.stdout.flush()
+os._exit(status)
+"""
+
+
+def _popen(args: list[str], env: dict[str, str], log: IO[bytes]) -> subprocess.Popen[bytes]:
+    return subprocess.Popen(args, env=env, stdout=log, stderr=subprocess.STDOUT)
+
+
+def test_the_sim_names_the_marker_parameters_for_the_teach_node() -> None:
+    _, simulation = make_simulation(SimNodeConfig(device=DeviceKind.MARKER))
+    params = device_parameters(simulation)
+    assert params[0] == "device:=marker"
+    side = simulation.handling.markers.side_m
+    assert f"marker.markers.side_m:={side}" in params
+    _, pointer = make_simulation(SimNodeConfig())
+    assert device_parameters(pointer) == ["device:=pointer"]
+
+
+def test_teach_the_carpet_with_marker_cards_over_dds(
+    graph: Graph, ros_env: dict[str, str], tmp_path: Path, logs: dict[str, IO[bytes]]
+) -> None:
+    env = {**os.environ, **ros_env, "PYTHONUNBUFFERED": "1", "PYTHONFAULTHANDLER": "1"}
+    borders_file = tmp_path / "borders.geojson"
+    _, simulation = make_simulation(SimNodeConfig(device=DeviceKind.MARKER))
+    params = [a for p in device_parameters(simulation) for a in ("-p", p)]
+    watcher = Watcher(graph)
+    teach_args = ["ros", "teach", "--borders-file", str(borders_file), *params]
+    teach = _popen(VBORDERS + teach_args, env, logs["teach"])
+    sim = _popen([sys.executable, "-c", SIM_SCRIPT], env, logs["sim"])
+    try:
+        ok = graph.spin_until(watcher.taught, TEACH_TIMEOUT_S)
+        diagnosis = _diagnosis(watcher, tmp_path)
+        assert ok, diagnosis
+        graph.spin_for(0.5)  # the last map and mask of the commit
+        _check_the_taught_carpet(watcher, borders_file, diagnosis)
+        assert "device marker (DICT_4X4_50" in (tmp_path / "teach.log").read_text(errors="replace")
+        activated = min(t for t, a in watcher.active if a)
+        assert watcher.cmds, diagnosis
+        assert min(t for t, _ in watcher.cmds) >= activated - 0.05
+
+        stopped_at = time.time()
+        teach.send_signal(signal.SIGINT)
+        assert graph.spin_until(lambda: bool(watcher.cmds_after(stopped_at)), 5.0)
+        assert teach.wait(timeout=10) == 0
+        assert _is_zero(watcher.cmds_after(stopped_at)[-1])
+    finally:
+        _stop(sim)
+        _stop(teach)
