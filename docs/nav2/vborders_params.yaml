@@ -15,3 +15,8 @@ virtual_borders:
     mount.y_m: 0.0
     mount.z_m: 0.5
     mount.pitch_rad: 0.6         # pitched down
+    device: "pointer"            # or "marker": the paper's ArUco cards instead of the pointer
+    marker.markers.dictionary: "DICT_4X4_50"
+    marker.markers.follow_id: 0  # the card to follow; next_id 1, previous_id 2
+    marker.markers.side_m: 0.15  # printed marker side, black border included
+    marker.events.hold_s: 1.0    # show the next / previous card this long for its event

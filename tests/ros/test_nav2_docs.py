@@ -64,6 +64,9 @@ def test_the_node_reads_the_example_parameters(ros_env: dict[str, str]) -> None:
         assert node.teaching.follower.max_linear_mps == expected["follower.max_linear_mps"]
         assert node.mount.z_m == expected["mount.z_m"]
         assert node.mount.pitch_rad == expected["mount.pitch_rad"]
+        assert node.device.kind.value == expected["device"]
+        assert node.device.marker.markers.side_m == expected["marker.markers.side_m"]
+        assert node.device.marker.events.hold_s == expected["marker.events.hold_s"]
         node.destroy_node()
     finally:
         context.try_shutdown()

@@ -50,7 +50,6 @@ def test_device_marker_gives_the_session_a_marker_device(graph: Graph) -> None:
     assert "follow 0, next 7, previous 2, side 0.12 m" in node.device.describe()
 
 
-
 def test_a_marker_node_processes_frames_through_its_device(graph: Graph) -> None:
     probe = Probe(graph)
     node = _teach(graph, device="marker")

@@ -16,12 +16,14 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
 
 import pytest
 
 from virtual_borders.ros.sim_node import SimNodeConfig, device_parameters, make_simulation
+from virtual_borders.sim.marker_sim import MarkerSimulation
 from virtual_borders.teaching.devices import DeviceKind
 
 from .conftest import Graph
@@ -32,12 +34,12 @@ from .test_ros_integration import (
     _diagnosis,
     _is_zero,
     _stop,
-    logs,  # noqa: F401 (the fixture)
 )
 
 pytestmark = pytest.mark.ros
 
-TEACH_TIMEOUT_S = 360.0  # a marker run takes about 90 s of simulated time; under load the sim runs at half speed
+# about 60 s of simulated time; the sim slows down under load (0.35 x real time seen)
+TEACH_TIMEOUT_S = 360.0
 SIM_SCRIPT = """
 import os, sys
 from virtual_borders.ros.dds import apply_large_data_profile
@@ -58,6 +60,14 @@ os._exit(status)
 """
 
 
+@pytest.fixture
+def logs(tmp_path: Path) -> Iterator[dict[str, IO[bytes]]]:
+    files: dict[str, IO[bytes]] = {n: (tmp_path / f"{n}.log").open("wb") for n in ("teach", "sim")}
+    yield files
+    for f in files.values():
+        f.close()
+
+
 def _popen(args: list[str], env: dict[str, str], log: IO[bytes]) -> subprocess.Popen[bytes]:
     return subprocess.Popen(args, env=env, stdout=log, stderr=subprocess.STDOUT)
 
@@ -65,9 +75,10 @@ def _popen(args: list[str], env: dict[str, str], log: IO[bytes]) -> subprocess.P
 def test_the_sim_names_the_marker_parameters_for_the_teach_node() -> None:
     _, simulation = make_simulation(SimNodeConfig(device=DeviceKind.MARKER))
     params = device_parameters(simulation)
+    assert isinstance(simulation, MarkerSimulation)  # frames with the card, no spot
     assert params[0] == "device:=marker"
-    side = simulation.handling.markers.side_m
-    assert f"marker.markers.side_m:={side}" in params
+    assert f"marker.markers.side_m:={simulation.handling.markers.side_m}" in params
+    assert "marker.markers.side_m:=0.12" in params
     _, pointer = make_simulation(SimNodeConfig())
     assert device_parameters(pointer) == ["device:=pointer"]
 

@@ -80,6 +80,12 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         metavar="NAME=V1,V2",
         help="the levels to try, in this order (default: the built-in coarse grid)",
     )
+    fit.add_argument(
+        "--start",
+        nargs="+",
+        metavar="NAME=V",
+        help="start the search here instead of at today's novice (the other numbers as today)",
+    )
     _common(fit, "evaluation/fit-novice", seed=1)
     fit.set_defaults(handler=_fit_novice)
 
@@ -299,6 +305,7 @@ def _fit_novice(args: argparse.Namespace) -> int:
     from virtual_borders.evaluation.experiments import run_specs
     from virtual_borders.evaluation.fit_novice import (
         Candidate,
+        NoviceModel,
         fit_novice,
         parse_levels,
         write_fit,
@@ -308,6 +315,9 @@ def _fit_novice(args: argparse.Namespace) -> int:
     if args.jobs < 1:
         raise ConfigError("--jobs must be at least 1")
     levels = parse_levels(args.levels) if args.levels else None
+    start = NoviceModel.current()
+    for name, values in (parse_levels(args.start) if args.start else {}).items():
+        start = start.with_value(name, values[0])
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     ensure_warm()
@@ -332,6 +342,7 @@ def _fit_novice(args: argparse.Namespace) -> int:
         args.users,
         args.seed,
         levels,
+        start,
         evaluate=lambda specs: run_specs(specs, args.jobs, cluster=args.cluster),
         on_candidate=report,
     )

@@ -8,6 +8,9 @@ card to the ``next`` or ``previous`` side (out of view for ``swap_s``) and shows
 LED answers; a code made again is a new showing (the card is turned away and back). The
 person's buttons are not used: cards make every event.
 
+What the person does with the card (hidden, follow side, turning, event side) is a phase of
+:mod:`~virtual_borders.sim.marker_phases`, changed only through its validated table.
+
 The card wobbles: its tilt and in-plane roll take fresh normal draws every ``wobble_time_s``,
 its height varies by ``height_jitter_m``, and a thumb covers up to ``max_occlusion`` of its
 lower edge. The person's hand tremor already moves the floor point.
@@ -30,14 +33,45 @@ from virtual_borders.detection.aruco import MarkerConfig, MarkerRole
 from virtual_borders.errors import ConfigError
 from virtual_borders.interaction.events import Event
 from virtual_borders.sim.marker_card import CardConfig, card_facing_camera, draw_card
+from virtual_borders.sim.marker_phases import CardCue, CardMachine, CardPhase
 from virtual_borders.sim.person import PersonProfile
+from virtual_borders.sim.person.codes import Code
 from virtual_borders.sim.render import CameraConfig
 from virtual_borders.sim.robot import RobotConfig
 from virtual_borders.sim.scenario import Scenario
 from virtual_borders.sim.simulation import Simulation
 from virtual_borders.teaching.protocols import SensorFrame
 
-__all__ = ["CardHandling", "MarkerSimulation"]
+__all__ = ["CardHandling", "CardPopulation", "MarkerSimulation"]
+
+#: the key of the cards' own random stream beside the run's seed ("MK"): the person, robot
+#: and camera draw exactly as in a pointer run with the same seed
+_CARD_STREAM = 0x4D4B
+#: the card's horizontal distance from the camera is at least this in the facing angle (m):
+#: a card right above the lens still gets a defined lean
+_MIN_FACING_DISTANCE_M = 1e-6
+
+
+@dataclass(frozen=True, slots=True)
+class CardPopulation:
+    """How first-time users differ in handling the cards around :meth:`CardHandling.novice`:
+    the log-normal spread (sigma of the log, no unit) of each drawn value.
+
+    Attributes:
+        tilt_sigma: how much a hand wobbles differs by a factor of about 1.4 either way.
+        occlusion_sigma: how much thumb covers the card differs as much ...
+        occlusion_max: ... but nobody covers more than this fraction of its height (a card
+            half covered is no card: ``max_occlusion`` must stay below 0.5).
+        swap_sigma: how long turning the card takes differs by about a third.
+        lift_sigma: how often a person lifts the card out of view differs most (a factor of
+            about 2), as the pointer people's hesitation rates do.
+    """
+
+    tilt_sigma: float = 0.35
+    occlusion_sigma: float = 0.35
+    occlusion_max: float = 0.45
+    swap_sigma: float = 0.3
+    lift_sigma: float = 0.6
 
 
 @dataclass(frozen=True, slots=True)
@@ -58,6 +92,8 @@ class CardHandling:
             view, holding it at ``lift_height_m`` for ``lift_duration_s`` (a novice's
             difficulty with markers: the camera sees only low cards).
         lift_height_m, lift_duration_s: where (m) and how long (s) a lifted card is held.
+        min_height_m: the card is never held lower than this (m): lower, it would touch the
+            floor (the height jitter's normal draws are cut off here).
     """
 
     card: CardConfig = field(default_factory=lambda: CardConfig(0.12, 0.16))
@@ -73,6 +109,7 @@ class CardHandling:
     lift_rate_hz: float = 0.0
     lift_height_m: float = 0.8
     lift_duration_s: float = 1.5
+    min_height_m: float = 0.05
 
     @classmethod
     def novice(cls) -> CardHandling:
@@ -87,19 +124,23 @@ class CardHandling:
         )
 
     @classmethod
-    def sample(cls, rng: np.random.Generator) -> CardHandling:
-        """A first-time user drawn around :meth:`novice` (log-normal spreads)."""
-        base = cls.novice()
+    def sample(
+        cls, rng: np.random.Generator, population: CardPopulation | None = None
+    ) -> CardHandling:
+        """A first-time user drawn around :meth:`novice` (log-normal spreads, see
+        :class:`CardPopulation`)."""
+        base, n = cls.novice(), population or CardPopulation()
 
-        def spread(value: float, sigma: float = 0.35) -> float:
+        def spread(value: float, sigma: float) -> float:
             return float(value * math.exp(sigma * rng.standard_normal()))
 
+        # keyword arguments are evaluated in order: the draws from rng keep this order
         return replace(
             base,
-            tilt_jitter_rad=spread(base.tilt_jitter_rad),
-            max_occlusion=min(spread(base.max_occlusion), 0.45),
-            swap_s=spread(base.swap_s, 0.3),
-            lift_rate_hz=spread(base.lift_rate_hz, 0.6),
+            tilt_jitter_rad=spread(base.tilt_jitter_rad, n.tilt_sigma),
+            max_occlusion=min(spread(base.max_occlusion, n.occlusion_sigma), n.occlusion_max),
+            swap_s=spread(base.swap_s, n.swap_sigma),
+            lift_rate_hz=spread(base.lift_rate_hz, n.lift_sigma),
         )
 
     def __post_init__(self) -> None:
@@ -111,6 +152,8 @@ class CardHandling:
             raise ConfigError("wobble_time_s must be positive and swap_s not negative")
         if not self.lift_rate_hz >= 0 or not self.lift_duration_s >= 0:
             raise ConfigError("lift_rate_hz and lift_duration_s must not be negative")
+        if not self.min_height_m > 0:
+            raise ConfigError("min_height_m must be positive")
 
 
 @dataclass(frozen=True, slots=True)
@@ -142,7 +185,9 @@ class MarkerSimulation(Simulation):
     ) -> None:
         self.handling = handling or CardHandling()
         # the cards' own generator: the person, robot and camera draw as in a pointer run
-        self._card_rng = np.random.default_rng([seed, 0x4D4B])
+        self._card_rng = np.random.default_rng([seed, _CARD_STREAM])
+        self._card = CardMachine()
+        self._code: Code | None = None  # the code the card phases last saw
         self._wobble: _Wobble | None = None
         self._lifted_until_s = -1.0
         #: (time s, marker id or None) of the card shown in each frame
@@ -159,21 +204,35 @@ class MarkerSimulation(Simulation):
             max_duration_s=max_duration_s,
         )
 
+    @property
+    def card_phase(self) -> CardPhase:
+        """What the person is doing with the card (as of the last :meth:`shown_card`)."""
+        return self._card.phase
+
     def shown_card(self) -> tuple[int, tuple[float, float]] | None:
         """The id shown now and the map floor point under the card, or None."""
-        code = self.person.coder.active
+        phase = self._update_card_phase()
         cfg = self.handling.markers
-        if code is None:
-            if self.spot is None:
-                return None
+        if phase is CardPhase.FOLLOW and self.spot is not None:
             return cfg.follow_id, self.spot
-        if self.clock_s - code.started_s < self.handling.swap_s:
-            return None
-        where = self.person.held_spot
-        if where is None:
+        code, where = self._code, self.person.held_spot
+        if phase is not CardPhase.EVENT or code is None or where is None:
             return None
         role = MarkerRole.NEXT if code.event is Event.NEXT else MarkerRole.PREVIOUS
         return cfg.marker_id(role), where
+
+    def _update_card_phase(self) -> CardPhase:
+        """Fire the cues of what changed in the person's plan since the last frame."""
+        machine, code = self._card, self.person.coder.active
+        if code is not self._code:
+            self._code = code
+            machine.fire(CardCue.CODE_ENDED if code is None else CardCue.CODE_BEGUN)
+        turned = code is not None and self.clock_s - code.started_s >= self.handling.swap_s
+        if machine.phase is CardPhase.TURNING and turned:
+            machine.fire(CardCue.TURNED)
+        if machine.phase in (CardPhase.FOLLOW, CardPhase.HIDDEN):
+            machine.fire(CardCue.DOT_LOST if self.spot is None else CardCue.DOT_BACK)
+        return machine.phase
 
     def sense(self) -> SensorFrame:
         """Render the camera's view with the card (if any is shown) and no laser spot."""
@@ -208,7 +267,7 @@ class MarkerSimulation(Simulation):
         base = self.robot.true_pose.inverse_transform_points(np.array([xy]))[0]
         # face the camera: lean back by the camera's elevation seen from the card
         distance = math.hypot(base[0] - mount.x_m, base[1] - mount.y_m)
-        facing = math.atan2(mount.z_m - wobble.height_m, max(distance, 1e-6))
+        facing = math.atan2(mount.z_m - wobble.height_m, max(distance, _MIN_FACING_DISTANCE_M))
         pose = card_facing_camera(
             (float(base[0]), float(base[1])),
             wobble.height_m,
@@ -241,7 +300,7 @@ class MarkerSimulation(Simulation):
             self.clock_s + h.wobble_time_s,
             float(rng.normal(0.0, h.tilt_jitter_rad)),
             float(rng.normal(0.0, h.roll_jitter_rad)),
-            max(0.05, height),
+            max(h.min_height_m, height),
             float(rng.uniform(0.0, h.max_occlusion)),
         )
         return self._wobble

@@ -1,0 +1,106 @@
+"""The novice fit: the model's numbers, the coarse search (on a stand-in for the runs), and
+its file."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from virtual_borders.errors import ConfigError
+from virtual_borders.evaluation.experiments import multi_user_specs
+from virtual_borders.evaluation.fit_novice import (
+    NoviceModel,
+    band_distance,
+    fit_novice,
+    load_fit,
+    parse_levels,
+    write_fit,
+)
+from virtual_borders.evaluation.report import PAPER
+from virtual_borders.evaluation.runs import RunResult, RunSpec
+from virtual_borders.sim.person.profile import NovicePopulation, PersonProfile
+
+
+def _result(spec: RunSpec, jaccard: float, time_s: float) -> RunResult:
+    return RunResult(
+        scenario=spec.scenario,
+        run=spec.run,
+        seed=spec.seed,
+        start_index=spec.start_index,
+        jaccard=jaccard,
+        border_length_m=6.5,
+        taught_length_m=6.5,
+        teaching_time_s=time_s,
+        total_time_s=time_s + 30.0,
+        borders_expected=1,
+        borders_taught=1,
+        completed=True,
+        wall_time_s=0.0,
+    )
+
+
+def _stand_in(specs: Sequence[RunSpec]) -> list[RunResult]:
+    """Accuracy falls with the bias of each drawn user, time grows with hesitation."""
+    return [
+        _result(s, 0.9 - 1.5 * abs(s.profile.bias_m), 35.0 + 300.0 * s.profile.hesitation_rate_hz)
+        for s in specs
+    ]
+
+
+def test_the_current_model_is_todays_novice() -> None:
+    model = NoviceModel.current()
+    assert model.profile() == PersonProfile.novice()
+    assert model.population() == NovicePopulation()
+    assert multi_user_specs(3, 0) == multi_user_specs(
+        3, 0, base=model.profile(), population=model.population()
+    )
+
+
+def test_users_are_drawn_around_the_models_numbers() -> None:
+    model = NoviceModel.current().with_value("hesitation_rate_hz", 0.4)
+    rates = [s.profile.hesitation_rate_hz for s in multi_user_specs(40, 0, base=model.profile())]
+    assert float(np.exp(np.mean(np.log(rates)))) == pytest.approx(0.4, rel=0.25)
+    with pytest.raises(ConfigError, match="unknown novice parameter 'lead_m'"):
+        model.with_value("lead_m", 1.0)
+
+
+def test_band_distance_is_in_the_papers_standard_deviations() -> None:
+    paper = PAPER["multi-user"]
+    assert band_distance(0.664 + 0.083, 112.0 - 48.0, paper) == pytest.approx((1.0, -2.0))
+
+
+def test_the_search_moves_one_number_at_a_time_and_stops_in_the_band() -> None:
+    levels = {"hesitation_rate_hz": (0.15, 0.25), "bias_std_m": (0.1, 0.2, 0.3)}
+    result = fit_novice(users=4, seed=1, levels=levels, evaluate=_stand_in)
+    tried = [(c.model.hesitation_rate_hz, c.model.bias_std_m) for c in result.candidates]
+    assert tried[:3] == [(0.05, 0.04), (0.15, 0.04), (0.25, 0.04)]
+    best = result.best
+    assert best.in_band
+    assert best is result.candidates[-1]  # it stopped at the first candidate in the band
+    assert best.model.hesitation_rate_hz == 0.25
+    assert all(not c.in_band for c in result.candidates[:-1])
+
+
+def test_the_fit_file_round_trips_and_bad_files_are_config_errors(tmp_path: Path) -> None:
+    result = fit_novice(users=2, levels={"bias_std_m": (0.3,)}, evaluate=_stand_in)
+    path = tmp_path / "fit.json"
+    write_fit(path, result.candidates, 2, 1)
+    assert load_fit(path) == result.best.model
+    (tmp_path / "bad.json").write_text('{"best": {}}', encoding="utf-8")
+    with pytest.raises(ConfigError, match="not a fit-novice result"):
+        load_fit(tmp_path / "bad.json")
+
+
+def test_levels_parse_in_order_and_bad_ones_are_refused() -> None:
+    assert parse_levels(["tremor_rad=0.02,0.03", "bias_std_m=0.1"]) == {
+        "tremor_rad": (0.02, 0.03),
+        "bias_std_m": (0.1,),
+    }
+    for bad in ("tremor_rad", "lead_m=1", "tremor_rad=", "tremor_rad=x"):
+        with pytest.raises(ConfigError, match="--levels"):
+            parse_levels([bad])
+    with pytest.raises(ConfigError, match="unknown novice parameter"):
+        fit_novice(levels={"lead_m": (1.0,)}, evaluate=_stand_in)
