@@ -106,11 +106,12 @@ class NoviceModel:
 
 
 #: The coarse levels tried per parameter, in the order the search visits them: the time
-#: levers first (today's novices are three times too quick), then the accuracy levers.
+#: levers first (before the fit, novices were three times too quick), then the accuracy
+#: levers, then code errors and lag. The span of the three rounds of the fit in the README.
 DEFAULT_LEVELS: dict[str, tuple[float, ...]] = {
     "hesitation_duration_s": (6.0,),
-    "hesitation_rate_hz": (0.15, 0.25, 0.35),
-    "bias_std_m": (0.2, 0.35),
+    "hesitation_rate_hz": (0.15, 0.2, 0.25, 0.3),
+    "bias_std_m": (0.3, 0.45),
     "tremor_rad": (0.03,),
     "miscount_rate": (0.3,),
     "reaction_time_s": (2.0,),
