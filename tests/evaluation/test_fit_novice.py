@@ -104,3 +104,16 @@ def test_levels_parse_in_order_and_bad_ones_are_refused() -> None:
             parse_levels([bad])
     with pytest.raises(ConfigError, match="unknown novice parameter"):
         fit_novice(levels={"lead_m": (1.0,)}, evaluate=_stand_in)
+
+
+def test_cli_refuses_bad_levels_and_a_missing_fit(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from virtual_borders.cli import main
+
+    out = str(tmp_path / "out")
+    assert main(["evaluate", "fit-novice", "--levels", "lead_m=1", "--out", out]) == 2
+    assert "error: --levels 'lead_m=1'" in capsys.readouterr().err
+    missing = str(tmp_path / "none.json")
+    assert main(["evaluate", "multi-user", "--novice", missing, "--out", out, "--quiet"]) == 2
+    assert "not a fit-novice result" in capsys.readouterr().err

@@ -70,7 +70,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "bias spread, hesitation rate and duration, code errors, reaction time) until the "
             "pointer's multi-user means lie within the paper's band (66.4 +- 8.3 %, "
             "112 +- 24 s). Each candidate: USERS participants, fixed seeds. Writes fit.json "
-            "after every candidate; check the best with multi-user --novice OUT/fit.json."
+            "after every candidate; check the best with multi-user --novice OUT/fit.json. Exit "
+            "status 1 when no candidate lay in the band."
         ),
     )
     fit.add_argument("--users", type=int, default=3, help="users per candidate (default 3)")
