@@ -86,3 +86,21 @@ def test_multi_user_novices_hold_cards_differently_and_marker_runs_record_it() -
     (marker,) = with_devices(specs[:1], [DeviceKind.MARKER])
     assert "cards.swap_s" in spec_parameters(marker)
     assert "cards.swap_s" not in spec_parameters(specs[0])
+
+
+@pytest.mark.slow
+def test_single_user_both_devices_on_one_map(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    argv = ["evaluate", "single-user", "--runs", "1", "--maps", "lab-01", "--device", "both"]
+    assert main([*argv, "--out", str(tmp_path), "--quiet"]) == 0
+    out = capsys.readouterr().out
+    assert "single-user" in out and "paper, real robot, marker" in out
+    assert "86.6 +- 2.8" in out  # the paper's single-user marker row
+    with (tmp_path / "runs.csv").open() as handle:
+        rows = list(csv.DictReader(handle))
+    assert [(r["device"], r["scenario"]) for r in rows] == [
+        ("pointer", "lab-01"),
+        ("marker", "lab-01"),
+    ]
+    assert rows[0]["seed"] == rows[1]["seed"] and rows[0]["start_index"] == rows[1]["start_index"]
