@@ -13,6 +13,7 @@ from virtual_borders.cli.app import build_parser
 from virtual_borders.cli.options import config_from_args
 from virtual_borders.errors import ConfigError
 from virtual_borders.ros.sim_config import SimNodeConfig
+from virtual_borders.teaching.devices import DeviceKind
 
 
 def _config(*argv: str) -> SimNodeConfig:
@@ -40,6 +41,16 @@ def test_each_option_sets_its_field() -> None:
         exit_when_done=True,
     )
     assert got == want
+
+
+def test_device_is_chosen_by_its_value_and_a_bad_one_is_refused(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert _config("--device", "marker").device is DeviceKind.MARKER
+    assert _config().device is DeviceKind.POINTER
+    with pytest.raises(SystemExit):
+        _config("--device", "pen")
+    assert "invalid choice: 'pen'" in capsys.readouterr().err
 
 
 def test_ideal_is_the_opposite_of_realistic_and_allows_another_speed() -> None:

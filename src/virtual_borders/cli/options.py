@@ -13,6 +13,7 @@ the dataclass validates the result (a bad value is a ConfigError: one ``error:``
 from __future__ import annotations
 
 import argparse
+import enum
 import math
 import re
 from collections.abc import Mapping, Sequence
@@ -79,15 +80,21 @@ def _add(
                 help=_help(spec),
             )
         return
-    if spec.kind not in (int, float, str):
+    # An enum leaf is given by its value (one of the choices); configtree reads it back.
+    enum_kind = (
+        spec.kind if isinstance(spec.kind, type) and issubclass(spec.kind, enum.Enum) else None
+    )
+    is_enum = enum_kind is not None
+    if spec.kind not in (int, float, str) and not is_enum:
         raise TypeError(f"{spec.name}: no command-line option for a {spec.kind} leaf")
+    choices = [str(m.value) for m in enum_kind] if enum_kind is not None else spec.choices
     group.add_argument(
         *flags,
         dest=dest,
-        type=_finite_or_inf if spec.kind is float else spec.kind,
-        choices=spec.choices,
+        type=_finite_or_inf if spec.kind is float else str if is_enum else spec.kind,
+        choices=choices,
         default=None,
-        metavar=None if spec.choices else _metavar(spec),
+        metavar=None if choices else _metavar(spec),
         help=_help(spec),
     )
 

@@ -28,6 +28,7 @@ _SIM_OPTIONS = (
     "max_duration_s",
     "camera_rate_hz",
     "exit_when_done",
+    "device",
 )
 
 _ROS_EPILOG = (

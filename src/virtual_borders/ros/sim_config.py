@@ -9,6 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from virtual_borders.errors import ConfigError
+from virtual_borders.teaching.devices import DeviceKind
 
 __all__ = ["SimNodeConfig"]
 
@@ -32,6 +33,9 @@ class SimNodeConfig:
         camera_rate_hz: camera frames (and simulation steps) per second.
         camera_latency_s: realistic: images are published this long after their stamp (s).
         activate: call the teach node's ``~/activate`` once it is up.
+        device: what the simulated person guides with: the laser pointer, or marker cards
+            (the frames then show the card, no spot; the sim logs the ``-p`` parameters the
+            teach node then needs).
     """
 
     scenario: str = "carpet"
@@ -48,6 +52,7 @@ class SimNodeConfig:
     camera_rate_hz: float = 15.0
     camera_latency_s: float = 0.04
     activate: bool = True
+    device: DeviceKind = DeviceKind.POINTER
 
     def __post_init__(self) -> None:
         if not (0 < self.speed <= 20):
