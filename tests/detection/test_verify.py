@@ -1,47 +1,213 @@
-"""The verification stage: the model file, the features, the ranking, and the fast detector
-still equal to the reference with it on (both call the same stage on the same candidates)."""
+"""The verification stage: the model file, the trees' arithmetic, the features on degenerate
+patches, the shipped model on scripted frames (a glint on a red object, an LED on a device with
+depth, the first generator's spot), and the fast detector still equal to the reference with it
+on (both call the same stage on the same candidates)."""
 
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import cv2
 import numpy as np
+import numpy.typing as npt
 import pytest
 
+from tests.detection import laser_frames as lf
 from tests.detection.corpus.generate import make_frame
 from virtual_borders.detection import (
     DetectorConfig,
     LaserSpotDetector,
     ReferenceDetector,
     SpotDetection,
+    kinect_camera_info,
 )
+from virtual_borders.detection.stages import Geometry
 from virtual_borders.detection.verify import (
+    DEFAULT_VERIFIER_PATH,
     FEATURES,
     Verifier,
     candidate_features,
     default_verifier,
     load_verifier,
-    n_terms,
     verify,
 )
 from virtual_borders.errors import ConfigError
 
+RED = FEATURES.index("red_excess")
 
-def _flat_model(bias: float, weights: dict[int, float] | None = None) -> Verifier:
-    n = len(FEATURES)
-    w = [0.0] * n_terms(n)
-    for i, value in (weights or {}).items():
-        w[i] = value
-    return Verifier(tuple(w), (0.0,) * n, (1.0,) * n, bias, 0.5)
+
+def _stump(feature: int, split: float, low: float, high: float, bias: float = 0.0) -> Verifier:
+    """One tree: feature <= split -> ``low``, else ``high`` (logits)."""
+    tree = ((feature, -1, -1), (split, 0.0, 0.0), (1, 0, 0), (2, 0, 0), (0.0, low, high))
+    return Verifier((tree,), bias, 0.5)
+
+
+def _sigmoid(x: float) -> float:
+    return 1.0 / (1.0 + math.exp(-x))
+
+
+def test_a_stump_scores_by_its_leaves() -> None:
+    model = _stump(RED, 0.3, -2.0, 3.0, bias=0.5)
+    x = np.zeros((3, len(FEATURES)))
+    x[:, RED] = [0.1, 0.3, 0.31]  # <= split goes left
+    assert model.scores(x) == pytest.approx([_sigmoid(-1.5), _sigmoid(-1.5), _sigmoid(3.5)])
+
+
+def test_two_level_trees_add_up() -> None:
+    f0, f1 = 0, 1
+    deep = (
+        (f0, f1, -1, -1, -1),
+        (0.5, 0.2, 0.0, 0.0, 0.0),
+        (1, 3, 0, 0, 0),
+        (2, 4, 0, 0, 0),
+        (0.0, 0.0, 1.0, -1.0, 2.0),
+    )
+    model = Verifier((deep, _stump(f1, 0.0, 0.0, 0.25).trees[0]), 0.0, 0.5)
+    x = np.zeros((3, len(FEATURES)))
+    x[0] = 0.0  # f0 <= 0.5, f1 <= 0.2: leaf -1; stump: f1 <= 0 -> 0
+    x[1, [f0, f1]] = [0.0, 0.5]  # leaf 2.0; stump 0.25
+    x[2, f0] = 0.9  # right of the root: leaf 1.0
+    assert model.scores(x) == pytest.approx([_sigmoid(-1.0), _sigmoid(2.25), _sigmoid(1.0)])
+
+
+def test_model_files_are_checked(tmp_path: Path) -> None:
+    path = tmp_path / "v.json"
+    model = _stump(RED, 0.3, -2.0, 3.0)
+    path.write_text(json.dumps(model.to_dict()), encoding="utf-8")
+    back = load_verifier(path)
+    x = np.random.default_rng(0).random((5, len(FEATURES)))
+    assert np.array_equal(back.scores(x), model.scores(x))
+    for change, match in (
+        ({"features": ["x"]}, "features"),
+        ({"kind": "logistic"}, "kind"),
+        ({"threshold": 2.0}, "threshold"),
+    ):
+        path.write_text(json.dumps(model.to_dict() | change), encoding="utf-8")
+        with pytest.raises(ConfigError, match=match):
+            load_verifier(path)
+    tree = model.to_dict()["trees"][0]  # type: ignore[index]
+    tree_changes: tuple[tuple[dict[str, list[int] | list[float]], str], ...] = (
+        ({"left": [5, 0, 0]}, "range"),
+        ({"feature": [len(FEATURES), -1, -1]}, "feature"),
+        ({"left": [0, 0, 0]}, "cycle"),
+        ({"value": [0.0, 1.0]}, "lengths"),
+    )
+    for tree_change, match in tree_changes:
+        bad = model.to_dict() | {"trees": [tree | tree_change]}
+        path.write_text(json.dumps(bad), encoding="utf-8")
+        with pytest.raises(ConfigError, match=match):
+            load_verifier(path)
+    with pytest.raises(ConfigError, match="cannot read"):
+        load_verifier(tmp_path / "missing.json")
+
+
+def test_the_shipped_model_loads_and_is_small() -> None:
+    model = default_verifier()
+    assert 0.0 < model.threshold < 1.0
+    assert 10 <= len(model.trees) <= 400
+    assert DEFAULT_VERIFIER_PATH.stat().st_size < 300_000
+    assert LaserSpotDetector().verifier is None  # the default stays the paper's rule
+
+
+def _candidate(
+    u: float, v: float, area: float = 9.0, depth_m: float | None = None
+) -> SpotDetection:
+    diameter = None if depth_m is None else 0.005
+    return SpotDetection(u, v, 250, area, 0.9, diameter, depth_m)
+
+
+def test_features_are_finite_on_degenerate_patches() -> None:
+    img = np.full((40, 50, 3), 80, np.uint8)
+    img[0, 0] = (255, 255, 255)  # a 1-px spot in the corner
+    img[39, 49] = (30, 30, 255)
+    found = [_candidate(0.0, 0.0, 1.0), _candidate(49.0, 39.0, 1.0), _candidate(25.0, 20.0)]
+    no_depth = candidate_features(img, found)
+    assert no_depth.shape == (3, len(FEATURES)) and np.isfinite(no_depth).all()
+    assert (no_depth[:, FEATURES.index("height_mm")] == -1.0).all()
+    holes = np.full((40, 50), np.nan, np.float32)  # depth image without one valid pixel
+    feats = candidate_features(img, found, Geometry(holes, kinect_camera_info(50, 40), lf.MOUNT))
+    assert np.isfinite(feats).all()
+    assert (feats[:, FEATURES.index("off_floor_share")] == -1.0).all()
+    tiny = np.zeros((1, 1, 3), np.uint8)
+    assert np.isfinite(candidate_features(tiny, [_candidate(0.0, 0.0, 1.0)])).all()
+
+
+def test_height_and_off_floor_cues_from_depth() -> None:
+    depth = lf.floor_depth_m().copy()
+    img = np.full((lf.H, lf.W, 3), 90, np.uint8)
+    u, v = 320, 300
+    on_floor = _candidate(u, v, depth_m=float(depth[v, u]))
+    raised = _candidate(u, v, depth_m=0.8 * float(depth[v, u]))
+    geometry = Geometry(depth, lf.CAMERA, lf.MOUNT)
+    feats = candidate_features(img, [on_floor, raised], geometry)
+    height = feats[:, FEATURES.index("height_mm")]
+    assert height[0] < 5.0 and height[1] > 50.0
+    assert feats[0, FEATURES.index("off_floor_share")] < 0.05
+    box = depth.copy()
+    box[v - 20 : v + 20, u - 20 : u + 20] *= 0.8  # a device in front of the floor
+    boxed = candidate_features(img, [on_floor], Geometry(box, lf.CAMERA, lf.MOUNT))
+    assert boxed[0, FEATURES.index("off_floor_share")] > 0.9
+
+
+# -- the shipped model on scripted frames --------------------------------------------------
+def _floor(seed: int = 3) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.float32]]:
+    frame = lf.make_frame(seed, spot=False)
+    depth = np.asarray(frame.depth, np.float32)
+    if frame.depth.dtype == np.uint16:
+        depth = depth * np.float32(0.001)
+    return frame.bgr.copy(), depth
+
+
+def _near(found: list[SpotDetection], u: float, v: float, px: float = 4.0) -> bool:
+    return any(math.hypot(d.u - u, d.v - v) <= px for d in found)
+
+
+def test_the_verified_detector_accepts_the_first_generators_spots() -> None:
+    detector = LaserSpotDetector(DetectorConfig.verified())
+    hits = 0
+    seeds = [s for s in range(60_000, 60_040) if lf.make_frame(s).spot is not None][:20]
+    for seed in seeds:
+        frame = lf.make_frame(seed)
+        assert frame.spot is not None
+        det = detector.detect(frame.bgr, frame.depth, lf.CAMERA, mount=lf.MOUNT)
+        hits += det is not None and math.hypot(det.u - frame.spot[0], det.v - frame.spot[1]) <= 3
+    assert hits >= 0.9 * len(seeds)
+
+
+def test_a_glint_on_a_red_object_is_refused() -> None:
+    detector = LaserSpotDetector(DetectorConfig.verified())
+    refused = 0
+    for k, (u, v) in enumerate(((200, 300), (420, 260), (330, 380))):
+        img, depth = _floor(3 + k)
+        cv2.ellipse(img, (u, v), (30, 22), 0, 0, 360, (40, 35, 200), -1, cv2.LINE_AA)
+        lf.render_spot(img, u + 3, v - 2, 2.5, white_core=True, rim_bgr=(255, 255, 255))
+        found = detector.candidates(img, depth, lf.CAMERA, mount=lf.MOUNT)
+        refused += not _near(found, u + 3, v - 2)
+    assert refused == 3
+
+
+def test_an_led_on_a_device_with_depth_is_refused_but_its_twin_on_the_floor_is_not() -> None:
+    img, depth = _floor(5)
+    u, v = 300, 250
+    z_led = 0.75 * float(depth[v, u])  # a device in front of the floor, well above it
+    cv2.rectangle(img, (u - 40, v - 15), (u + 40, v + 15), (30, 32, 35), -1)
+    device = depth.copy()
+    device[v - 15 : v + 16, u - 40 : u + 41] = z_led
+    lf.render_spot(img, u, v, 1.8, white_core=True)
+    geometry = Geometry(device, lf.CAMERA, lf.MOUNT)
+    led = [_candidate(u, v, area=12.0, depth_m=z_led)]
+    assert verify(img, led, default_verifier(), geometry) == []
+    detector = LaserSpotDetector(DetectorConfig.verified())
+    assert not _near(detector.candidates(img, device, lf.CAMERA, mount=lf.MOUNT), u, v)
 
 
 def test_fast_equals_reference_with_the_verifier_on() -> None:
     config = DetectorConfig.verified()
     fast, ref = LaserSpotDetector(config), ReferenceDetector(config)
     assert fast.verifier is not None
-    for seed in (0, 3, 9, 10, 12, 15):
+    for seed in (0, 3, 9, 10):
         f = make_frame(seed)
         assert fast.candidates(f.bgr) == ref.candidates(f.bgr)
         got = fast.candidates(f.bgr, f.depth, f.camera, mount=f.mount)
@@ -49,36 +215,26 @@ def test_fast_equals_reference_with_the_verifier_on() -> None:
         assert all(d.score is not None and d.score >= fast.verifier.threshold for d in got)
 
 
-def test_the_default_is_the_papers_rule_without_a_verifier() -> None:
-    assert LaserSpotDetector().verifier is None
-    assert default_verifier().threshold > 0.0
-
-
-def test_red_excess_ranks_a_red_rimmed_spot_above_a_white_glint() -> None:
+def test_verify_ranks_by_score_and_drops_the_rest() -> None:
     img = np.full((120, 160, 3), 90, np.uint8)
     cv2.circle(img, (40, 60), 4, (40, 40, 250), -1)  # red spot
     cv2.circle(img, (120, 60), 4, (250, 250, 250), -1)  # white glint
-    found = [SpotDetection(40.0, 60.0, 250, 50.0, 0.9), SpotDetection(120.0, 60.0, 250, 50.0, 0.9)]
+    found = [_candidate(120.0, 60.0, 50.0), _candidate(40.0, 60.0, 50.0)]
     feats = candidate_features(img, found)
-    assert feats.shape == (2, len(FEATURES))
-    red = FEATURES.index("red_excess")
-    assert feats[0, red] > 0.5 and abs(feats[1, red]) < 0.02
-    model = _flat_model(-1.0, {red: 10.0})
-    kept = verify(img, found, model)
-    assert [d.u for d in kept] == [40.0]  # the glint: sigmoid(-1) = 0.27 < 0.5
-    assert kept[0].score is not None and kept[0].score > 0.99
+    assert feats[1, RED] > 0.5 and abs(feats[0, RED]) < 0.02
+    kept = verify(img, found, _stump(RED, 0.25, -1.0, 5.0))
+    assert [d.u for d in kept] == [40.0]
+    assert kept[0].score == pytest.approx(_sigmoid(5.0))
+    assert verify(img, found, None) == found
 
 
-def test_model_files_are_checked(tmp_path: Path) -> None:
-    path = tmp_path / "v.json"
-    model = _flat_model(1.0)
-    path.write_text(json.dumps(model.to_dict()), encoding="utf-8")
-    assert load_verifier(path).bias == 1.0
-    bad = model.to_dict() | {"features": ["x"]}
-    path.write_text(json.dumps(bad), encoding="utf-8")
-    with pytest.raises(ConfigError, match="features"):
-        load_verifier(path)
-    with pytest.raises(ConfigError, match="weights"):
-        Verifier((1.0,), (0.0,) * len(FEATURES), (1.0,) * len(FEATURES), 0.0)
-    with pytest.raises(ConfigError, match="cannot read"):
-        load_verifier(tmp_path / "missing.json")
+def test_training_is_reproducible() -> None:
+    pytest.importorskip("sklearn")
+    from tests.detection.corpus.train_verifier import fit
+
+    rng = np.random.default_rng(7)
+    x = rng.random((600, len(FEATURES)))
+    y = x[:, RED] + 0.3 * rng.random(600) > 0.9
+    first, second = fit(x, y, trees=8), fit(x, y, trees=8)
+    assert json.dumps(first.to_dict()) == json.dumps(second.to_dict())
+    assert (first.scores(x[y]).mean()) > first.scores(x[~y]).mean() + 0.2

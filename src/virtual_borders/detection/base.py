@@ -116,7 +116,8 @@ class WindowedDetector:
             return []
         geometry = Geometry(work.depth, work.camera_info, mount)
         found = rank(self._find(frame[y0:y1, x0:x1], x0, y0, geometry))
-        return [work.to_original(d) for d in verify(frame, found, self.verifier)]
+        kept = verify(frame, found, self.verifier, geometry)
+        return [work.to_original(d) for d in kept]
 
     def _find(
         self, image: npt.NDArray[np.uint8], ox: int, oy: int, geometry: Geometry

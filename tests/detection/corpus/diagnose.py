@@ -44,7 +44,10 @@ def stage_that_kills(frame: CorpusFrame, config: DetectorConfig) -> str:
 
 
 def _blob_stage(
-    frame: CorpusFrame, st: StageMasks, win: tuple[slice, slice], config: DetectorConfig
+    frame: CorpusFrame,
+    st: StageMasks,
+    win: tuple[slice[int, int, None], ...],
+    config: DetectorConfig,
 ) -> str:
     _, labels, stats, _ = cv2.connectedComponentsWithStats(st.combined, connectivity=8)
     near = [int(k) for k in np.unique(labels[win]) if k > 0]

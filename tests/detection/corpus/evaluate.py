@@ -3,7 +3,10 @@
 A detection is a hit when it lies within ``max(HIT_PX, 2 sigma)`` of the true spot pixel
 (sigma: the spot's Gaussian radius in pixels); any other detection is a false positive (in a
 frame with a spot it is also a miss). Run ``python -m tests.detection.corpus.evaluate`` for the
-table on the held-back seeds (``--tuning`` for the tuning seeds, ``--no-depth`` without depth).
+table on the held-back seeds (``--tuning`` for the tuning seeds, ``--no-depth`` without depth,
+``--verified`` for :meth:`DetectorConfig.verified`, ``--table`` for every column of the README's
+table in one pass; ``--cache DIR`` reads and keeps the frames in a folder, see
+:mod:`.frame_cache`).
 """
 
 from __future__ import annotations
@@ -12,19 +15,20 @@ import argparse
 import math
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
+from pathlib import Path
 
 import numpy as np
 
+from tests.detection.corpus.frame_cache import cached_frames
 from tests.detection.corpus.generate import (
     CLASSES,
     HELD_BACK_SEEDS,
     TUNING_SEEDS,
     CorpusFrame,
-    make_frame,
 )
-from virtual_borders.detection import LaserSpotDetector, SpotDetection
+from virtual_borders.detection import DetectorConfig, LaserSpotDetector, SpotDetection
 
-__all__ = ["HIT_PX", "Score", "is_hit", "main", "score"]
+__all__ = ["HIT_PX", "Score", "add", "is_hit", "main", "score"]
 
 HIT_PX = 3.0
 
@@ -66,18 +70,22 @@ def score(detect: Detect, frames: Iterable[CorpusFrame]) -> dict[str, Score]:
     """Scores per class and under ``"all"``."""
     table: dict[str, Score] = {}
     for frame in frames:
-        det = detect(frame)
-        for key in (frame.kind, "all"):
-            s = table.setdefault(key, Score())
-            s.frames += 1
-            s.spots += frame.spot is not None
-            if det is not None:
-                s.detections += 1
-                hit, err = is_hit(frame, det)
-                if hit:
-                    s.hits += 1
-                    s.errors_px.append(err)
+        add(table, frame, detect(frame))
     return table
+
+
+def add(table: dict[str, Score], frame: CorpusFrame, det: SpotDetection | None) -> None:
+    """Count ``det``, the detection in ``frame``, under the frame's class and ``"all"``."""
+    for key in (frame.kind, "all"):
+        s = table.setdefault(key, Score())
+        s.frames += 1
+        s.spots += frame.spot is not None
+        if det is not None:
+            s.detections += 1
+            hit, err = is_hit(frame, det)
+            if hit:
+                s.hits += 1
+                s.errors_px.append(err)
 
 
 def detector_fn(detector: LaserSpotDetector, use_depth: bool) -> Detect:
@@ -104,17 +112,79 @@ def table_lines(table: dict[str, Score]) -> list[str]:
     return lines
 
 
+def paper_fn() -> Detect:
+    """The authors' published pipeline (colour only: it uses no depth)."""
+    from virtual_borders.detection.baseline import paper_detect
+
+    def run(f: CorpusFrame) -> SpotDetection | None:
+        found = paper_detect(f.bgr)
+        return None if found is None else SpotDetection(found[0], found[1], 255, 0.0, 1.0)
+
+    return run
+
+
+def columns() -> dict[str, Detect]:
+    """The README table's detectors, by column name."""
+    default, verified = LaserSpotDetector(), LaserSpotDetector(DetectorConfig.verified())
+    return {
+        "default (depth)": detector_fn(default, True),
+        "default (colour only)": detector_fn(default, False),
+        "verified (depth)": detector_fn(verified, True),
+        "verified (colour only)": detector_fn(verified, False),
+        "authors' pipeline": paper_fn(),
+    }
+
+
+def readme_table(tables: dict[str, dict[str, Score]]) -> list[str]:
+    """One row per class, one column per detector: P / R (and the median error in px) for
+    spot classes, false alarms for the negative ones."""
+    names = list(tables)
+    lines = [
+        "| class | frames | " + " | ".join(names) + " |",
+        "|---|---|" + "---|" * len(names),
+    ]
+    for key in [*CLASSES, "all"]:
+        cells = []
+        for name in names:
+            s = tables[name].get(key)
+            if s is None:
+                cells.append("-")
+            elif s.spots:
+                err = f", {s.median_error_px:.2f} px" if s.errors_px else ""
+                cells.append(f"{s.precision:.3f} / {s.recall:.3f}{err}")
+            else:
+                cells.append(f"{s.detections} false alarms")
+        frames = next((t[key].frames for t in tables.values() if key in t), 0)
+        lines.append(f"| {key} | {frames} | " + " | ".join(cells) + " |")
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--tuning", action="store_true", help="the tuning seeds")
     parser.add_argument("--no-depth", action="store_true", help="colour only")
+    parser.add_argument("--verified", action="store_true", help="DetectorConfig.verified()")
+    parser.add_argument(
+        "--table", action="store_true", help="every detector of the README table, one pass"
+    )
+    parser.add_argument("--cache", type=Path, default=None, help="frames cached by frame_cache")
     parser.add_argument("--limit", type=int, default=0)
     args = parser.parse_args(argv)
     seeds = list(TUNING_SEEDS if args.tuning else HELD_BACK_SEEDS)
     if args.limit:
         seeds = seeds[: args.limit]
-    detect = detector_fn(LaserSpotDetector(), not args.no_depth)
-    table = score(detect, (make_frame(s) for s in seeds))
+    frames = cached_frames(seeds, args.cache)
+    if args.table:
+        detectors = columns()
+        tables: dict[str, dict[str, Score]] = {name: {} for name in detectors}
+        for frame in frames:
+            for name, detect in detectors.items():
+                add(tables[name], frame, detect(frame))
+        print("\n".join(readme_table(tables)))
+        return 0
+    config = DetectorConfig.verified() if args.verified else DetectorConfig()
+    detect = detector_fn(LaserSpotDetector(config), not args.no_depth)
+    table = score(detect, frames)
     print("\n".join(table_lines(table)))
     return 0
 

@@ -99,6 +99,8 @@ class _Scene:
     albedo: F32  # (H, W, 3) BGR
     light: F32  # (H, W) illumination factor
     extra: F32  # (H, W, 3) emitted / specular radiance (relative units)
+    ray_down: F32  # (H, W) downward (base_link -z) component of each pixel's ray at optical z 1
+    geo_rng: np.random.Generator  # the depth-only draws (object heights, sensor noise, holes)
     edge_point: tuple[float, float] | None = None  # floor (x, y) on a material edge
     sun_point: tuple[float, float] | None = None  # centre of the sun patch
     vignette: F32 | None = None  # the camera's vignetting, once rendered
@@ -146,7 +148,7 @@ def _attempt(
     """One draw of the frame; None when its spot would be invisible (the floor's red channel
     already clipped there and no channel rising by a tenth of its range: no red-channel
     detector, nor a person, can see it)."""
-    scene = _scene(rng)
+    scene = _scene(rng, rng.spawn(1)[0])
     floor = _pick_floor(kind, rng)
     scene.albedo = _floor_albedo(floor, scene)
     if kind == "edge_half" or rng.random() < 0.1:
@@ -166,17 +168,18 @@ def _attempt(
         win = np.s_[max(0, iv - 1) : iv + 2, max(0, iu - 1) : iu + 2]
         gain = _visible_gain(before[win], radiance[win])
     bgr, scale = _camera(kind, scene, radiance, noise_rng or rng)
+    depth = _depth_sensor(scene, noise_rng or scene.geo_rng)
     if spot is not None:
         assert scene.vignette is not None
         scale = scale * scene.vignette[int(spot[1] + 0.5), int(spot[0] + 0.5)]
         lifted = np.clip(gain[1] * scale, 0, 1) - np.clip(gain[0] * scale, 0, 1)
         if float(lifted.max()) < 0.1:
             return None
-    return CorpusFrame(seed, kind, floor, bgr, scene.depth, CAMERA, scene.mount, spot, sigma_px)
+    return CorpusFrame(seed, kind, floor, bgr, depth, CAMERA, scene.mount, spot, sigma_px)
 
 
 # -- geometry -------------------------------------------------------------------------------
-def _scene(rng: np.random.Generator) -> _Scene:
+def _scene(rng: np.random.Generator, geo_rng: np.random.Generator) -> _Scene:
     mount = CameraMount(z_m=float(rng.uniform(0.25, 0.8)), pitch_rad=float(rng.uniform(0.35, 0.9)))
     u, v = np.meshgrid(np.arange(W, dtype=np.float64), np.arange(H, dtype=np.float64))
     rays = np.stack([(u - CAMERA.cx) / CAMERA.fx, (v - CAMERA.cy) / CAMERA.fy, np.ones_like(u)], -1)
@@ -190,7 +193,9 @@ def _scene(rng: np.random.Generator) -> _Scene:
     xb = np.where(floor, base[..., 0] * t, 0.0).astype(np.float32)
     yb = np.where(floor, base[..., 1] * t, 0.0).astype(np.float32)
     zeros = np.zeros((H, W, 3), np.float32)
-    return _Scene(rng, mount, xb, yb, depth, floor, zeros, np.ones((H, W), np.float32), zeros)
+    down = np.maximum(-dz, 0.0).astype(np.float32)
+    ones = np.ones((H, W), np.float32)
+    return _Scene(rng, mount, xb, yb, depth, floor, zeros, ones, zeros, down, geo_rng)
 
 
 def _pixel_of(scene: _Scene, x: float, y: float, z: float = 0.0) -> tuple[float, float, float]:
@@ -206,9 +211,14 @@ def _random_floor_pixel(scene: _Scene, margin: int = 12) -> tuple[int, int]:
     rng = scene.rng
     for _ in range(200):
         u, v = int(rng.integers(margin, W - margin)), int(rng.integers(margin, H - margin))
-        if scene.floor_mask[v, u] and scene.depth[v, u] < 5.0:
+        if scene.floor_mask[v, u] and scene.depth[v, u] < 5.0 and _bare(scene, u, v):
             return u, v
     return W // 2, H - 40
+
+
+def _bare(s: _Scene, u: int, v: int) -> bool:
+    """Whether pixel (u, v) sees the floor itself (no solid object or device in front)."""
+    return bool(s.depth[v, u] * s.ray_down[v, u] >= 0.999 * s.mount.z_m)
 
 
 # -- floors ---------------------------------------------------------------------------------
@@ -360,13 +370,30 @@ def _red_albedo(rng: np.random.Generator) -> F32:
 
 
 def _blob_mask(s: _Scene, u: float, v: float, ru: float, rv: float, ang: float) -> F32:  # noqa: PLR0917
+    return _blob(s, u, v, ru, rv, ang)[0]
+
+
+def _blob(s: _Scene, u: float, v: float, ru: float, rv: float, ang: float) -> tuple[F32, F32]:  # noqa: PLR0917
+    """A soft-edged disc or rectangle (0..1 coverage per pixel), and the normalised distance
+    from its centre (1 on its outline)."""
     uu, vv = np.meshgrid(np.arange(W, dtype=np.float32), np.arange(H, dtype=np.float32))
     c, si = math.cos(ang), math.sin(ang)
     p = ((uu - u) * c + (vv - v) * si) / max(ru, 0.5)
     q = (-(uu - u) * si + (vv - v) * c) / max(rv, 0.5)
     rect = s.rng.random() < 0.4
     d = np.maximum(np.abs(p), np.abs(q)) if rect else np.sqrt(p * p + q * q)
-    return np.clip((1.0 - d) * max(ru, rv, 1.0), 0.0, 1.0).astype(np.float32)
+    mask = np.clip((1.0 - d) * max(ru, rv, 1.0), 0.0, 1.0).astype(np.float32)
+    return mask, d.astype(np.float32)
+
+
+def _depth_at_height(s: _Scene, height_m: F32 | float) -> F32:
+    """Optical depth (m) at which each pixel's ray reaches ``height_m`` above the floor (the
+    floor's depth at height 0; inf for a ray that never gets there)."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        z = np.where(
+            s.ray_down > 1e-6, (s.mount.z_m - height_m) / np.maximum(s.ray_down, 1e-6), np.inf
+        )
+    return np.asarray(z, np.float32)
 
 
 def _red_object(s: _Scene, glint: bool = False) -> tuple[float, float, float]:
@@ -376,10 +403,17 @@ def _red_object(s: _Scene, glint: bool = False) -> tuple[float, float, float]:
     if glint:
         size_m = max(size_m, 0.03)
     r_px = size_m * CAMERA.fx / float(s.depth[v, u]) / 2
-    mask = _blob_mask(s, u, v, r_px, r_px * rng.uniform(0.4, 1.0), rng.uniform(0, math.pi))
+    mask, dist = _blob(s, u, v, r_px, r_px * rng.uniform(0.4, 1.0), rng.uniform(0, math.pi))
     s.albedo = s.albedo * (1 - mask[..., None]) + _red_albedo(rng) * mask[..., None]
-    if size_m > 0.05:  # a solid object: nearer than the floor behind it
-        s.depth = np.where(mask > 0.5, s.depth * np.float32(0.97), s.depth).astype(np.float32)
+    # Depth: a flat thing (a sheet, a mat) lies on the floor; a solid one (a toy, a cup, a
+    # ball; always, for a glossy one with a glint) is a dome as high as 0.3-1 times its size,
+    # and its surface is nearer than the floor behind it (the rays meet it at its height).
+    geo = s.geo_rng
+    if glint or geo.random() < 0.5:
+        top_m = size_m * float(geo.uniform(0.3, 1.0))
+        height = top_m * np.sqrt(np.clip(1.0 - dist * dist, 0.0, 1.0))
+        solid = mask > 0.5
+        s.depth = np.where(solid, np.minimum(s.depth, _depth_at_height(s, height)), s.depth)
     return float(u), float(v), r_px
 
 
@@ -393,17 +427,36 @@ def _glint(s: _Scene) -> None:
 
 
 def _led(s: _Scene) -> None:
-    """A red standby LED 0.2-0.9 m above the floor (its depth is its own, not the floor's)."""
+    """A red standby LED 0.2-0.9 m above the floor on the front of a device (a TV, a charger,
+    a router: a box 5-40 cm wide in front of the floor), which the depth camera sees at the
+    device's own depth. A camera pitched down sees only what is lower than itself, so the LED
+    is at most 0.9 of the camera's height up."""
     rng = s.rng
-    u, v = _random_floor_pixel(s, 20)
-    x, y = float(s.xb[v, u]), float(s.yb[v, u])
-    pu, pv, z = _pixel_of(s, x, y, float(rng.uniform(0.2, 0.9)))
-    if not (5 <= pu < W - 5 and 5 <= pv < H - 5) or z <= 0.2:
-        pu, pv, z = float(u), float(v) - 30.0, float(s.depth[v, u]) * 0.9
-        pv = max(pv, 6.0)
+    zc = s.mount.z_m
+    height = float(rng.uniform(0.2, 0.9))
+    if height > 0.9 * zc:
+        height = zc * float(rng.uniform(0.45, 0.9))
+    pu, pv, z = W / 2.0, H / 2.0, 1.0
+    for _ in range(100):
+        pu, pv = float(rng.uniform(8, W - 8)), float(rng.uniform(8, H - 8))
+        down = float(s.ray_down[int(pv), int(pu)])
+        z = (zc - height) / down if down > 1e-6 else math.inf
+        if 0.3 <= z <= 5.0:
+            break
+    else:
+        return
+    half_w = float(rng.uniform(0.025, 0.2)) * CAMERA.fx / z
+    half_h = float(rng.uniform(0.015, 0.1)) * CAMERA.fy / z
+    cu = pu + float(rng.uniform(-0.8, 0.8)) * half_w
+    cv = pv + float(rng.uniform(-0.8, 0.8)) * half_h
+    uu, vv = np.meshgrid(np.arange(W, dtype=np.float32), np.arange(H, dtype=np.float32))
+    box = (np.abs(uu - cu) <= half_w) & (np.abs(vv - cv) <= half_h)
+    box |= (np.abs(uu - pu) <= 3) & (np.abs(vv - pv) <= 3)  # the LED is on the device
+    face = np.float32(np.exp(rng.uniform(math.log(0.03), math.log(0.7))))
+    s.albedo = np.where(box[..., None], face * _colour(rng, (1.0, 1.0, 1.0), 0.1), s.albedo)
+    s.depth = np.where(box, np.float32(z), s.depth).astype(np.float32)
     housing = _blob_mask(s, pu, pv, 6, 4, 0.0)
     s.albedo = s.albedo * (1 - housing[..., None]) + np.float32(0.05) * housing[..., None]
-    s.depth = np.where(housing > 0, np.float32(z), s.depth).astype(np.float32)
     colour = np.array([0.03, 0.08, 1.0]) if rng.random() < 0.7 else np.array([0.2, 0.3, 1.0])
     _add_peak(s, pu, pv, float(rng.uniform(0.6, 2.0)), float(rng.uniform(2.0, 40.0)), colour)
 
@@ -442,11 +495,30 @@ def _add_peak(  # noqa: PLR0917
     s.extra = extra
 
 
+def _depth_sensor(s: _Scene, rng: np.random.Generator) -> F32:
+    """What a structured-light RGB-D camera (Kinect-like) reports for the scene's depth:
+    axial noise of 1.2 mm + 1.9 mm (z - 0.4 m)^2 (Nguyen, Izadi, Lovell 2012), millimetre
+    steps, a sprinkle of missing pixels, holes where the scene is specular and very bright
+    (glints, window reflections: the projected pattern is lost there) and nothing beyond 8 m."""
+    z = s.depth
+    sigma = 0.0012 + 0.0019 * (z - 0.4) ** 2
+    noisy = z + rng.standard_normal(z.shape, dtype=np.float32) * sigma
+    noisy = np.asarray(np.round(noisy * np.float32(1000.0)) / np.float32(1000.0), np.float32)
+    holes = rng.random(z.shape) < float(rng.uniform(0.0, 0.03))
+    shiny = s.extra.max(axis=-1) > 1.0
+    if rng.random() < 0.5:
+        holes |= shiny
+    holes |= ~np.isfinite(z) | (z > 8.0)
+    out: F32 = np.where(holes, np.float32(0.0), noisy).astype(np.float32)
+    return out
+
+
 # -- the spot -------------------------------------------------------------------------------
 def _spot_pixel(kind: str, s: _Scene) -> tuple[int, int]:
     rng = s.rng
     if kind == "far_small":
-        far = np.argwhere(s.floor_mask & (s.depth > 3.0) & (s.depth < 5.5))
+        bare = s.depth * s.ray_down >= 0.999 * s.mount.z_m
+        far = np.argwhere(s.floor_mask & bare & (s.depth > 3.0) & (s.depth < 5.5))
         far = far[(far[:, 0] > 8) & (far[:, 0] < H - 8) & (far[:, 1] > 8) & (far[:, 1] < W - 8)]
         if len(far):
             v, u = far[rng.integers(len(far))]

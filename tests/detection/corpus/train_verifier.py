@@ -1,156 +1,288 @@
-"""Train the detector's verification model on the corpus' tuning seeds (never the held-back).
+"""Train the detector's verification model on training seeds of the corpus (never the held-back).
 
-``python -m tests.detection.corpus.train_verifier [--frames N] [--out PATH]`` renders the
-first N tuning frames (default 340) and 300 frames of the first test generator
-(``tests/detection/laser_frames.py``), collects every candidate of the pixel and blob stages
-of :meth:`DetectorConfig.verified` (the verifier off), with depth and the mount (the robot)
-and without (a plain photo), labels each as the spot or not
-(:func:`~tests.detection.corpus.evaluate.is_hit`), fits an L2-regularised logistic regression
-quadratic in the standardised features (Newton's method, numpy only: deterministic, no seed
-needed beyond the frames'), picks the threshold with the best frame-level F1 (precision and
-recall of the best-scored candidate per frame), and writes the model as plain JSON arrays
-(default: the package's ``verifier.json``).
+``python -m tests.detection.corpus.train_verifier [--extra N] [--first-generator N]
+[--cache DIR] [--out PATH]`` takes the corpus' tuning seeds 0-339 and N more frames of seeds
+1,000,000 on (:data:`EXTRA_SEEDS`, disjoint from the held-back 500,000-500,679) and frames of
+the first test generator (``tests/detection/laser_frames.py``, seeds 50,000 on, which its own
+tests do not use, so that the simulator's look stays accepted), collects every candidate of
+the pixel and blob stages of :meth:`DetectorConfig.verified` (the verifier off), with depth
+and the mount (the robot) and without (a plain photo), labels each as the spot or not
+(:func:`~tests.detection.corpus.evaluate.is_hit`), and fits scikit-learn's
+``HistGradientBoostingClassifier`` (shallow trees, fixed seed, one thread: the same frames give
+the same file) on 4/5 of the frames. The threshold is chosen on the other fifth (frames whose
+seed is 0 mod 5): the lowest with frame-level precision (the best-scored candidate of each
+frame) >= :data:`TARGET_PRECISION`. The trees are written as plain JSON arrays (default: the
+package's ``verifier.json``); detection evaluates them with numpy, no scikit-learn.
+``--cache DIR`` keeps frames (:mod:`.frame_cache`) and features under a folder outside the
+repository so that a second run takes seconds.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
-from collections.abc import Iterable
+import os
+import time
+from collections.abc import Callable, Iterable
 from pathlib import Path
 
 import numpy as np
 import numpy.typing as npt
 
 from tests.detection.corpus.evaluate import is_hit
-from tests.detection.corpus.generate import TUNING_SEEDS, CorpusFrame, make_frame
+from tests.detection.corpus.frame_cache import cached_frames
+from tests.detection.corpus.generate import TUNING_SEEDS, CorpusFrame
 from virtual_borders.atomic import write_text_atomic
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector
-from virtual_borders.detection.verify import (
-    FEATURES,
-    Verifier,
-    candidate_features,
-    quadratic_terms,
-)
+from virtual_borders.detection.stages import Geometry
+from virtual_borders.detection.verify import FEATURES, Verifier, candidate_features
 
-__all__ = ["fit_logistic", "main", "samples", "train"]
+__all__ = ["EXTRA_SEEDS", "Samples", "fit", "main", "samples", "train"]
 
-L2 = 1e-3
 OUT = Path(__file__).resolve().parents[3] / "src/virtual_borders/detection/verifier.json"
+EXTRA_SEEDS = range(1_000_000, 1_100_000)
+TUNING_USED = range(0, 340)
+TARGET_PRECISION = 0.975
+TREES, MAX_DEPTH, MAX_LEAVES, LEARNING_RATE, L2 = 150, 4, 12, 0.1, 1.0
 
 Floats = npt.NDArray[np.float64]
+Bools = npt.NDArray[np.bool_]
+Ints = npt.NDArray[np.int64]
 
 
-def samples(
-    frames: Iterable[CorpusFrame], config: DetectorConfig
-) -> tuple[Floats, npt.NDArray[np.bool_], npt.NDArray[np.int64], list[bool]]:
-    """Features, labels and frame index of every candidate (each frame twice: with depth and
-    without), and whether each of those (frame, mode) pairs has a spot."""
+@dataclasses.dataclass(frozen=True, eq=False)
+class Samples:
+    """Every candidate's features and label, the (frame, mode) it came from, and per (frame,
+    mode): whether it has a spot, its seed (-1 for the first generator) and whether it had
+    depth."""
+
+    x: Floats
+    y: Bools
+    index: Ints
+    has_spot: Bools
+    seed: Ints
+    depth: Bools
+
+    def save(self, path: Path) -> None:
+        np.savez(path, **{f.name: getattr(self, f.name) for f in dataclasses.fields(self)})
+
+    @classmethod
+    def load(cls, path: Path) -> Samples:
+        with np.load(path) as data:
+            return cls(*(data[f.name] for f in dataclasses.fields(cls)))
+
+
+def samples(frames: Iterable[CorpusFrame], config: DetectorConfig) -> Samples:
+    """The candidates of every frame, once with depth and the mount and once without."""
     detector = LaserSpotDetector(dataclasses.replace(config, verify=False))
     feats: list[Floats] = []
     labels: list[bool] = []
     index: list[int] = []
     has_spot: list[bool] = []
+    seeds: list[int] = []
+    modes: list[bool] = []
     for frame in frames:
         for use_depth in (True, False):
             if use_depth:
+                geometry = Geometry(frame.depth, frame.camera, frame.mount)
                 found = detector.candidates(frame.bgr, frame.depth, frame.camera, mount=frame.mount)
             else:
-                found = detector.candidates(frame.bgr)
+                geometry, found = None, detector.candidates(frame.bgr)
             if found:
-                feats.append(candidate_features(frame.bgr, found))
+                feats.append(candidate_features(frame.bgr, found, geometry))
                 labels += [is_hit(frame, d)[0] for d in found]
                 index += [len(has_spot)] * len(found)
             has_spot.append(frame.spot is not None)
+            seeds.append(frame.seed)
+            modes.append(use_depth)
     x = np.concatenate(feats) if feats else np.zeros((0, len(FEATURES)))
-    return x, np.array(labels, bool), np.array(index, np.int64), has_spot
+    return Samples(
+        x,
+        np.array(labels, bool),
+        np.array(index, np.int64),
+        np.array(has_spot, bool),
+        np.array(seeds, np.int64),
+        np.array(modes, bool),
+    )
 
 
-def fit_logistic(x: Floats, y: npt.NDArray[np.bool_], l2: float = L2) -> tuple[Floats, float]:
-    """Weights and bias of an L2-regularised logistic regression (Newton / IRLS)."""
-    n, d = x.shape
-    a = np.hstack([x, np.ones((n, 1))])
-    w = np.zeros(d + 1)
-    reg = np.full(d + 1, l2 * n)
-    reg[-1] = 0.0
-    t = y.astype(np.float64)
-    for _ in range(50):
-        p = 1.0 / (1.0 + np.exp(-np.clip(a @ w, -50, 50)))
-        grad = a.T @ (p - t) + reg * w
-        hess = (a * (p * (1 - p))[:, None]).T @ a + np.diag(reg + 1e-9)
-        step = np.linalg.solve(hess, grad)
-        w -= step
-        if float(np.abs(step).max()) < 1e-9:
-            break
-    return w[:-1], float(w[-1])
+def fit(x: Floats, y: Bools, trees: int = TREES) -> Verifier:
+    """Boosted trees (scikit-learn, one thread, fixed seed) as a :class:`Verifier`."""
+    os.environ.setdefault("OMP_NUM_THREADS", "1")
+    from sklearn.ensemble import HistGradientBoostingClassifier  # type: ignore[import-untyped]
+
+    model = HistGradientBoostingClassifier(
+        max_iter=trees,
+        max_depth=MAX_DEPTH,
+        max_leaf_nodes=MAX_LEAVES,
+        learning_rate=LEARNING_RATE,
+        l2_regularization=L2,
+        early_stopping=False,
+        random_state=0,
+    )
+    model.fit(x, y)
+    out = []
+    for (tree,) in model._predictors:
+        nodes = tree.nodes
+        leaf = nodes["is_leaf"].astype(bool)
+        out.append(
+            (
+                tuple(np.where(leaf, -1, nodes["feature_idx"]).astype(int).tolist()),
+                tuple(np.where(leaf, 0.0, nodes["num_threshold"]).astype(float).tolist()),
+                tuple(np.where(leaf, 0, nodes["left"]).astype(int).tolist()),
+                tuple(np.where(leaf, 0, nodes["right"]).astype(int).tolist()),
+                tuple(np.where(leaf, nodes["value"], 0.0).astype(float).tolist()),
+            )
+        )
+    bias = float(np.asarray(model._baseline_prediction).ravel()[0])
+    verifier = Verifier(tuple(out), bias, 0.5)
+    expected = 1.0 / (1.0 + np.exp(-model.decision_function(x[:2000])))
+    if not np.allclose(verifier.scores(x[:2000]), expected, atol=1e-9):
+        raise RuntimeError("the exported trees do not reproduce scikit-learn's scores")
+    return verifier
 
 
-def _frame_scores(
-    scores: Floats, labels: npt.NDArray[np.bool_], index: npt.NDArray[np.int64], n: int
-) -> tuple[Floats, npt.NDArray[np.bool_]]:
+def frame_scores(scores: Floats, labels: Bools, index: Ints, n: int) -> tuple[Floats, Bools]:
     """Per (frame, mode): the best candidate's score (-1 without any) and whether it is the spot."""
     best = np.full(n, -1.0)
     right = np.zeros(n, bool)
-    for s, ok, i in zip(scores.tolist(), labels.tolist(), index.tolist(), strict=True):
-        if s > best[i]:
-            best[i], right[i] = s, ok
+    order = np.lexsort((-scores, index))  # by frame, best first
+    first = np.ones(len(order), bool)
+    first[1:] = index[order][1:] != index[order][:-1]
+    pick = order[first]
+    best[index[pick]] = scores[pick]
+    right[index[pick]] = labels[pick]
     return best, right
 
 
-def train(frames: list[CorpusFrame], config: DetectorConfig) -> tuple[Verifier, dict[str, float]]:
-    """The fitted verifier and its tuning-set figures."""
-    x, y, index, has_spot = samples(frames, config)
-    mean = x.mean(axis=0)
-    scale = np.maximum(x.std(axis=0), 1e-6)
-    weights, bias = fit_logistic(quadratic_terms((x - mean) / scale), y)
-    model = Verifier(tuple(weights.tolist()), tuple(mean.tolist()), tuple(scale.tolist()), bias)
-    best, right = _frame_scores(model.scores(x), y, index, len(has_spot))
-    spots = max(1, sum(has_spot))
-    chosen, figures, merit = 0.5, {"precision": 0.0, "recall": 0.0}, -1.0
-    for threshold in np.linspace(0.01, 0.99, 99):
-        shown = best >= threshold
-        hits = int((shown & right).sum())
-        precision = hits / max(1, int(shown.sum()))
-        recall = hits / spots
-        score = 2.0 * precision * recall / max(1e-9, precision + recall)  # F1
-        if score > merit:
-            chosen, figures, merit = (
-                float(threshold),
-                {"precision": precision, "recall": recall},
-                score,
-            )
-    candidate_recall = len(set(index[y].tolist())) / spots
-    figures.update(
-        {"threshold": chosen, "candidates": float(len(y)), "candidate_recall": candidate_recall}
-    )
+def pr_at(best: Floats, right: Bools, has_spot: Bools, threshold: float) -> tuple[float, float]:
+    """Frame-level precision and recall when the best candidate must score >= threshold."""
+    shown = best >= threshold
+    hits = int((shown & right).sum())
+    return hits / max(1, int(shown.sum())), hits / max(1, int(has_spot.sum()))
+
+
+def train(data: Samples, trees: int = TREES) -> tuple[Verifier, dict[str, float]]:
+    """Fit on the training frames, choose the threshold on the validation fifth."""
+    frame_val = data.seed % 5 == 0
+    cand_val = frame_val[data.index]
+    model = fit(data.x[~cand_val], data.y[~cand_val], trees)
+    best, right = frame_scores(model.scores(data.x), data.y, data.index, len(data.has_spot))
+    val = frame_val
+    chosen = 0.99
+    for threshold in np.round(np.linspace(0.01, 0.99, 99), 2):
+        precision, _ = pr_at(best[val], right[val], data.has_spot[val], float(threshold))
+        if precision >= TARGET_PRECISION:
+            chosen = float(threshold)
+            break
+    figures: dict[str, float] = {"threshold": chosen, "candidates": float(len(data.y))}
+    corpus = data.seed >= 0
+    for name, sel in (
+        ("val_depth", val & corpus & data.depth),
+        ("val_colour", val & corpus & ~data.depth),
+        ("val_first_generator", val & ~corpus),
+        ("train", ~val),
+    ):
+        p, r = pr_at(best[sel], right[sel], data.has_spot[sel], chosen)
+        figures[f"{name}_precision"], figures[f"{name}_recall"] = round(p, 4), round(r, 4)
+    spots = max(1, int(data.has_spot.sum()))
+    figures["candidate_recall"] = round(len(set(data.index[data.y].tolist())) / spots, 4)
     return dataclasses.replace(model, threshold=chosen), figures
 
 
-def first_generator_frames(n: int) -> list[CorpusFrame]:
+def first_generator_frames(n: int, start: int = 0) -> list[CorpusFrame]:
     """``n`` frames of the first test generator (seeds 50000..., which its own tests do not
-    use) as corpus frames: a second appearance in the training set, so that the model does
-    not learn one renderer's look."""
+    use) as corpus frames (seed -1 - i): a second appearance in the training set, so that the
+    model does not learn one renderer's look."""
     from tests.detection import laser_frames as lf
 
-    return [
-        CorpusFrame(-1, "laser_frames", f.floor, f.bgr, f.depth, lf.CAMERA, lf.MOUNT, f.spot, 1.0)  # type: ignore[arg-type]
-        for f in (lf.make_frame(seed) for seed in range(50_000, 50_000 + n))
-    ]
+    out = []
+    for i, f in enumerate(
+        (lf.make_frame(seed) for seed in range(50_000 + start, 50_000 + start + n)), start
+    ):
+        depth = np.asarray(f.depth, np.float32) * np.float32(
+            0.001 if f.depth.dtype == np.uint16 else 1.0
+        )
+        out.append(
+            CorpusFrame(
+                -1 - i, "laser_frames", f.floor, f.bgr, depth, lf.CAMERA, lf.MOUNT, f.spot, 1.0
+            )
+        )
+    return out
+
+
+CHUNK = 50
+
+
+def _frames(seeds: range, folder: Path | None) -> list[CorpusFrame]:
+    return list(cached_frames(seeds, folder))
+
+
+def _join(parts: list[Samples]) -> Samples:
+    offsets = np.cumsum([0] + [len(p.has_spot) for p in parts])
+    return Samples(
+        np.concatenate([p.x for p in parts]),
+        np.concatenate([p.y for p in parts]),
+        np.concatenate([p.index + o for p, o in zip(parts, offsets.tolist(), strict=False)]),
+        np.concatenate([p.has_spot for p in parts]),
+        np.concatenate([p.seed for p in parts]),
+        np.concatenate([p.depth for p in parts]),
+    )
+
+
+def _chunk(name: str, make: Callable[[], list[CorpusFrame]], cache: Path | None) -> Samples:
+    path = cache / f"samples-{name}.npz" if cache else None
+    if path is not None and path.exists():
+        return Samples.load(path)
+    data = samples(make(), DetectorConfig.verified())
+    if path is not None:
+        data.save(path)
+    return data
+
+
+def collect(extra: int, first_generator: int, cache: Path | None) -> Samples:
+    """The training samples, :data:`CHUNK` seeds at a time (each chunk kept under ``cache``
+    as ``samples-<first seed>.npz``, and the frames under ``cache/frames``, when a cache folder
+    is given)."""
+    assert set(TUNING_USED) <= set(TUNING_SEEDS)
+    frames_dir = cache / "frames" if cache else None
+    parts: list[Samples] = []
+    for k in range(0, len(TUNING_USED), CHUNK):
+        chunk = TUNING_USED[k : k + CHUNK]
+        parts.append(_chunk(str(chunk[0]), functools.partial(_frames, chunk, frames_dir), cache))
+    for k in range(0, first_generator, CHUNK):
+        n = min(CHUNK, first_generator - k)
+        make = functools.partial(first_generator_frames, n, k)
+        parts.append(_chunk(f"first-{k}-{n}", make, cache))
+    for k in range(0, extra, CHUNK):
+        chunk = EXTRA_SEEDS[k : min(k + CHUNK, extra)]
+        parts.append(_chunk(str(chunk[0]), functools.partial(_frames, chunk, frames_dir), cache))
+    return _join(parts)
 
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--frames", type=int, default=340)
-    parser.add_argument("--out", type=Path, default=OUT)
+    parser.add_argument("--extra", type=int, default=1500, help="frames of seeds 1,000,000 on")
     parser.add_argument(
         "--first-generator", type=int, default=300, help="frames of tests/detection/laser_frames"
     )
+    parser.add_argument("--trees", type=int, default=TREES)
+    parser.add_argument("--cache", type=Path, default=None, help="a folder outside the repo")
+    parser.add_argument("--out", type=Path, default=OUT)
+    parser.add_argument("--collect-only", action="store_true", help="only fill the cache")
     args = parser.parse_args(argv)
-    frames = [make_frame(seed) for seed in list(TUNING_SEEDS)[: args.frames]]
-    frames += first_generator_frames(args.first_generator)
-    model, figures = train(frames, DetectorConfig.verified())
-    write_text_atomic(args.out, json.dumps(model.to_dict(), indent=1) + "\n")
+    start = time.perf_counter()
+    data = collect(args.extra, args.first_generator, args.cache)
+    collected = time.perf_counter()
+    if args.collect_only:
+        return 0
+    model, figures = train(data, args.trees)
+    write_text_atomic(args.out, json.dumps(model.to_dict(), separators=(",", ":")) + "\n")
+    figures["collect_s"] = round(collected - start, 1)
+    figures["fit_s"] = round(time.perf_counter() - collected, 1)
+    figures["frames"] = float(len(data.has_spot) // 2)
     print(json.dumps(figures))
     return 0
 
