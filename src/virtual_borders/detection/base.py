@@ -8,23 +8,35 @@ compiled fast path) subclass :class:`WindowedDetector` and supply only ``_find``
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.detection.config import DEFAULT_CONFIG, DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import check_depth
-from virtual_borders.detection.scale import to_working
+from virtual_borders.detection.scale import WorkingFrame, to_working
 from virtual_borders.detection.stages import Geometry, rank
 from virtual_borders.detection.verify import Verifier, default_verifier, verify
 from virtual_borders.errors import DetectionError
 
-__all__ = ["WindowedDetector", "check_frame", "search_window"]
+__all__ = ["WindowedDetector", "WorkingWindow", "check_frame", "search_window"]
+
+
+@dataclass(frozen=True, eq=False)
+class WorkingWindow:
+    """Where a detector looks: the frame's working copy (:mod:`.scale`), the searched window
+    (x0, y0, x1, y1) in its pixels, and the depth, intrinsics and mount at that size."""
+
+    work: WorkingFrame
+    rect: tuple[int, int, int, int]
+    geometry: Geometry
 
 
 def check_frame(
-    bgr: npt.NDArray[np.generic],
-    depth: npt.NDArray[np.generic] | None,
+    bgr: npt.NDArray[np.generic[object]],
+    depth: npt.NDArray[np.generic[object]] | None,
     camera_info: CameraInfo | None,
 ) -> npt.NDArray[np.uint8]:
     """The colour frame as a C-contiguous uint8 (H, W, 3) array; raises DetectionError for a
@@ -81,7 +93,7 @@ class WindowedDetector:
     def detect(
         self,
         bgr: npt.NDArray[np.uint8],
-        depth: npt.NDArray[np.generic] | None = None,
+        depth: npt.NDArray[np.generic[object]] | None = None,
         camera_info: CameraInfo | None = None,
         *,
         near: tuple[float, float] | None = None,
@@ -94,7 +106,7 @@ class WindowedDetector:
     def candidates(
         self,
         bgr: npt.NDArray[np.uint8],
-        depth: npt.NDArray[np.generic] | None = None,
+        depth: npt.NDArray[np.generic[object]] | None = None,
         camera_info: CameraInfo | None = None,
         *,
         near: tuple[float, float] | None = None,
@@ -103,6 +115,24 @@ class WindowedDetector:
         """Every blob that passed every stage and the verifier, best first (the verifier's
         score; without one: brightest first). A frame wider than ``working_width_px`` is
         searched at that width and the results mapped back to its pixels (:mod:`.scale`)."""
+        win = self._working_window(bgr, depth, camera_info, near, mount)
+        x0, y0, x1, y1 = win.rect
+        if x1 <= x0 or y1 <= y0:
+            return []
+        frame = win.work.bgr
+        found = rank(self._find(frame[y0:y1, x0:x1], x0, y0, win.geometry))
+        return [win.work.to_original(d) for d in verify(frame, found, self.verifier)]
+
+    def _working_window(
+        self,
+        bgr: npt.NDArray[np.uint8],
+        depth: npt.NDArray[np.generic[object]] | None,
+        camera_info: CameraInfo | None,
+        near: tuple[float, float] | None,
+        mount: CameraMount | None,
+    ) -> WorkingWindow:
+        """The checked frame's working copy, the window searched in it and its geometry:
+        what ``candidates`` and ``debug_masks`` both start from."""
         work = to_working(
             check_frame(bgr, depth, camera_info),
             depth,
@@ -110,13 +140,8 @@ class WindowedDetector:
             near,
             self.config.working_width_px,
         )
-        frame = work.bgr
-        x0, y0, x1, y1 = search_window(frame.shape[:2], work.near, self.config)
-        if x1 <= x0 or y1 <= y0:
-            return []
-        geometry = Geometry(work.depth, work.camera_info, mount)
-        found = rank(self._find(frame[y0:y1, x0:x1], x0, y0, geometry))
-        return [work.to_original(d) for d in verify(frame, found, self.verifier)]
+        rect = search_window(work.bgr.shape[:2], work.near, self.config)
+        return WorkingWindow(work, rect, Geometry(work.depth, work.camera_info, mount))
 
     def _find(
         self, image: npt.NDArray[np.uint8], ox: int, oy: int, geometry: Geometry

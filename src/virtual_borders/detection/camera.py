@@ -9,7 +9,6 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
 
 import cv2
 import numpy as np
@@ -221,7 +220,7 @@ def load_camera_info(path: Path | str) -> CameraInfo:
         raise CameraInfoError(f"{file}: {exc}") from None
 
 
-def camera_info_from_dict(data: Any) -> CameraInfo:
+def camera_info_from_dict(data: object) -> CameraInfo:
     """A :class:`CameraInfo` from the parsed YAML mapping of :func:`load_camera_info`."""
     if not isinstance(data, dict):
         raise CameraInfoError("expected a mapping with image_width, image_height, camera_matrix")
@@ -244,7 +243,7 @@ def camera_info_from_dict(data: Any) -> CameraInfo:
     return CameraInfo(width=width, height=height, K=K, D=D, distortion_model=model)
 
 
-def _int_field(data: dict[str, Any], key: str) -> int:
+def _int_field(data: dict[object, object], key: str) -> int:
     value = data.get(key)
     if isinstance(value, bool) or not isinstance(value, int) or value <= 0:
         raise CameraInfoError(f"{key} must be a positive integer, got {value!r}")
@@ -252,7 +251,7 @@ def _int_field(data: dict[str, Any], key: str) -> int:
 
 
 def _matrix_field(
-    data: dict[str, Any], key: str, rows: int, cols: int | None
+    data: dict[object, object], key: str, rows: int, cols: int | None
 ) -> npt.NDArray[np.float64]:
     block = data.get(key)
     if not isinstance(block, dict) or "data" not in block:
@@ -274,7 +273,7 @@ def camera_info_to_yaml(info: CameraInfo, camera_name: str = "camera") -> str:
     """The ``camera_calibration_parsers`` YAML text of ``info`` (P = [K | 0], R = I)."""
     P = np.hstack([info.K, np.zeros((3, 1))])
 
-    def block(rows: int, cols: int, values: npt.ArrayLike) -> dict[str, Any]:
+    def block(rows: int, cols: int, values: npt.ArrayLike) -> dict[str, object]:
         flat = [float(x) for x in np.asarray(values, dtype=np.float64).ravel()]
         return {"rows": rows, "cols": cols, "data": flat}
 

@@ -11,7 +11,6 @@ from __future__ import annotations
 
 import dataclasses
 from pathlib import Path
-from typing import Any
 
 import yaml
 
@@ -23,9 +22,9 @@ from virtual_borders.errors import ConfigError
 __all__ = ["config_to_dict", "load_detector_config", "save_detector_config"]
 
 
-def config_to_dict(config: DetectorConfig) -> dict[str, Any]:
+def config_to_dict(config: DetectorConfig) -> dict[str, object]:
     """Every field of ``config`` as YAML-ready values."""
-    out: dict[str, Any] = {}
+    out: dict[str, object] = {}
     for f in dataclasses.fields(config):
         value = getattr(config, f.name)
         if f.name == "hue_ranges":
@@ -38,7 +37,7 @@ def save_detector_config(
     path: Path | str, config: DetectorConfig, verifier: Verifier | None = None
 ) -> None:
     """Write ``config`` (and ``verifier``) to ``path`` atomically."""
-    data: dict[str, Any] = {"detector": config_to_dict(config)}
+    data: dict[str, object] = {"detector": config_to_dict(config)}
     if verifier is not None:
         data["verifier"] = verifier.to_dict()
     write_text_atomic(path, yaml.safe_dump(data, sort_keys=False))
@@ -54,17 +53,20 @@ def load_detector_config(path: Path | str) -> tuple[DetectorConfig, Verifier | N
     if not isinstance(data, dict) or not isinstance(data.get("detector"), dict):
         raise ConfigError(f"{path}: a detector config needs a 'detector:' mapping")
     fields = {f.name for f in dataclasses.fields(DetectorConfig)}
-    given: dict[str, Any] = dict(data["detector"])
+    given: dict[str, object] = dict(data["detector"])
     unknown = sorted(set(given) - fields)
     if unknown:
         raise ConfigError(f"{path}: unknown detector setting(s): {', '.join(unknown)}")
     if "hue_ranges" in given:
+        ranges = given["hue_ranges"]
         try:
-            given["hue_ranges"] = tuple((int(lo), int(hi)) for lo, hi in given["hue_ranges"])
+            if not isinstance(ranges, list | tuple):
+                raise TypeError
+            given["hue_ranges"] = tuple((int(lo), int(hi)) for lo, hi in ranges)
         except (TypeError, ValueError):
             raise ConfigError(f"{path}: hue_ranges must be a list of [low, high]") from None
     try:
-        config = DetectorConfig(**given)
+        config = DetectorConfig(**given)  # type: ignore[arg-type]  # checked by __post_init__
     except TypeError as exc:
         raise ConfigError(f"{path}: {exc}") from None
     except ConfigError as exc:

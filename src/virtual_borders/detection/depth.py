@@ -28,7 +28,9 @@ RADIUS_PX, MAX_RADIUS_PX, MIN_VALID_PX = 3, 12, 3
 MIN_DEPTH_M, MAX_DEPTH_M = 0.1, 10.0
 
 
-def check_depth(depth: npt.NDArray[np.generic], shape: tuple[int, int] | None = None) -> None:
+def check_depth(
+    depth: npt.NDArray[np.generic[object]], shape: tuple[int, int] | None = None
+) -> None:
     """Raise :class:`DetectionError` unless ``depth`` is a (H, W) uint16 (mm) or float32/64 (m)
     image, of size ``shape`` (H, W) when given."""
     if not isinstance(depth, np.ndarray) or depth.ndim != 2:
@@ -45,7 +47,7 @@ def check_depth(depth: npt.NDArray[np.generic], shape: tuple[int, int] | None = 
 
 
 def spot_depth_m(
-    depth: npt.NDArray[np.generic],
+    depth: npt.NDArray[np.generic[object]],
     u: float,
     v: float,
     *,
@@ -84,7 +86,7 @@ def spot_depth_m(
 
 
 def _valid_metres(
-    window: npt.NDArray[np.generic], min_depth_m: float, max_depth_m: float
+    window: npt.NDArray[np.generic[object]], min_depth_m: float, max_depth_m: float
 ) -> npt.NDArray[np.float64]:
     z = window.astype(np.float64).ravel()
     if window.dtype == np.uint16:
@@ -123,7 +125,7 @@ def pixel_to_optical(
 
 def locate_spot(
     det: SpotDetection,
-    depth: npt.NDArray[np.generic] | None,
+    depth: npt.NDArray[np.generic[object]] | None,
     camera_info: CameraInfo,
     mount: CameraMount,
     robot_pose: Pose2D,

@@ -25,7 +25,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.detection.base import WindowedDetector, check_frame, search_window
+from virtual_borders.detection.base import WindowedDetector
 from virtual_borders.detection.blobs import blob_spots
 from virtual_borders.detection.camera import CameraInfo, CameraMount, kinect_camera_info
 from virtual_borders.detection.config import SpotDetection
@@ -38,7 +38,6 @@ from virtual_borders.detection.regions import (
     seed_regions,
     value_and_hot_cells,
 )
-from virtual_borders.detection.scale import to_working
 from virtual_borders.detection.stages import Geometry
 
 __all__ = ["LaserSpotDetector"]
@@ -57,7 +56,7 @@ class LaserSpotDetector(WindowedDetector):
     def debug_masks(
         self,
         bgr: npt.NDArray[np.uint8],
-        depth: npt.NDArray[np.generic] | None = None,
+        depth: npt.NDArray[np.generic[object]] | None = None,
         camera_info: CameraInfo | None = None,
         *,
         near: tuple[float, float] | None = None,
@@ -68,17 +67,11 @@ class LaserSpotDetector(WindowedDetector):
         ``combined`` (their AND), ``accepted`` (the blobs that passed every filter). A frame
         wider than ``working_width_px`` is searched at that width and its masks enlarged to
         the frame's pixels (nearest neighbour)."""
-        work = to_working(
-            check_frame(bgr, depth, camera_info),
-            depth,
-            camera_info,
-            near,
-            self.config.working_width_px,
+        win = self._working_window(bgr, depth, camera_info, near, mount)
+        work, (x0, y0, x1, y1) = win.work, win.rect
+        stages, found = whole_frame_candidates(
+            work.bgr[y0:y1, x0:x1], x0, y0, self.config, win.geometry
         )
-        frame = work.bgr
-        x0, y0, x1, y1 = search_window(frame.shape[:2], work.near, self.config)
-        geometry = Geometry(work.depth, work.camera_info, mount)
-        stages, found = whole_frame_candidates(frame[y0:y1, x0:x1], x0, y0, self.config, geometry)
         accepted = np.zeros_like(stages.combined)
         _, labels = cv2.connectedComponents(stages.combined, connectivity=8)
         for det in found:

@@ -42,7 +42,7 @@ class WorkingFrame:
     (``sx``, ``sy``: working pixels per original pixel; 1.0 when the frame is used as it is)."""
 
     bgr: npt.NDArray[np.uint8]
-    depth: npt.NDArray[np.generic] | None
+    depth: npt.NDArray[np.generic[object]] | None
     camera_info: CameraInfo | None
     near: tuple[float, float] | None
     sx: float = 1.0
@@ -75,7 +75,7 @@ class WorkingFrame:
 
 def to_working(
     bgr: npt.NDArray[np.uint8],
-    depth: npt.NDArray[np.generic] | None,
+    depth: npt.NDArray[np.generic[object]] | None,
     camera_info: CameraInfo | None,
     near: tuple[float, float] | None,
     working_width_px: int | None,
@@ -89,7 +89,7 @@ def to_working(
     small = np.ascontiguousarray(
         cv2.resize(bgr, (ww, wh), interpolation=cv2.INTER_AREA), dtype=np.uint8
     )
-    small_depth: npt.NDArray[np.generic] | None = None
+    small_depth: npt.NDArray[np.generic[object]] | None = None
     if depth is not None:  # uint16 mm or float32 m (checked by check_frame)
         src = cast("npt.NDArray[np.float32]", depth)
         small_depth = np.ascontiguousarray(

@@ -59,7 +59,7 @@ class StageMasks:
 class Geometry:
     """What the metric stages need; any of it may be missing (the stage is then skipped)."""
 
-    depth: npt.NDArray[np.generic] | None = None
+    depth: npt.NDArray[np.generic[object]] | None = None
     camera_info: CameraInfo | None = None
     mount: CameraMount | None = None
 
