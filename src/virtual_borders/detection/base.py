@@ -120,7 +120,9 @@ class WindowedDetector:
         if x1 <= x0 or y1 <= y0:
             return []
         frame = win.work.bgr
-        found = rank(self._find(frame[y0:y1, x0:x1], x0, y0, win.geometry))
+        # a blob both paths found (or two regions saw) counts once
+        found = rank(list(dict.fromkeys(self._find(frame[y0:y1, x0:x1], x0, y0, win.geometry))))
+        found = found[: self.config.max_candidates]
         return [win.work.to_original(d) for d in verify(frame, found, self.verifier)]
 
     def _working_window(

@@ -72,6 +72,17 @@ class DetectorConfig:
             the spot mapped back to the frame's pixels (:mod:`.scale`): the pixel limits above
             are tuned for 640 x 480 and hold for a phone photo's far larger spot only at that
             scale. None: every frame as it is (the pixel limits then apply at its own size).
+        red_excess_offset: the red path of the candidate stage (0..255, or None: off, the
+            paper's mask only): a pixel whose red excess R - max(G, B) (saturated at 0)
+            exceeds its mean over the ``local_window_px`` box by more than this joins the blob
+            mask whatever its hue and local brightness, and a blob's centroid weight is then
+            the larger of its V contrast and this red contrast. It proposes the spots the AND
+            mask misses (JPEG- or white-balance-shifted hues, a spot on a sun patch or a white
+            floor whose V is clipped around it); meant for a verifier to judge (red pointer
+            only).
+        max_candidates: only the first this many candidates (in the ranking order,
+            brightest first) are kept and verified (None: all): the list handed to the
+            verification stage stays short, so it stays cheap on a cluttered frame.
         verify: run the verification stage (:mod:`.verify`): every candidate is scored by
             the physical cues around it and refused below the verifier's threshold; the best
             score wins. False (the default): the paper's rule, the brightest candidate wins. A
@@ -99,6 +110,8 @@ class DetectorConfig:
     max_height_m: float = 0.10
     full_frame_fraction: float = 0.5
     working_width_px: int | None = 640
+    red_excess_offset: int | None = None
+    max_candidates: int | None = None
     verify: bool = False
 
     def __post_init__(self) -> None:
@@ -135,6 +148,12 @@ class DetectorConfig:
         self._check_clipping_knobs()
 
     def _check_clipping_knobs(self) -> None:
+        if self.red_excess_offset is not None:
+            _check_byte("red_excess_offset", self.red_excess_offset)
+        if self.max_candidates is not None and not (
+            isinstance(self.max_candidates, int) and self.max_candidates >= 1
+        ):
+            raise ConfigError("max_candidates must be an integer >= 1 or None")
         if not (isinstance(self.clipped_hue_margin, int) and 0 <= self.clipped_hue_margin <= 30):
             raise ConfigError("clipped_hue_margin must be an integer in [0, 30]")
         if not (self.blur_allowance_px >= 0.0 and math.isfinite(self.blur_allowance_px)):
@@ -167,6 +186,9 @@ class DetectorConfig:
             "max_area_px": 3000.0,
             "local_offset": 20,
             "min_value": 200,
+            "max_diameter_m": 0.06,
+            "red_excess_offset": 20,
+            "max_candidates": 8,
             "verify": True,
         }
         loose.update(overrides)

@@ -20,6 +20,7 @@ _LABELS = {
     "colour": "colour (HSV + white core)",
     "bright": "locally bright",
     "combined": "AND",
+    "red": "red path (red excess)",
     "accepted": "blobs passing all filters",
 }
 

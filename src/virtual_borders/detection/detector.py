@@ -64,7 +64,8 @@ class LaserSpotDetector(WindowedDetector):
     ) -> dict[str, npt.NDArray[np.uint8]]:
         """Each stage's mask over the searched area (0/255 uint8, in pipeline order):
         ``colour`` (hue/saturation/V, with the white core), ``bright`` (locally bright),
-        ``combined`` (their AND), ``accepted`` (the blobs that passed every filter). A frame
+        ``combined`` (their AND), ``red`` (the red path's mask, only when it is on),
+        ``accepted`` (the blobs that passed every filter). A frame
         wider than ``working_width_px`` is searched at that width and its masks enlarged to
         the frame's pixels (nearest neighbour)."""
         win = self._working_window(bgr, depth, camera_info, near, mount)
@@ -73,14 +74,17 @@ class LaserSpotDetector(WindowedDetector):
             work.bgr[y0:y1, x0:x1], x0, y0, self.config, win.geometry
         )
         accepted = np.zeros_like(stages.combined)
-        _, labels = cv2.connectedComponents(stages.combined, connectivity=8)
-        for det in found:
-            label = labels[math.floor(det.v + 0.5) - y0, math.floor(det.u + 0.5) - x0]
-            accepted[labels == label] = 255
+        for mask in (stages.combined, stages.red):  # a red-path blob is one of the red mask
+            _, labels = cv2.connectedComponents(mask, connectivity=8)
+            for det in found:
+                label = labels[math.floor(det.v + 0.5) - y0, math.floor(det.u + 0.5) - x0]
+                if label > 0:
+                    accepted[labels == label] = 255
         masks = {
             "colour": stages.colour | stages.core,
             "bright": stages.bright,
             "combined": stages.combined,
+            **({"red": stages.red} if self.config.red_excess_offset is not None else {}),
             "accepted": accepted,
         }
         if not work.scaled:
@@ -117,11 +121,11 @@ class LaserSpotDetector(WindowedDetector):
         rects = seed_regions(cells, h, w)
         if area_px(rects, cfg.local_window_px // 2, w, h) > cfg.full_frame_fraction * h * w:
             rects = [(0, 0, w, h)]  # the box mean once over the frame is cheaper
-        found: dict[tuple[float, float, float, int], SpotDetection] = {}
+        found: dict[SpotDetection, None] = {}
         for rect in rects:
             for det in self._region(image, value, rect, (ox, oy), geometry):
-                found[(det.u, det.v, det.area_px, det.value)] = det  # a blob two regions saw
-        return list(found.values())
+                found[det] = None  # a blob two regions (or both paths) saw counts once
+        return list(found)
 
     def _region(
         self,
@@ -141,6 +145,9 @@ class LaserSpotDetector(WindowedDetector):
             masks = rect_masks(image, value, rect, self.config)
             at = (x0 + origin[0], y0 + origin[1])
             found = blob_spots(masks, edges, at, self.config, geometry)
+            if found is not None and masks.red is not None:  # the red path's own blobs
+                more = blob_spots(masks.red, edges, at, self.config, geometry)
+                found = None if more is None else found + more
             if found is not None:
                 return found
             rect = grown(rect, w, h)

@@ -15,13 +15,13 @@ from __future__ import annotations
 import functools
 from dataclasses import dataclass
 
-import cv2
 import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.detection import kernels
 from virtual_borders.detection.config import DetectorConfig
 from virtual_borders.detection.regions import Rect
+from virtual_borders.detection.stages import box_mean, red_excess
 
 __all__ = ["RectMasks", "colour_tables", "rect_masks"]
 
@@ -42,6 +42,7 @@ class RectMasks:
     points: npt.NDArray[np.int32]
     contrast: Mask
     colour: Mask
+    red: RectMasks | None = None  # the red path's pixels (its contrast: the red excess's)
 
 
 @functools.lru_cache(maxsize=16)
@@ -79,12 +80,11 @@ def rect_masks(
     x0, y0, x1, y1 = rect
     cx0, cy0 = max(0, x0 - m), max(0, y0 - m)
     win = config.local_window_px
-    mean = cv2.blur(
-        value[cy0 : min(h, y1 + m), cx0 : min(w, x1 + m)],
-        (win, win),
-        borderType=cv2.BORDER_REFLECT_101,
-    )
+    crop = np.s_[cy0 : min(h, y1 + m), cx0 : min(w, x1 + m)]
+    mean = box_mean(value[crop], win)
     bits, verdicts = colour_tables(config)
+    if config.red_excess_offset is not None:
+        return _with_red_path(image, value, mean, (cx0, cy0), rect, config=config)
     points, contrast, colour = kernels.rect_stages(
         image.reshape(h, w * 3),
         value,
@@ -98,3 +98,39 @@ def rect_masks(
         kernels.HDIV,
     )
     return RectMasks(value[y0:y1, x0:x1], points, contrast, colour)
+
+
+def _with_red_path(
+    image: npt.NDArray[np.uint8],
+    value: Mask,
+    mean: Mask,
+    origin: tuple[int, int],
+    rect: Rect,
+    *,
+    config: DetectorConfig,
+) -> RectMasks:
+    """:func:`rect_masks` with the red path (``red_excess_offset`` set)."""
+    h, w = value.shape
+    cx0, cy0 = origin
+    x0, y0, x1, y1 = rect
+    win = config.local_window_px
+    crop = image[cy0 : cy0 + mean.shape[0], cx0 : cx0 + mean.shape[1]]
+    red_mean = box_mean(red_excess(crop), win)
+    bits, verdicts = colour_tables(config)
+    offsets = (int(config.local_offset), int(config.red_excess_offset or 0))
+    points, contrast, colour, red_points, red_contrast, red_colour = kernels.rect_stages_red(
+        image.reshape(h, w * 3),
+        value,
+        mean,
+        red_mean,
+        origin,
+        rect,
+        offsets,
+        bits,
+        verdicts,
+        kernels.SDIV,
+        kernels.HDIV,
+    )
+    inner = value[y0:y1, x0:x1]
+    red = RectMasks(inner, red_points, red_contrast, red_colour)
+    return RectMasks(inner, points, contrast, colour, red)

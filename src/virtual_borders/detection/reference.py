@@ -7,6 +7,8 @@ speed-up. It is also what ``debug_masks`` shows.
 
 from __future__ import annotations
 
+from dataclasses import replace
+
 import cv2
 import numpy as np
 import numpy.typing as npt
@@ -42,7 +44,22 @@ def whole_frame_candidates(
     Straightforward: every blob within the area limits goes through every filter.
     """
     stages = compute_stages(bgr, config)
-    _, labels, stats, _ = cv2.connectedComponentsWithStats(stages.combined, connectivity=8)
+    found = _mask_candidates(stages.combined, stages, (crop_x, crop_y), config, geometry)
+    if config.red_excess_offset is not None:  # the red path: its own blobs, weighted by it
+        red = replace(stages, contrast=stages.red_contrast)
+        found += _mask_candidates(stages.red, red, (crop_x, crop_y), config, geometry)
+    return stages, found
+
+
+def _mask_candidates(
+    mask: npt.NDArray[np.uint8],
+    stages: StageMasks,
+    crop_xy: tuple[int, int],
+    config: DetectorConfig,
+    geometry: Geometry,
+) -> list[SpotDetection]:
+    """The blobs of ``mask`` that pass the blob filters, in label order."""
+    _, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
     areas = stats[:, cv2.CC_STAT_AREA]
     ok = (areas >= config.min_area_px) & (areas <= config.max_area_px)
     ok[0] = False
@@ -50,12 +67,10 @@ def whole_frame_candidates(
     for label in np.flatnonzero(ok):
         x, y, w, h = (int(s) for s in stats[label, :4])
         blob = (labels[y : y + h, x : x + w] == label).astype(np.uint8)
-        det = evaluate_blob(
-            blob, stages, (x, y), (crop_x, crop_y), config=config, geometry=geometry
-        )
+        det = evaluate_blob(blob, stages, (x, y), crop_xy, config=config, geometry=geometry)
         if det is not None:
             found.append(det)
-    return stages, found
+    return found
 
 
 class ReferenceDetector(WindowedDetector):

@@ -4,7 +4,10 @@
    saturated core pixel (V >= ``core_min_value``, saturation < ``core_max_saturation``, any
    hue: the white middle of a real spot and the pale ring between it and the coloured rim);
 2. locally bright mask: V - mean of V over a ``local_window_px`` box > ``local_offset``;
-3. their AND; 8-connected blobs;
+3. their AND; with ``red_excess_offset`` set, OR the red path: pixels whose red excess
+   R - max(G, B) exceeds its own box mean by more than that (a red spot that is not of the
+   pointer's hue after JPEG or white balance, or not locally bright on a sun patch or a white
+   floor); 8-connected blobs;
 4. blob filters: area, share of true colour pixels, circularity, V at the centre (the paper's V
    threshold), and with depth the metric diameter and (with a camera mount) the floor height;
 5. the brightest survivor wins (ties: the larger blob, then the upper-left one).
@@ -31,6 +34,7 @@ __all__ = [
     "Geometry",
     "HsvBox",
     "StageMasks",
+    "box_mean",
     "colour_boxes",
     "colour_masks",
     "compute_stages",
@@ -38,6 +42,7 @@ __all__ = [
     "depth_filter",
     "evaluate_blob",
     "rank",
+    "red_excess",
 ]
 
 Mask = npt.NDArray[np.uint8]
@@ -53,6 +58,8 @@ class StageMasks:
     core: Mask  # saturated white pixels
     bright: Mask  # locally bright
     combined: Mask  # (colour | core) & bright
+    red: Mask  # the red path: red excess above its local mean (0 without red_excess_offset)
+    red_contrast: Mask  # red excess - its local mean, saturated at 0 (0 without the red path)
 
 
 @dataclass(frozen=True, eq=False)
@@ -75,6 +82,7 @@ def compute_stages(bgr: npt.NDArray[np.uint8], config: DetectorConfig) -> StageM
     contrast = cv2.subtract(value, mean)
     _, bright = cv2.threshold(contrast, config.local_offset, 255, cv2.THRESH_BINARY)
     combined = cv2.bitwise_and(cv2.bitwise_or(colour, core), bright)
+    red, red_contrast = _red_path(bgr, config)
     return StageMasks(
         cast(Mask, value),
         cast(Mask, contrast),
@@ -82,7 +90,35 @@ def compute_stages(bgr: npt.NDArray[np.uint8], config: DetectorConfig) -> StageM
         core,
         cast(Mask, bright),
         cast(Mask, combined),
+        red,
+        red_contrast,
     )
+
+
+def _red_path(bgr: npt.NDArray[np.uint8], config: DetectorConfig) -> tuple[Mask, Mask]:
+    """The red path's mask and its contrast (red excess minus its box mean; both all 0 when
+    ``red_excess_offset`` is None)."""
+    if config.red_excess_offset is None:
+        zero = np.zeros(bgr.shape[:2], np.uint8)
+        return zero, zero
+    excess = red_excess(bgr)
+    win = config.local_window_px
+    contrast = cast(Mask, cv2.subtract(excess, box_mean(excess, win)))
+    _, red = cv2.threshold(contrast, config.red_excess_offset, 255, cv2.THRESH_BINARY)
+    return cast(Mask, red), contrast
+
+
+def red_excess(bgr: npt.NDArray[np.uint8]) -> Mask:
+    """R - max(G, B) of each pixel, saturated at 0 (uint8): what a red laser adds and white
+    light, a sun patch or a clipped core does not."""
+    b, g, r = cv2.split(bgr)
+    return cast(Mask, cv2.subtract(r, cv2.max(g, b)))
+
+
+def box_mean(channel: Mask, win: int) -> Mask:
+    """The mean of ``channel`` over a ``win`` x ``win`` box (uint8; mirrored at the edges,
+    OpenCV BORDER_REFLECT_101)."""
+    return cast(Mask, cv2.blur(channel, (win, win), borderType=cv2.BORDER_REFLECT_101))
 
 
 def colour_masks(hsv: Mask, config: DetectorConfig) -> tuple[Mask, Mask]:

@@ -21,6 +21,7 @@ from virtual_borders.detection.kernels.pixels import (
     SDIV,
     bgr_to_hsv,
     rect_stages,
+    rect_stages_red,
     value_and_cells,
 )
 
@@ -35,6 +36,7 @@ __all__ = [
     "components",
     "metric_filter",
     "rect_stages",
+    "rect_stages_red",
     "spot_depths",
     "value_and_cells",
 ]

@@ -9,7 +9,15 @@ import numpy as np
 
 from virtual_borders.detection.kernels.jit import compiled
 
-__all__ = ["HDIV", "HSV_SHIFT", "SDIV", "bgr_to_hsv", "rect_stages", "value_and_cells"]
+__all__ = [
+    "HDIV",
+    "HSV_SHIFT",
+    "SDIV",
+    "bgr_to_hsv",
+    "rect_stages",
+    "rect_stages_red",
+    "value_and_cells",
+]
 
 HSV_SHIFT = 12  # OpenCV's hsv_shift
 # OpenCV's tables: saturate_cast<int>((255 << 12) / i), saturate_cast<int>((180 << 12) / (6 i));
@@ -129,6 +137,75 @@ def rect_stages(
             contrast[n], colour[n] = vrow[x] - mrow[x], verdicts[1, code]
             n += 1
     return points[:n], contrast[:n], colour[:n]
+
+
+@compiled
+def rect_stages_red(
+    flat: Any,
+    value: Any,
+    mean: Any,
+    red_mean: Any,
+    origin: tuple[int, int],
+    rect: tuple[int, int, int, int],
+    offsets: tuple[int, int],
+    bits: Any,
+    verdicts: Any,
+    sdiv: Any,
+    hdiv: Any,
+) -> tuple[Any, Any, Any, Any, Any, Any]:
+    """:func:`rect_stages` with the red path: ``red_mean`` is the box mean of the red excess
+    R - max(G, B) (saturated at 0) over the same rectangle as ``mean``; ``offsets`` are
+    (local_offset, red_excess_offset). Returns the AND mask's pixels, contrast and colour as
+    :func:`rect_stages` does, then the red path's pixels (red excess - its mean > the red
+    offset), their red contrast and colour verdict."""
+    x0, y0, x1, y1 = rect
+    ox, oy = origin
+    offset, red_offset = offsets
+    h, w = y1 - y0, x1 - x0
+    size = max(16, h * w // 16)
+    points = np.empty((size, 2), np.int32)
+    contrast = np.empty(size, np.uint8)
+    colour = np.empty(size, np.uint8)
+    rpoints = np.empty((size, 2), np.int32)
+    rcontrast = np.empty(size, np.uint8)
+    rcolour = np.empty(size, np.uint8)
+    picked = np.empty(w, np.int64)  # the columns of a row's bright or red pixels
+    excess = np.empty(w, np.int32)
+    n = nr = 0
+    for y in range(h):
+        vrow, mrow = value[y0 + y, x0:x1], mean[y0 + y - oy, x0 - ox : x1 - ox]
+        rrow = red_mean[y0 + y - oy, x0 - ox : x1 - ox]
+        src = flat[y0 + y, 3 * x0 : 3 * x1]
+        if n + w > len(contrast):
+            points, contrast, colour = _grow(points, contrast, colour, n + w)
+        if nr + w > len(rcontrast):
+            rpoints, rcontrast, rcolour = _grow(rpoints, rcontrast, rcolour, nr + w)
+        for x in range(w):
+            i = 3 * x
+            excess[x] = max(np.int32(src[i + 2]) - max(np.int32(src[i]), np.int32(src[i + 1])), 0)
+        m = 0
+        for x in range(w):
+            picked[m] = x
+            m += int(
+                (np.int32(vrow[x]) - np.int32(mrow[x]) > offset)
+                | (excess[x] - np.int32(rrow[x]) > red_offset)
+            )
+        for j in range(m):
+            x = picked[j]
+            i = 3 * x
+            hue, sat, val = _hsv(
+                np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2]), sdiv, hdiv
+            )
+            code = bits[0, hue] + bits[1, sat] + bits[2, val]
+            if np.int32(vrow[x]) - np.int32(mrow[x]) > offset and verdicts[0, code] != 0:
+                points[n, 0], points[n, 1] = x, y
+                contrast[n], colour[n] = vrow[x] - mrow[x], verdicts[1, code]
+                n += 1
+            if excess[x] - np.int32(rrow[x]) > red_offset:
+                rpoints[nr, 0], rpoints[nr, 1] = x, y
+                rcontrast[nr], rcolour[nr] = excess[x] - np.int32(rrow[x]), verdicts[1, code]
+                nr += 1
+    return points[:n], contrast[:n], colour[:n], rpoints[:nr], rcontrast[:nr], rcolour[:nr]
 
 
 @compiled
