@@ -142,6 +142,45 @@ def test_debug_masks_are_the_stages() -> None:
     assert window["combined"].shape == (160, 160)
 
 
+def sunlit_red_spot(u0: float = 321.3, v0: float = 200.6) -> npt.NDArray[np.uint8]:
+    """A white floor in the sun (every channel near clipping) with a red spot on it: the spot
+    raises no channel (R is clipped already) but takes G and B down, so V has no contrast."""
+    img = floor(250).astype(np.float64)
+    yy, xx = np.mgrid[0:480, 0:640]
+    dip = 110.0 * np.exp(-((xx - u0) ** 2 + (yy - v0) ** 2) / (2 * 2.0**2))
+    img[..., 0] -= dip
+    img[..., 1] -= dip
+    img[..., 2] = 255.0
+    return np.clip(img, 0, 255).astype(np.uint8)
+
+
+def test_the_red_path_proposes_a_red_spot_without_local_contrast() -> None:
+    img = sunlit_red_spot()
+    assert LaserSpotDetector().candidates(img) == []  # not locally bright: the paper's mask
+    config = DetectorConfig(red_excess_offset=20)
+    found = LaserSpotDetector(config).candidates(img)
+    assert found == ReferenceDetector(config).candidates(img)
+    assert len(found) == 1
+    assert found[0].u == pytest.approx(321.3, abs=0.3) and found[0].v == pytest.approx(
+        200.6, abs=0.3
+    )
+    masks = LaserSpotDetector(config).debug_masks(img)
+    assert list(masks) == ["colour", "bright", "combined", "red", "accepted"]
+    assert masks["red"][201, 321] == 255 and masks["accepted"][201, 321] == 255
+    assert not masks["combined"][201, 321] and not masks["accepted"][10, 10]
+
+
+def test_max_candidates_keeps_the_first_of_the_ranking() -> None:
+    img = floor()
+    for k, red in enumerate((250.0, 240.0, 230.0, 220.0)):
+        render_spot(img, 100.0 + 120 * k, 240.0, 3.0, white_core=False, rim_bgr=(40.0, 30.0, red))
+    every = LaserSpotDetector().candidates(img)
+    assert [round(d.u) for d in every] == [100, 220, 340, 460]
+    capped = DetectorConfig(max_candidates=2)
+    assert LaserSpotDetector(capped).candidates(img) == every[:2]
+    assert ReferenceDetector(capped).candidates(img) == every[:2]
+
+
 def test_bad_frames_are_refused() -> None:
     detector = LaserSpotDetector()
     with pytest.raises(DetectionError):
@@ -174,6 +213,9 @@ def test_bad_frames_are_refused() -> None:
         {"search_window_px": 2},
         {"max_height_m": -1.0},
         {"min_colour_fraction": 2.0},
+        {"red_excess_offset": 256},
+        {"red_excess_offset": -1},
+        {"max_candidates": 0},
     ],
 )
 def test_bad_config_is_refused(kwargs: dict[str, object]) -> None:
