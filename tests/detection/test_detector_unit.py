@@ -170,6 +170,24 @@ def test_the_red_path_proposes_a_red_spot_without_local_contrast() -> None:
     assert not masks["combined"][201, 321] and not masks["accepted"][10, 10]
 
 
+def test_the_grey_test_proposes_a_clipped_spot_on_a_sun_patch() -> None:
+    img = floor(200)
+    img[..., 2] = 255  # a warm sun patch: red clipped everywhere
+    yy, xx = np.mgrid[0:480, 0:640]
+    lift = 60.0 * np.exp(-((xx - 200.0) ** 2 + (yy - 300.0) ** 2) / (2 * 2.5**2))
+    img[..., :2] = np.clip(img[..., :2] + lift[..., None], 0, 255).astype(np.uint8)  # blooming
+    red_only = DetectorConfig(red_excess_offset=20, min_colour_fraction=0.0)  # a white blob
+    assert LaserSpotDetector().candidates(img) == []
+    assert LaserSpotDetector(red_only).candidates(img) == []  # V and the red excess: no rise
+    config = DetectorConfig(red_excess_offset=20, grey_offset=20, min_colour_fraction=0.0)
+    found = LaserSpotDetector(config).candidates(img)
+    assert found == ReferenceDetector(config).candidates(img)
+    assert len(found) == 1
+    assert found[0].u == pytest.approx(200.0, abs=0.3) and found[0].v == pytest.approx(
+        300.0, abs=0.3
+    )
+
+
 def test_max_candidates_keeps_the_first_of_the_ranking() -> None:
     img = floor()
     for k, red in enumerate((250.0, 240.0, 230.0, 220.0)):
@@ -216,6 +234,7 @@ def test_bad_frames_are_refused() -> None:
         {"red_excess_offset": 256},
         {"red_excess_offset": -1},
         {"max_candidates": 0},
+        {"grey_offset": 300},
     ],
 )
 def test_bad_config_is_refused(kwargs: dict[str, object]) -> None:

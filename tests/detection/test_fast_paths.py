@@ -65,6 +65,7 @@ def frames(draw: st.DrawFn) -> tuple[npt.NDArray[np.uint8], DetectorConfig]:
         max_area_px=draw(st.sampled_from([30.0, 900.0])),
         full_frame_fraction=draw(st.sampled_from([0.01, 0.5, 1.0])),
         red_excess_offset=draw(st.sampled_from([None, None, 0, 20])),
+        grey_offset=draw(st.sampled_from([None, 0, 20])),
     )
     return frame, config
 

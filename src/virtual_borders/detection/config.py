@@ -80,6 +80,12 @@ class DetectorConfig:
             mask misses (JPEG- or white-balance-shifted hues, a spot on a sun patch or a white
             floor whose V is clipped around it); meant for a verifier to judge (red pointer
             only).
+        grey_offset: a second test of the red path (0..255, or None: off): a pixel whose grey
+            level (B + G + R) // 3 exceeds its mean over the ``local_window_px`` box by more
+            than this joins the red path's mask too (its contrast: the larger of the two). On
+            a sun patch the red channel is clipped around the spot, so neither V nor the red
+            excess rises there, but blooming lifts G and B; and a spot whose colour JPEG or
+            the white balance took away is still brighter than its surround.
         max_candidates: only the first this many candidates (in the ranking order,
             brightest first) are kept and verified (None: all): the list handed to the
             verification stage stays short, so it stays cheap on a cluttered frame.
@@ -111,6 +117,7 @@ class DetectorConfig:
     full_frame_fraction: float = 0.5
     working_width_px: int | None = 640
     red_excess_offset: int | None = None
+    grey_offset: int | None = None
     max_candidates: int | None = None
     verify: bool = False
 
@@ -148,8 +155,9 @@ class DetectorConfig:
         self._check_clipping_knobs()
 
     def _check_clipping_knobs(self) -> None:
-        if self.red_excess_offset is not None:
-            _check_byte("red_excess_offset", self.red_excess_offset)
+        for name in ("red_excess_offset", "grey_offset"):
+            if getattr(self, name) is not None:
+                _check_byte(name, getattr(self, name))
         if self.max_candidates is not None and not (
             isinstance(self.max_candidates, int) and self.max_candidates >= 1
         ):
@@ -162,6 +170,11 @@ class DetectorConfig:
             isinstance(self.working_width_px, int) and self.working_width_px >= 64
         ):
             raise ConfigError("working_width_px must be an integer >= 64 or None")
+
+    @property
+    def red_path(self) -> bool:
+        """Whether the red path runs (``red_excess_offset`` or ``grey_offset`` set)."""
+        return self.red_excess_offset is not None or self.grey_offset is not None
 
     @classmethod
     def for_colour(cls, colour: str, **overrides: object) -> DetectorConfig:
@@ -188,6 +201,7 @@ class DetectorConfig:
             "min_value": 200,
             "max_diameter_m": 0.06,
             "red_excess_offset": 20,
+            "grey_offset": 20,
             "max_candidates": 8,
             "verify": True,
         }

@@ -84,7 +84,7 @@ class LaserSpotDetector(WindowedDetector):
             "colour": stages.colour | stages.core,
             "bright": stages.bright,
             "combined": stages.combined,
-            **({"red": stages.red} if self.config.red_excess_offset is not None else {}),
+            **({"red": stages.red} if self.config.red_path else {}),
             "accepted": accepted,
         }
         if not work.scaled:

@@ -21,7 +21,7 @@ import numpy.typing as npt
 from virtual_borders.detection import kernels
 from virtual_borders.detection.config import DetectorConfig
 from virtual_borders.detection.regions import Rect
-from virtual_borders.detection.stages import box_mean, red_excess
+from virtual_borders.detection.stages import box_mean, grey_level, red_excess
 
 __all__ = ["RectMasks", "colour_tables", "rect_masks"]
 
@@ -83,7 +83,7 @@ def rect_masks(
     crop = np.s_[cy0 : min(h, y1 + m), cx0 : min(w, x1 + m)]
     mean = box_mean(value[crop], win)
     bits, verdicts = colour_tables(config)
-    if config.red_excess_offset is not None:
+    if config.red_path:
         return _with_red_path(image, value, mean, (cx0, cy0), rect, config=config)
     points, contrast, colour = kernels.rect_stages(
         image.reshape(h, w * 3),
@@ -109,20 +109,25 @@ def _with_red_path(
     *,
     config: DetectorConfig,
 ) -> RectMasks:
-    """:func:`rect_masks` with the red path (``red_excess_offset`` set)."""
+    """:func:`rect_masks` with the red path (``config.red_path``)."""
     h, w = value.shape
     cx0, cy0 = origin
     x0, y0, x1, y1 = rect
     win = config.local_window_px
     crop = image[cy0 : cy0 + mean.shape[0], cx0 : cx0 + mean.shape[1]]
-    red_mean = box_mean(red_excess(crop), win)
+    red_on, grey_on = config.red_excess_offset is not None, config.grey_offset is not None
+    red_mean = box_mean(red_excess(crop), win) if red_on else mean
+    grey_mean = box_mean(grey_level(crop), win) if grey_on else mean
     bits, verdicts = colour_tables(config)
-    offsets = (int(config.local_offset), int(config.red_excess_offset or 0))
+    offsets = (
+        int(config.local_offset),
+        -1 if config.red_excess_offset is None else int(config.red_excess_offset),
+        -1 if config.grey_offset is None else int(config.grey_offset),
+    )
     points, contrast, colour, red_points, red_contrast, red_colour = kernels.rect_stages_red(
         image.reshape(h, w * 3),
         value,
-        mean,
-        red_mean,
+        (mean, red_mean, grey_mean),
         origin,
         rect,
         offsets,

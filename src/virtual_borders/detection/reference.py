@@ -45,7 +45,7 @@ def whole_frame_candidates(
     """
     stages = compute_stages(bgr, config)
     found = _mask_candidates(stages.combined, stages, (crop_x, crop_y), config, geometry)
-    if config.red_excess_offset is not None:  # the red path: its own blobs, weighted by it
+    if config.red_path:  # the red path: its own blobs, weighted by its contrast
         red = replace(stages, contrast=stages.red_contrast)
         found += _mask_candidates(stages.red, red, (crop_x, crop_y), config, geometry)
     return stages, found

@@ -4,10 +4,11 @@
    saturated core pixel (V >= ``core_min_value``, saturation < ``core_max_saturation``, any
    hue: the white middle of a real spot and the pale ring between it and the coloured rim);
 2. locally bright mask: V - mean of V over a ``local_window_px`` box > ``local_offset``;
-3. their AND; with ``red_excess_offset`` set, OR the red path: pixels whose red excess
-   R - max(G, B) exceeds its own box mean by more than that (a red spot that is not of the
-   pointer's hue after JPEG or white balance, or not locally bright on a sun patch or a white
-   floor); 8-connected blobs;
+3. their AND; 8-connected blobs; with ``red_excess_offset`` or ``grey_offset`` set, the
+   blobs of a second mask too, the red path: pixels whose red excess R - max(G, B) exceeds
+   its own box mean by more than ``red_excess_offset``, or whose grey level exceeds its box
+   mean by more than ``grey_offset`` (a red spot that is not of the pointer's hue after JPEG
+   or white balance, or not locally bright in V on a sun patch or a white floor);
 4. blob filters: area, share of true colour pixels, circularity, V at the centre (the paper's V
    threshold), and with depth the metric diameter and (with a camera mount) the floor height;
 5. the brightest survivor wins (ties: the larger blob, then the upper-left one).
@@ -41,6 +42,7 @@ __all__ = [
     "core_box",
     "depth_filter",
     "evaluate_blob",
+    "grey_level",
     "rank",
     "red_excess",
 ]
@@ -58,8 +60,8 @@ class StageMasks:
     core: Mask  # saturated white pixels
     bright: Mask  # locally bright
     combined: Mask  # (colour | core) & bright
-    red: Mask  # the red path: red excess above its local mean (0 without red_excess_offset)
-    red_contrast: Mask  # red excess - its local mean, saturated at 0 (0 without the red path)
+    red: Mask  # the red path's mask (all 0 without it)
+    red_contrast: Mask  # its contrast: red excess or grey level - local mean (0 without it)
 
 
 @dataclass(frozen=True, eq=False)
@@ -96,16 +98,25 @@ def compute_stages(bgr: npt.NDArray[np.uint8], config: DetectorConfig) -> StageM
 
 
 def _red_path(bgr: npt.NDArray[np.uint8], config: DetectorConfig) -> tuple[Mask, Mask]:
-    """The red path's mask and its contrast (red excess minus its box mean; both all 0 when
-    ``red_excess_offset`` is None)."""
-    if config.red_excess_offset is None:
-        zero = np.zeros(bgr.shape[:2], np.uint8)
-        return zero, zero
-    excess = red_excess(bgr)
+    """The red path's mask and its contrast: the red excess minus its box mean above
+    ``red_excess_offset``, OR the grey level minus its box mean above ``grey_offset``; the
+    contrast is the larger of the two (a test that is off contributes neither; all 0 when
+    both are)."""
+    mask = np.zeros(bgr.shape[:2], np.uint8)
+    contrast = np.zeros(bgr.shape[:2], np.uint8)
     win = config.local_window_px
-    contrast = cast(Mask, cv2.subtract(excess, box_mean(excess, win)))
-    _, red = cv2.threshold(contrast, config.red_excess_offset, 255, cv2.THRESH_BINARY)
-    return cast(Mask, red), contrast
+    for offset, channel in (
+        (config.red_excess_offset, red_excess),
+        (config.grey_offset, grey_level),
+    ):
+        if offset is None:
+            continue
+        level = channel(bgr)
+        above = cast(Mask, cv2.subtract(level, box_mean(level, win)))
+        _, passed = cv2.threshold(above, offset, 255, cv2.THRESH_BINARY)
+        mask = cast(Mask, cv2.bitwise_or(mask, passed))
+        contrast = cast(Mask, cv2.max(contrast, above))
+    return mask, contrast
 
 
 def red_excess(bgr: npt.NDArray[np.uint8]) -> Mask:
@@ -113,6 +124,12 @@ def red_excess(bgr: npt.NDArray[np.uint8]) -> Mask:
     light, a sun patch or a clipped core does not."""
     b, g, r = cv2.split(bgr)
     return cast(Mask, cv2.subtract(r, cv2.max(g, b)))
+
+
+def grey_level(bgr: npt.NDArray[np.uint8]) -> Mask:
+    """(B + G + R) // 3 of each pixel (uint8)."""
+    total = bgr.astype(np.uint16).sum(axis=2, dtype=np.uint16)
+    return (total // np.uint16(3)).astype(np.uint8)
 
 
 def box_mean(channel: Mask, win: int) -> Mask:

@@ -143,24 +143,26 @@ def rect_stages(
 def rect_stages_red(
     flat: Any,
     value: Any,
-    mean: Any,
-    red_mean: Any,
+    means: tuple[Any, Any, Any],
     origin: tuple[int, int],
     rect: tuple[int, int, int, int],
-    offsets: tuple[int, int],
+    offsets: tuple[int, int, int],
     bits: Any,
     verdicts: Any,
     sdiv: Any,
     hdiv: Any,
 ) -> tuple[Any, Any, Any, Any, Any, Any]:
-    """:func:`rect_stages` with the red path: ``red_mean`` is the box mean of the red excess
-    R - max(G, B) (saturated at 0) over the same rectangle as ``mean``; ``offsets`` are
-    (local_offset, red_excess_offset). Returns the AND mask's pixels, contrast and colour as
-    :func:`rect_stages` does, then the red path's pixels (red excess - its mean > the red
-    offset), their red contrast and colour verdict."""
+    """:func:`rect_stages` with the red path: ``means`` are the box means of V, of the red
+    excess R - max(G, B) (saturated at 0) and of the grey level (B + G + R) // 3, each over
+    the same rectangle starting at ``origin``; ``offsets`` are (local_offset,
+    red_excess_offset, grey_offset), -1 for a test that is off. Returns the AND mask's pixels,
+    contrast and colour as :func:`rect_stages` does, then the red path's pixels (red excess or
+    grey level above its mean by more than its offset), their contrast (the larger of the two
+    tests' level - mean, saturated at 0) and colour verdict."""
     x0, y0, x1, y1 = rect
     ox, oy = origin
-    offset, red_offset = offsets
+    mean, red_mean, grey_mean = means
+    offset, red_offset, grey_offset = offsets
     h, w = y1 - y0, x1 - x0
     size = max(16, h * w // 16)
     points = np.empty((size, 2), np.int32)
@@ -169,27 +171,23 @@ def rect_stages_red(
     rpoints = np.empty((size, 2), np.int32)
     rcontrast = np.empty(size, np.uint8)
     rcolour = np.empty(size, np.uint8)
-    picked = np.empty(w, np.int64)  # the columns of a row's bright or red pixels
-    excess = np.empty(w, np.int32)
+    picked = np.empty(w, np.int64)  # the columns of a row's bright or red-path pixels
+    above = np.empty(w, np.int32)  # the red path's contrast, -1 where it does not pass
     n = nr = 0
     for y in range(h):
         vrow, mrow = value[y0 + y, x0:x1], mean[y0 + y - oy, x0 - ox : x1 - ox]
         rrow = red_mean[y0 + y - oy, x0 - ox : x1 - ox]
+        grow = grey_mean[y0 + y - oy, x0 - ox : x1 - ox]
         src = flat[y0 + y, 3 * x0 : 3 * x1]
         if n + w > len(contrast):
             points, contrast, colour = _grow(points, contrast, colour, n + w)
         if nr + w > len(rcontrast):
             rpoints, rcontrast, rcolour = _grow(rpoints, rcontrast, rcolour, nr + w)
-        for x in range(w):
-            i = 3 * x
-            excess[x] = max(np.int32(src[i + 2]) - max(np.int32(src[i]), np.int32(src[i + 1])), 0)
+        _red_row(src, rrow, grow, (red_offset, grey_offset), above)
         m = 0
         for x in range(w):
             picked[m] = x
-            m += int(
-                (np.int32(vrow[x]) - np.int32(mrow[x]) > offset)
-                | (excess[x] - np.int32(rrow[x]) > red_offset)
-            )
+            m += int((np.int32(vrow[x]) - np.int32(mrow[x]) > offset) | (above[x] >= 0))
         for j in range(m):
             x = picked[j]
             i = 3 * x
@@ -201,11 +199,34 @@ def rect_stages_red(
                 points[n, 0], points[n, 1] = x, y
                 contrast[n], colour[n] = vrow[x] - mrow[x], verdicts[1, code]
                 n += 1
-            if excess[x] - np.int32(rrow[x]) > red_offset:
+            if above[x] >= 0:
                 rpoints[nr, 0], rpoints[nr, 1] = x, y
-                rcontrast[nr], rcolour[nr] = excess[x] - np.int32(rrow[x]), verdicts[1, code]
+                rcontrast[nr], rcolour[nr] = above[x], verdicts[1, code]
                 nr += 1
     return points[:n], contrast[:n], colour[:n], rpoints[:nr], rcontrast[:nr], rcolour[:nr]
+
+
+@compiled
+def _red_row(src: Any, red_mean: Any, grey_mean: Any, offsets: tuple[int, int], above: Any) -> None:
+    """The red path's test along one row (``src``: its interleaved BGR bytes; the two box
+    means; (red_excess_offset, grey_offset), -1 for off): ``above`` gets each pixel's contrast
+    where it passes, else -1."""
+    red_offset, grey_offset = offsets
+    red_on, grey_on = red_offset >= 0, grey_offset >= 0
+    for x in range(len(red_mean)):
+        i = 3 * x
+        b, g, r = np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2])
+        c = np.int32(0)
+        passed = False
+        if red_on:
+            e = max(r - max(g, b), 0) - np.int32(red_mean[x])
+            c = max(c, e)
+            passed = passed or e > red_offset
+        if grey_on:
+            e = (b + g + r) // 3 - np.int32(grey_mean[x])
+            c = max(c, e)
+            passed = passed or e > grey_offset
+        above[x] = c if passed else -1
 
 
 @compiled
