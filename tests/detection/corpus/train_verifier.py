@@ -45,7 +45,7 @@ OUT = Path(__file__).resolve().parents[3] / "src/virtual_borders/detection/verif
 EXTRA_SEEDS = range(1_000_000, 1_100_000)
 TUNING_USED = range(0, 340)
 TARGET_PRECISION = 0.975
-TREES, MAX_DEPTH, MAX_LEAVES, LEARNING_RATE, L2 = 150, 4, 12, 0.1, 1.0
+TREES, MAX_DEPTH, MAX_LEAVES, LEARNING_RATE, L2 = 200, 4, 12, 0.1, 1.0
 
 Floats = npt.NDArray[np.float64]
 Bools = npt.NDArray[np.bool_]
@@ -264,7 +264,7 @@ def collect(extra: int, first_generator: int, cache: Path | None) -> Samples:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--extra", type=int, default=1500, help="frames of seeds 1,000,000 on")
+    parser.add_argument("--extra", type=int, default=1550, help="frames of seeds 1,000,000 on")
     parser.add_argument(
         "--first-generator", type=int, default=300, help="frames of tests/detection/laser_frames"
     )
