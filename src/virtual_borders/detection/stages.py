@@ -129,7 +129,8 @@ def red_excess(bgr: npt.NDArray[np.uint8]) -> Mask:
 def grey_level(bgr: npt.NDArray[np.uint8]) -> Mask:
     """(B + G + R) // 3 of each pixel (uint8)."""
     total = bgr.astype(np.uint16).sum(axis=2, dtype=np.uint16)
-    return (total // np.uint16(3)).astype(np.uint8)
+    grey: Mask = (total // np.uint16(3)).astype(np.uint8)
+    return grey
 
 
 def box_mean(channel: Mask, win: int) -> Mask:

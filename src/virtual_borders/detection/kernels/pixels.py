@@ -217,16 +217,17 @@ def _red_row(src: Any, red_mean: Any, grey_mean: Any, offsets: tuple[int, int], 
         i = 3 * x
         b, g, r = np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2])
         c = np.int32(0)
-        passed = False
+        passed = np.int32(0)
         if red_on:
-            e = max(r - max(g, b), 0) - np.int32(red_mean[x])
-            c = max(c, e)
-            passed = passed or e > red_offset
+            top = g if g > b else b
+            e = (r - top if r > top else np.int32(0)) - np.int32(red_mean[x])
+            c = e if e > c else c
+            passed |= np.int32(e > red_offset)
         if grey_on:
-            e = (b + g + r) // 3 - np.int32(grey_mean[x])
-            c = max(c, e)
-            passed = passed or e > grey_offset
-        above[x] = c if passed else -1
+            e = (b + g + r) // np.int32(3) - np.int32(grey_mean[x])
+            c = e if e > c else c
+            passed |= np.int32(e > grey_offset)
+        above[x] = c if passed else np.int32(-1)
 
 
 @compiled
