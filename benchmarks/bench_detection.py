@@ -5,6 +5,8 @@ and without a spot (all floors, exposures and distractors), and frames full of b
 clutter (the worst case; ``fps_worst`` is the slowest of them, each measured on its own). Each
 frame is detected with depth, intrinsics and the camera mount, as on the robot, by the fast
 detector and by the straightforward whole-frame reference; the detections must be equal.
+``--verified``: both with ``DetectorConfig.verified()`` (the loose candidate stage, the red
+path and the verifier) instead of the default configuration.
 Speeds are frames per CPU second of this (single-threaded) process. The last line is JSON:
 ``fps`` (ordinary frames), ``fps_reference``, ``ratio``, ``fps_worst`` (clutter), the ratios
 the issue asks for, all from this one run on the same frames (``ratio``: fast / straightforward
@@ -30,7 +32,12 @@ from typing import Any
 
 import cv2
 
-from virtual_borders.detection import LaserSpotDetector, ReferenceDetector, SpotDetection
+from virtual_borders.detection import (
+    DetectorConfig,
+    LaserSpotDetector,
+    ReferenceDetector,
+    SpotDetection,
+)
 from virtual_borders.detection.baseline import paper_detect
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -73,13 +80,15 @@ def _none(_: object) -> None:
     return None
 
 
-def main() -> int:
+def main(argv: Sequence[str] | None = None) -> int:
+    args = list(sys.argv[1:] if argv is None else argv)
+    config = DetectorConfig.verified() if "--verified" in args else DetectorConfig()
     cv2.setNumThreads(1)
     gen = _load_generator()
     camera, mount = gen.CAMERA, gen.MOUNT
     frames = [gen.make_frame(seed) for seed in range(10_000, 10_000 + N_FRAMES)]
     clutter = [gen.clutter_frame(seed) for seed in range(N_CLUTTER)]
-    fast, ref = LaserSpotDetector(), ReferenceDetector()
+    fast, ref = LaserSpotDetector(config), ReferenceDetector(config)
 
     def run_fast(f: Any) -> SpotDetection | None:
         return fast.detect(f.bgr, f.depth, camera, mount=mount)
@@ -99,6 +108,7 @@ def main() -> int:
     with_spot = [f for f in frames if f.spot is not None]
     without = [f for f in frames if f.spot is None]
     figures = {
+        "config": "verified" if config.verify else "default",
         "frames": len(frames),
         "fps": _fps(run_fast, frames),
         "fps_reference": _fps(run_ref, frames),
