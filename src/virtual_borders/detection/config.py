@@ -189,7 +189,10 @@ class DetectorConfig:
     @classmethod
     def verified(cls, **overrides: object) -> DetectorConfig:
         """Loose pixel and blob thresholds that propose more candidates, and the verification
-        stage on (the thresholds the shipped verifier was trained with)."""
+        stage on: the red path (red excess and grey level above their surround, 20 each)
+        proposes spots the AND mask misses, elongated spots pass (``max_diameter_m`` 6 cm),
+        and only the 8 brightest candidates are verified (on the corpus's tuning seeds the
+        true spot is among them in 0.745 of the spot frames, 5.0 candidates a frame)."""
         loose: dict[str, object] = {
             "min_saturation": 25,
             "clipped_hue_margin": 10,
