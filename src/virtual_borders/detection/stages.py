@@ -128,7 +128,10 @@ def red_excess(bgr: npt.NDArray[np.uint8]) -> Mask:
 
 def grey_level(bgr: npt.NDArray[np.uint8]) -> Mask:
     """(B + G + R) // 3 of each pixel (uint8)."""
-    total = bgr.astype(np.uint16).sum(axis=2, dtype=np.uint16)
+    b, g, r = (cast(Mask, c) for c in cv2.split(bgr))
+    total = b.astype(np.uint16)
+    total += g
+    total += r
     grey: Mask = (total // np.uint16(3)).astype(np.uint8)
     return grey
 
