@@ -108,7 +108,6 @@ def main(argv: Sequence[str] | None = None) -> int:
     with_spot = [f for f in frames if f.spot is not None]
     without = [f for f in frames if f.spot is None]
     figures = {
-        "config": "verified" if config.verify else "default",
         "frames": len(frames),
         "fps": _fps(run_fast, frames),
         "fps_reference": _fps(run_ref, frames),
@@ -135,7 +134,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     figures["ratio_worst"] = figures["fps_worst"] / figures["fps_worst_reference"]
     for key, value in figures.items():
         print(f"{key:>20}: {value:.1f}" if isinstance(value, float) else f"{key:>20}: {value}")
-    print(json.dumps({k: round(v, 1) if isinstance(v, float) else v for k, v in figures.items()}))
+    name = "verified" if config.verify else "default"
+    print(f"{'config':>20}: {name}")
+    rounded = {k: round(v, 1) if isinstance(v, float) else v for k, v in figures.items()}
+    print(json.dumps({"config": name, **rounded}))
     return 1 if mismatches else 0
 
 
