@@ -66,6 +66,8 @@ WARM_UPS: tuple[WarmUp, ...] = (
             "virtual_borders.detection.kernels.depth.metric_filter",
             "virtual_borders.detection.kernels.depth.spot_depths",
             "virtual_borders.detection.kernels.pixels.rect_stages",
+            "virtual_borders.detection.kernels.pixels.rect_stages_red",
+            "virtual_borders.detection.kernels.pixels.red_and_grey",
             "virtual_borders.detection.kernels.pixels.value_and_cells",
         ),
         _warm_detector,

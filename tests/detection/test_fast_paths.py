@@ -277,3 +277,18 @@ def test_a_blob_beyond_its_hot_cells_grows_its_region(monkeypatch: pytest.Monkey
     assert found == ReferenceDetector().candidates(img)
     assert len(found) == 1 and found[0].area_px > 650
     assert abs(found[0].u - 120.0) < 0.5 and abs(found[0].v - 88.0) < 0.5
+
+
+def test_compiled_red_excess_and_grey_level_are_the_stages() -> None:
+    from virtual_borders.detection.stages import grey_level, red_excess
+
+    rng = np.random.default_rng(5)
+    img = rng.integers(0, 256, (37, 53, 3), dtype=np.uint8)
+    img[0, :3] = [[0, 0, 255], [255, 255, 255], [255, 0, 0]]  # the extremes
+    red, grey = kernels.red_and_grey(img.reshape(37, 53 * 3), (4, 2, 50, 30))
+    assert np.array_equal(red, red_excess(img)[2:30, 4:50])
+    assert np.array_equal(grey, grey_level(img)[2:30, 4:50])
+    whole_red, whole_grey = kernels.red_and_grey(img.reshape(37, 53 * 3), (0, 0, 53, 37))
+    assert np.array_equal(whole_red, red_excess(img)) and np.array_equal(
+        whole_grey, grey_level(img)
+    )

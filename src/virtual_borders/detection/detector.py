@@ -20,6 +20,7 @@ last bit of every float).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import cv2
 import numpy as np
@@ -98,15 +99,20 @@ class LaserSpotDetector(WindowedDetector):
     def warm_up(self) -> None:
         """Compile the detector's kernels now rather than on the first camera frame (numba
         compiles them on first use, about 11 s once per installation, then loads them from its
-        disk cache): one small frame with a spot, with uint16 and with float32 depth."""
+        disk cache): one small frame with a spot, with uint16 and with float32 depth, with and
+        without the red path."""
         size = 96
         img = np.full((size, size, 3), 40, np.uint8)
         cv2.circle(img, (48, 48), 5, (40, 40, 250), -1)
         cv2.circle(img, (48, 48), 2, (255, 255, 255), -1)
         info = kinect_camera_info(size, size)
         mount = CameraMount(z_m=0.5, pitch_rad=0.55)
+        red_path = LaserSpotDetector(
+            replace(self.config, red_excess_offset=20, grey_offset=20, verify=False)
+        )
         for depth in (np.full((size, size), 1000, np.uint16), np.ones((size, size), np.float32)):
             self.candidates(img, depth, info, mount=mount)
+            red_path.candidates(img, depth, info, mount=mount)
 
     # -- the fast path -------------------------------------------------------------------------
     def _find(

@@ -21,7 +21,7 @@ import numpy.typing as npt
 from virtual_borders.detection import kernels
 from virtual_borders.detection.config import DetectorConfig
 from virtual_borders.detection.regions import Rect
-from virtual_borders.detection.stages import box_mean, grey_level, red_excess
+from virtual_borders.detection.stages import box_mean
 
 __all__ = ["RectMasks", "colour_tables", "rect_masks"]
 
@@ -114,10 +114,10 @@ def _with_red_path(
     cx0, cy0 = origin
     x0, y0, x1, y1 = rect
     win = config.local_window_px
-    crop = image[cy0 : cy0 + mean.shape[0], cx0 : cx0 + mean.shape[1]]
-    red_on, grey_on = config.red_excess_offset is not None, config.grey_offset is not None
-    red_mean = box_mean(red_excess(crop), win) if red_on else mean
-    grey_mean = box_mean(grey_level(crop), win) if grey_on else mean
+    flat = image.reshape(h, w * 3)
+    red, grey = kernels.red_and_grey(flat, (cx0, cy0, cx0 + mean.shape[1], cy0 + mean.shape[0]))
+    red_mean = box_mean(red, win) if config.red_excess_offset is not None else mean
+    grey_mean = box_mean(grey, win) if config.grey_offset is not None else mean
     bits, verdicts = colour_tables(config)
     offsets = (
         int(config.local_offset),
@@ -125,7 +125,7 @@ def _with_red_path(
         -1 if config.grey_offset is None else int(config.grey_offset),
     )
     points, contrast, colour, red_points, red_contrast, red_colour = kernels.rect_stages_red(
-        image.reshape(h, w * 3),
+        flat,
         value,
         (mean, red_mean, grey_mean),
         origin,
@@ -137,5 +137,5 @@ def _with_red_path(
         kernels.HDIV,
     )
     inner = value[y0:y1, x0:x1]
-    red = RectMasks(inner, red_points, red_contrast, red_colour)
-    return RectMasks(inner, points, contrast, colour, red)
+    red_path = RectMasks(inner, red_points, red_contrast, red_colour)
+    return RectMasks(inner, points, contrast, colour, red_path)

@@ -22,6 +22,7 @@ from virtual_borders.detection.kernels.pixels import (
     bgr_to_hsv,
     rect_stages,
     rect_stages_red,
+    red_and_grey,
     value_and_cells,
 )
 
@@ -37,6 +38,7 @@ __all__ = [
     "metric_filter",
     "rect_stages",
     "rect_stages_red",
+    "red_and_grey",
     "spot_depths",
     "value_and_cells",
 ]

@@ -16,6 +16,7 @@ __all__ = [
     "bgr_to_hsv",
     "rect_stages",
     "rect_stages_red",
+    "red_and_grey",
     "value_and_cells",
 ]
 
@@ -204,6 +205,25 @@ def rect_stages_red(
                 rcontrast[nr], rcolour[nr] = above[x], verdicts[1, code]
                 nr += 1
     return points[:n], contrast[:n], colour[:n], rpoints[:nr], rcontrast[:nr], rcolour[:nr]
+
+
+@compiled
+def red_and_grey(flat: Any, rect: tuple[int, int, int, int]) -> tuple[Any, Any]:
+    """The red excess R - max(G, B) (saturated at 0) and the grey level (B + G + R) // 3 of
+    ``rect`` (x0, y0, x1, y1) of the frame given as its (H, 3 W) interleaved BGR bytes, as
+    ``stages.red_excess`` and ``stages.grey_level`` give them, in one pass."""
+    x0, y0, x1, y1 = rect
+    h, w = y1 - y0, x1 - x0
+    red = np.empty((h, w), np.uint8)
+    grey = np.empty((h, w), np.uint8)
+    for y in range(h):
+        src, rrow, grow = flat[y0 + y, 3 * x0 : 3 * x1], red[y], grey[y]
+        for x in range(w):
+            b, g, r = np.int32(src[3 * x]), np.int32(src[3 * x + 1]), np.int32(src[3 * x + 2])
+            top = g if g > b else b
+            rrow[x] = r - top if r > top else np.int32(0)
+            grow[x] = (b + g + r) // np.int32(3)
+    return red, grey
 
 
 @compiled
