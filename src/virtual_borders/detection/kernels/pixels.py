@@ -16,6 +16,7 @@ __all__ = [
     "bgr_to_hsv",
     "rect_stages",
     "rect_stages_red",
+    "red_and_grey",
     "value_and_cells",
 ]
 
@@ -207,6 +208,25 @@ def rect_stages_red(
 
 
 @compiled
+def red_and_grey(flat: Any, rect: tuple[int, int, int, int]) -> tuple[Any, Any]:
+    """The red excess R - max(G, B) (saturated at 0) and the grey level (B + G + R) // 3 of
+    ``rect`` (x0, y0, x1, y1) of the frame given as its (H, 3 W) interleaved BGR bytes, as
+    ``stages.red_excess`` and ``stages.grey_level`` give them, in one pass."""
+    x0, y0, x1, y1 = rect
+    h, w = y1 - y0, x1 - x0
+    red = np.empty((h, w), np.uint8)
+    grey = np.empty((h, w), np.uint8)
+    for y in range(h):
+        src, rrow, grow = flat[y0 + y, 3 * x0 : 3 * x1], red[y], grey[y]
+        for x in range(w):
+            b, g, r = np.int32(src[3 * x]), np.int32(src[3 * x + 1]), np.int32(src[3 * x + 2])
+            top = g if g > b else b
+            rrow[x] = r - top if r > top else np.int32(0)
+            grow[x] = (b + g + r) // np.int32(3)
+    return red, grey
+
+
+@compiled
 def _red_row(src: Any, red_mean: Any, grey_mean: Any, offsets: tuple[int, int], above: Any) -> None:
     """The red path's test along one row (``src``: its interleaved BGR bytes; the two box
     means; (red_excess_offset, grey_offset), -1 for off): ``above`` gets each pixel's contrast
@@ -217,16 +237,17 @@ def _red_row(src: Any, red_mean: Any, grey_mean: Any, offsets: tuple[int, int], 
         i = 3 * x
         b, g, r = np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2])
         c = np.int32(0)
-        passed = False
+        passed = np.int32(0)
         if red_on:
-            e = max(r - max(g, b), 0) - np.int32(red_mean[x])
-            c = max(c, e)
-            passed = passed or e > red_offset
+            top = g if g > b else b
+            e = (r - top if r > top else np.int32(0)) - np.int32(red_mean[x])
+            c = e if e > c else c
+            passed |= np.int32(e > red_offset)
         if grey_on:
-            e = (b + g + r) // 3 - np.int32(grey_mean[x])
-            c = max(c, e)
-            passed = passed or e > grey_offset
-        above[x] = c if passed else -1
+            e = (b + g + r) // np.int32(3) - np.int32(grey_mean[x])
+            c = e if e > c else c
+            passed |= np.int32(e > grey_offset)
+        above[x] = c if passed else np.int32(-1)
 
 
 @compiled
