@@ -20,12 +20,13 @@ last bit of every float).
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 
 import cv2
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.detection.base import WindowedDetector, check_frame, search_window
+from virtual_borders.detection.base import WindowedDetector
 from virtual_borders.detection.blobs import blob_spots
 from virtual_borders.detection.camera import CameraInfo, CameraMount, kinect_camera_info
 from virtual_borders.detection.config import SpotDetection
@@ -38,7 +39,6 @@ from virtual_borders.detection.regions import (
     seed_regions,
     value_and_hot_cells,
 )
-from virtual_borders.detection.scale import to_working
 from virtual_borders.detection.stages import Geometry
 
 __all__ = ["LaserSpotDetector"]
@@ -57,7 +57,7 @@ class LaserSpotDetector(WindowedDetector):
     def debug_masks(
         self,
         bgr: npt.NDArray[np.uint8],
-        depth: npt.NDArray[np.generic] | None = None,
+        depth: npt.NDArray[np.generic[object]] | None = None,
         camera_info: CameraInfo | None = None,
         *,
         near: tuple[float, float] | None = None,
@@ -65,29 +65,27 @@ class LaserSpotDetector(WindowedDetector):
     ) -> dict[str, npt.NDArray[np.uint8]]:
         """Each stage's mask over the searched area (0/255 uint8, in pipeline order):
         ``colour`` (hue/saturation/V, with the white core), ``bright`` (locally bright),
-        ``combined`` (their AND), ``accepted`` (the blobs that passed every filter). A frame
+        ``combined`` (their AND), ``red`` (the red path's mask, only when it is on),
+        ``accepted`` (the blobs that passed every filter). A frame
         wider than ``working_width_px`` is searched at that width and its masks enlarged to
         the frame's pixels (nearest neighbour)."""
-        work = to_working(
-            check_frame(bgr, depth, camera_info),
-            depth,
-            camera_info,
-            near,
-            self.config.working_width_px,
+        win = self._working_window(bgr, depth, camera_info, near, mount)
+        work, (x0, y0, x1, y1) = win.work, win.rect
+        stages, found = whole_frame_candidates(
+            work.bgr[y0:y1, x0:x1], x0, y0, self.config, win.geometry
         )
-        frame = work.bgr
-        x0, y0, x1, y1 = search_window(frame.shape[:2], work.near, self.config)
-        geometry = Geometry(work.depth, work.camera_info, mount)
-        stages, found = whole_frame_candidates(frame[y0:y1, x0:x1], x0, y0, self.config, geometry)
         accepted = np.zeros_like(stages.combined)
-        _, labels = cv2.connectedComponents(stages.combined, connectivity=8)
-        for det in found:
-            label = labels[math.floor(det.v + 0.5) - y0, math.floor(det.u + 0.5) - x0]
-            accepted[labels == label] = 255
+        for mask in (stages.combined, stages.red):  # a red-path blob is one of the red mask
+            _, labels = cv2.connectedComponents(mask, connectivity=8)
+            for det in found:
+                label = labels[math.floor(det.v + 0.5) - y0, math.floor(det.u + 0.5) - x0]
+                if label > 0:
+                    accepted[labels == label] = 255
         masks = {
             "colour": stages.colour | stages.core,
             "bright": stages.bright,
             "combined": stages.combined,
+            **({"red": stages.red} if self.config.red_path else {}),
             "accepted": accepted,
         }
         if not work.scaled:
@@ -101,15 +99,20 @@ class LaserSpotDetector(WindowedDetector):
     def warm_up(self) -> None:
         """Compile the detector's kernels now rather than on the first camera frame (numba
         compiles them on first use, about 11 s once per installation, then loads them from its
-        disk cache): one small frame with a spot, with uint16 and with float32 depth."""
+        disk cache): one small frame with a spot, with uint16 and with float32 depth, with and
+        without the red path."""
         size = 96
         img = np.full((size, size, 3), 40, np.uint8)
         cv2.circle(img, (48, 48), 5, (40, 40, 250), -1)
         cv2.circle(img, (48, 48), 2, (255, 255, 255), -1)
         info = kinect_camera_info(size, size)
         mount = CameraMount(z_m=0.5, pitch_rad=0.55)
+        red_path = LaserSpotDetector(
+            replace(self.config, red_excess_offset=20, grey_offset=20, verify=False)
+        )
         for depth in (np.full((size, size), 1000, np.uint16), np.ones((size, size), np.float32)):
             self.candidates(img, depth, info, mount=mount)
+            red_path.candidates(img, depth, info, mount=mount)
 
     # -- the fast path -------------------------------------------------------------------------
     def _find(
@@ -124,11 +127,11 @@ class LaserSpotDetector(WindowedDetector):
         rects = seed_regions(cells, h, w)
         if area_px(rects, cfg.local_window_px // 2, w, h) > cfg.full_frame_fraction * h * w:
             rects = [(0, 0, w, h)]  # the box mean once over the frame is cheaper
-        found: dict[tuple[float, float, float, int], SpotDetection] = {}
+        found: dict[SpotDetection, None] = {}
         for rect in rects:
             for det in self._region(image, value, rect, (ox, oy), geometry):
-                found[(det.u, det.v, det.area_px, det.value)] = det  # a blob two regions saw
-        return list(found.values())
+                found[det] = None  # a blob two regions (or both paths) saw counts once
+        return list(found)
 
     def _region(
         self,
@@ -148,6 +151,9 @@ class LaserSpotDetector(WindowedDetector):
             masks = rect_masks(image, value, rect, self.config)
             at = (x0 + origin[0], y0 + origin[1])
             found = blob_spots(masks, edges, at, self.config, geometry)
+            if found is not None and masks.red is not None:  # the red path's own blobs
+                more = blob_spots(masks.red, edges, at, self.config, geometry)
+                found = None if more is None else found + more
             if found is not None:
                 return found
             rect = grown(rect, w, h)

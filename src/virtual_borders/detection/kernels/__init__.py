@@ -21,6 +21,8 @@ from virtual_borders.detection.kernels.pixels import (
     SDIV,
     bgr_to_hsv,
     rect_stages,
+    rect_stages_red,
+    red_and_grey,
     value_and_cells,
 )
 
@@ -35,6 +37,8 @@ __all__ = [
     "components",
     "metric_filter",
     "rect_stages",
+    "rect_stages_red",
+    "red_and_grey",
     "spot_depths",
     "value_and_cells",
 ]
