@@ -28,9 +28,11 @@ import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from types import ModuleType
-from typing import Any
+from typing import Protocol
 
 import cv2
+import numpy as np
+import numpy.typing as npt
 
 from virtual_borders.detection import (
     DetectorConfig,
@@ -57,10 +59,19 @@ def _load_generator() -> ModuleType:
     return module
 
 
-Detect = Callable[[Any], SpotDetection | None]
+class Frame(Protocol):
+    """What the benchmark reads of a generated frame (tests/detection/laser_frames.py)."""
+
+    bgr: npt.NDArray[np.uint8]
+    depth: npt.NDArray[np.uint16] | None
+    spot: tuple[float, float] | None
+    tags: tuple[str, ...]
 
 
-def _fps(detect: Detect, frames: Sequence[Any]) -> float:
+Detect = Callable[[Frame], SpotDetection | None]
+
+
+def _fps(detect: Detect, frames: Sequence[Frame]) -> float:
     """Frames per CPU second of this process (one core: cv2.setNumThreads(1)) over repeated
     passes of ``frames``, at least MIN_SECONDS; CPU time, so that other processes on the
     machine do not count."""
@@ -90,13 +101,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     clutter = [gen.clutter_frame(seed) for seed in range(N_CLUTTER)]
     fast, ref = LaserSpotDetector(config), ReferenceDetector(config)
 
-    def run_fast(f: Any) -> SpotDetection | None:
+    def run_fast(f: Frame) -> SpotDetection | None:
         return fast.detect(f.bgr, f.depth, camera, mount=mount)
 
-    def run_ref(f: Any) -> SpotDetection | None:
+    def run_ref(f: Frame) -> SpotDetection | None:
         return ref.detect(f.bgr, f.depth, camera, mount=mount)
 
-    def run_window(f: Any) -> SpotDetection | None:
+    def run_window(f: Frame) -> SpotDetection | None:
         near = f.spot if f.spot is not None else (320.0, 240.0)
         return fast.detect(f.bgr, f.depth, camera, near=near, mount=mount)
 

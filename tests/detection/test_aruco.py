@@ -10,6 +10,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+import numpy.typing as npt
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -37,7 +38,9 @@ def _tolerance_m(distance_m: float) -> float:
     return 0.005 + 0.02 * distance_m
 
 
-def _frame(xy: tuple[float, float], height: float, marker_id: int = 0, **kw: float) -> np.ndarray:
+def _frame(
+    xy: tuple[float, float], height: float, marker_id: int = 0, **kw: float
+) -> npt.NDArray[np.uint8]:
     bgr = np.full((480, 640, 3), 110, np.uint8)
     depth = np.full((480, 640), 1500, np.uint16)
     occlusion = kw.pop("occlusion", 0.0)

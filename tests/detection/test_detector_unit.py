@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any
+from typing import Protocol
 
 import numpy as np
 import numpy.typing as npt
@@ -18,6 +18,12 @@ from virtual_borders.detection import (
 from virtual_borders.errors import ConfigError, DetectionError
 
 from .laser_frames import render_spot
+
+
+class Kernel(Protocol):
+    """A compiled kernel, as the warm-up calls it."""
+
+    def __call__(self, *args: object) -> object: ...
 
 
 def floor(value: int = 90, seed: int = 0) -> npt.NDArray[np.uint8]:
@@ -254,8 +260,8 @@ def test_warm_up_runs_every_kernel_for_both_depth_types(monkeypatch: pytest.Monk
     for name in ("value_and_cells", "rect_stages", "blob_rows", "spot_depths", "metric_filter"):
         kernel = getattr(kernels, name)
 
-        def recording(*args: Any, _name: str = name, _kernel: Any = kernel) -> Any:
-            called.setdefault(_name, []).append(str(args[0].dtype))
+        def recording(*args: object, _name: str = name, _kernel: Kernel = kernel) -> object:
+            called.setdefault(_name, []).append(str(np.asarray(args[0]).dtype))
             return _kernel(*args)
 
         monkeypatch.setattr(kernels, name, recording)

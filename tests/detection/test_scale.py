@@ -3,7 +3,7 @@ copy and the spot mapped back (:mod:`virtual_borders.detection.scale`)."""
 
 from __future__ import annotations
 
-from typing import Any
+from typing import TypeVar
 
 import cv2
 import numpy as np
@@ -19,6 +19,9 @@ from virtual_borders.errors import ConfigError
 DETECTOR = LaserSpotDetector()
 SEEDS = range(12)
 
+S = TypeVar("S", np.uint8, np.uint16, np.float32)
+Depth = npt.NDArray[np.uint16] | npt.NDArray[np.float32]
+
 
 def _spot_frames() -> list[int]:
     """Seeds whose frame at 640 x 480 gives a detection within 1 px of the true spot."""
@@ -32,9 +35,14 @@ def _spot_frames() -> list[int]:
     return out
 
 
-def _up(img: npt.NDArray[Any], k: int, interpolation: int) -> npt.NDArray[Any]:
-    out: npt.NDArray[Any] = cv2.resize(img, None, fx=k, fy=k, interpolation=interpolation)
-    return out
+def _up(img: npt.NDArray[S], k: int, interpolation: int) -> npt.NDArray[S]:
+    big = cv2.resize(img, None, fx=k, fy=k, interpolation=interpolation)
+    return np.asarray(big, dtype=img.dtype)
+
+
+def _up_depth(depth: Depth, k: int) -> Depth:
+    """``depth`` k times larger by whole pixels (what cv2.INTER_NEAREST does for integer k)."""
+    return depth.repeat(k, axis=0).repeat(k, axis=1)
 
 
 def test_working_size_keeps_aspect_and_small_frames() -> None:
@@ -101,7 +109,7 @@ def test_depth_and_intrinsics_scale_with_the_frame() -> None:
         if small is None or small.depth_m is None:
             continue
         info = kinect_camera_info(640 * k, 480 * k)
-        depth = _up(f.depth, k, cv2.INTER_NEAREST)
+        depth = _up_depth(f.depth, k)
         big = DETECTOR.detect(
             _up(f.bgr, k, cv2.INTER_NEAREST),
             depth,
