@@ -13,7 +13,7 @@ from virtual_borders.cli.app import build_parser
 from virtual_borders.cli.options import config_from_args
 from virtual_borders.errors import ConfigError
 from virtual_borders.ros.sim_config import SimNodeConfig
-from virtual_borders.teaching.devices import DeviceKind
+from virtual_borders.teaching.device_kind import DeviceKind
 
 
 def _config(*argv: str) -> SimNodeConfig:

@@ -14,7 +14,7 @@ from virtual_borders.errors import ConfigError
 if TYPE_CHECKING:
     from virtual_borders.evaluation.experiments import Progress
     from virtual_borders.evaluation.runs import JSONValue, RunResult, RunSpec
-    from virtual_borders.teaching.devices import DeviceKind
+    from virtual_borders.teaching.device_kind import DeviceKind
 
 __all__ = ["register"]
 
@@ -118,7 +118,7 @@ def _device_option(parser: argparse.ArgumentParser) -> None:
 
 
 def _devices(args: argparse.Namespace) -> list[DeviceKind]:
-    from virtual_borders.teaching.devices import DeviceKind
+    from virtual_borders.teaching.device_kind import DeviceKind
 
     choice = str(args.device)
     if choice == "both":

@@ -9,7 +9,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from virtual_borders.errors import ConfigError
-from virtual_borders.teaching.devices import DeviceKind
+from virtual_borders.teaching.device_kind import DeviceKind
 
 __all__ = ["SimNodeConfig"]
 

@@ -10,7 +10,6 @@ creation are the same for every device. :class:`MarkerDevice` is the paper's bas
 
 from __future__ import annotations
 
-import enum
 from dataclasses import dataclass, field
 from typing import Protocol
 
@@ -23,6 +22,7 @@ from virtual_borders.detection.aruco import (
 )
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.markers import MarkerEventConfig, MarkerEventDecoder
+from virtual_borders.teaching.device_kind import DeviceKind
 from virtual_borders.teaching.protocols import SensorFrame
 from virtual_borders.teaching.session import SpotObservation
 
@@ -33,13 +33,6 @@ __all__ = [
     "MarkerDevice",
     "MarkerDeviceConfig",
 ]
-
-
-class DeviceKind(enum.Enum):
-    """The interaction devices a teaching run can use."""
-
-    POINTER = "pointer"
-    MARKER = "marker"
 
 
 @dataclass(frozen=True, slots=True)
