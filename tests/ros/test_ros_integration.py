@@ -247,14 +247,19 @@ def test_teach_the_carpet_over_dds(
         assert _is_zero(late[0][1])
         assert late[0][0] - last_input <= 0.35, diagnosis
 
-        stopped_at = time.time()
-        teach.send_signal(signal.SIGINT)
-        assert graph.spin_until(lambda: bool(watcher.cmds_after(stopped_at)), 5.0)
-        assert teach.wait(timeout=10) == 0
-        assert _is_zero(watcher.cmds_after(stopped_at)[-1])
+        _sigint_leaves_a_zero(graph, watcher, teach)
     finally:
         _stop(sim)
         _stop(teach)
+
+
+def _sigint_leaves_a_zero(graph: Graph, watcher: Watcher, teach: subprocess.Popen[bytes]) -> None:
+    """SIGINT stops the teach node cleanly (exit 0), its last command a zero velocity."""
+    stopped_at = time.time()
+    teach.send_signal(signal.SIGINT)
+    assert graph.spin_until(lambda: bool(watcher.cmds_after(stopped_at)), 5.0)
+    assert teach.wait(timeout=10) == 0
+    assert _is_zero(watcher.cmds_after(stopped_at)[-1])
 
 
 def _check_the_taught_carpet(watcher: Watcher, borders_file: Path, diagnosis: str) -> None:

@@ -4,18 +4,13 @@ processes in a private ROS_DOMAIN_ID, in real time, as in :mod:`.test_ros_integr
 person teaches the carpet with the cards: the state goes start -> record -> keep_off -> start,
 and the keep-out mask and the posterior then carry the carpet's keep-off area (Jaccard >= 0.8
 against the ground truth); the borders file holds the border; SIGINT gives a last zero.
-
-``vborders ros sim`` has no device option yet (cli/ros_cmd.py), so the sim process is started
-from this file's SIM_SCRIPT: the same steps as the command, with ``device`` set to marker.
+Both are started as a user would: ``vborders ros teach ... -p device:=marker`` (with the
+parameters the sim names) and ``vborders ros sim --device marker``.
 """
 
 from __future__ import annotations
 
 import os
-import signal
-import subprocess
-import sys
-import time
 from collections.abc import Iterator
 from pathlib import Path
 from typing import IO
@@ -24,15 +19,15 @@ import pytest
 
 from virtual_borders.ros.sim_node import SimNodeConfig, device_parameters, make_simulation
 from virtual_borders.sim.marker_sim import MarkerSimulation
-from virtual_borders.teaching.devices import DeviceKind
+from virtual_borders.teaching.device_kind import DeviceKind
 
 from .conftest import Graph
 from .test_ros_integration import (
-    VBORDERS,
     Watcher,
     _check_the_taught_carpet,
     _diagnosis,
-    _is_zero,
+    _sigint_leaves_a_zero,
+    _start,
     _stop,
 )
 
@@ -40,24 +35,6 @@ pytestmark = pytest.mark.ros
 
 # about 60 s of simulated time; the sim slows down under load (0.35 x real time seen)
 TEACH_TIMEOUT_S = 360.0
-SIM_SCRIPT = """
-import os, sys
-from virtual_borders.ros.dds import apply_large_data_profile
-apply_large_data_profile()
-from virtual_borders.ros.runner import ros_arguments, spin_node
-from virtual_borders.ros.sim_node import SimNode, SimNodeConfig, make_simulation
-from virtual_borders.teaching.devices import DeviceKind
-config = SimNodeConfig(scenario="carpet", device=DeviceKind.MARKER)
-scenario, simulation = make_simulation(config)
-mount = simulation.renderer.mount
-status = spin_node(
-    lambda context: SimNode(config, scenario.prior, simulation, mount=mount, context=context),
-    ros_arguments(),
-    should_stop=lambda node: node.finished,
-)
-sys.stdout.flush()
-os._exit(status)
-"""
 
 
 @pytest.fixture
@@ -66,10 +43,6 @@ def logs(tmp_path: Path) -> Iterator[dict[str, IO[bytes]]]:
     yield files
     for f in files.values():
         f.close()
-
-
-def _popen(args: list[str], env: dict[str, str], log: IO[bytes]) -> subprocess.Popen[bytes]:
-    return subprocess.Popen(args, env=env, stdout=log, stderr=subprocess.STDOUT)
 
 
 def test_the_sim_names_the_marker_parameters_for_the_teach_node() -> None:
@@ -92,8 +65,8 @@ def test_teach_the_carpet_with_marker_cards_over_dds(
     params = [a for p in device_parameters(simulation) for a in ("-p", p)]
     watcher = Watcher(graph)
     teach_args = ["ros", "teach", "--borders-file", str(borders_file), *params]
-    teach = _popen(VBORDERS + teach_args, env, logs["teach"])
-    sim = _popen([sys.executable, "-c", SIM_SCRIPT], env, logs["sim"])
+    teach = _start(teach_args, env, logs["teach"])
+    sim = _start(["ros", "sim", "--scenario", "carpet", "--device", "marker"], env, logs["sim"])
     try:
         ok = graph.spin_until(watcher.taught, TEACH_TIMEOUT_S)
         diagnosis = _diagnosis(watcher, tmp_path)
@@ -105,11 +78,7 @@ def test_teach_the_carpet_with_marker_cards_over_dds(
         assert watcher.cmds, diagnosis
         assert min(t for t, _ in watcher.cmds) >= activated - 0.05
 
-        stopped_at = time.time()
-        teach.send_signal(signal.SIGINT)
-        assert graph.spin_until(lambda: bool(watcher.cmds_after(stopped_at)), 5.0)
-        assert teach.wait(timeout=10) == 0
-        assert _is_zero(watcher.cmds_after(stopped_at)[-1])
+        _sigint_leaves_a_zero(graph, watcher, teach)
     finally:
         _stop(sim)
         _stop(teach)
