@@ -79,7 +79,8 @@ class ParamSpec:
         group: a tuple of fixed-length tuples: the inner length (1 for a flat tuple).
         length: a fixed-length tuple's number of items (of groups, when ``group`` > 1);
             None for ``tuple[X, ...]``.
-        choices: the allowed values of a ``Literal`` leaf (None for other kinds).
+        choices: the allowed values of a ``Literal`` leaf, or an ``Enum`` leaf's member values
+            (None for other kinds).
     """
 
     name: str
@@ -276,7 +277,8 @@ def _leaf_spec(name: str, hint: object, value: object, owner: type) -> ParamSpec
         )
     if isinstance(kind, type) and issubclass(kind, enum.Enum):
         flat = value.value if isinstance(value, enum.Enum) else None
-        return ParamSpec(name, flat, kind, optional=optional, description=doc)
+        values = tuple(member.value for member in kind)
+        return ParamSpec(name, flat, kind, optional=optional, description=doc, choices=values)
     if kind in _SCALARS:
         flat = None if value is None else kind(value)
         return ParamSpec(name, flat, kind, optional=optional, description=doc)

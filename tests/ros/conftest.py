@@ -9,9 +9,11 @@ from typing import TypeVar
 
 import pytest
 import rclpy
+from rclpy.client import Client
 from rclpy.context import Context
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
+from std_srvs.srv import Trigger
 
 from virtual_borders.ros.dds import apply_large_data_profile
 
@@ -53,6 +55,18 @@ class Graph:
                 return True
             self.executor.spin_once(timeout_sec=0.01)
         return condition()
+
+    def call_trigger(self, service: str) -> Trigger.Response:
+        """Call the ``std_srvs/Trigger`` service ``service`` from the probe node."""
+        client: Client[Trigger.Request, Trigger.Response] = self.probe.create_client(
+            Trigger, service
+        )
+        assert self.spin_until(client.service_is_ready, 5.0)
+        future = client.call_async(Trigger.Request())
+        assert self.spin_until(future.done, 5.0)
+        result = future.result()
+        assert result is not None
+        return result
 
     def close(self) -> None:
         self.executor.shutdown()

@@ -130,15 +130,7 @@ class Watcher:
         return next(((s, c) for s, c in self.cmds if s > t), None)
 
     def call(self, service: str) -> Trigger.Response:
-        client: Client[Trigger.Request, Trigger.Response] = self.graph.probe.create_client(
-            Trigger, f"virtual_borders/{service}"
-        )
-        assert self.graph.spin_until(client.service_is_ready, 5.0)
-        future = client.call_async(Trigger.Request())
-        assert self.graph.spin_until(future.done, 5.0)
-        result = future.result()
-        assert result is not None
-        return result
+        return self.graph.call_trigger(f"virtual_borders/{service}")
 
     def inject_fault(self) -> None:
         """Set ``fault_at_frame`` to 1: the teach node raises in its next frame callback."""

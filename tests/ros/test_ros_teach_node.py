@@ -13,7 +13,6 @@ import pytest
 from geometry_msgs.msg import PoseWithCovarianceStamped, Twist, TwistStamped
 from nav_msgs.msg import OccupancyGrid as OccupancyGridMsg
 from nav_msgs.msg import Odometry
-from rclpy.client import Client
 from rclpy.parameter import Parameter
 from sensor_msgs.msg import CameraInfo as CameraInfoMsg
 from sensor_msgs.msg import Image
@@ -129,15 +128,7 @@ class Probe:
         return sent
 
     def call(self, service: str) -> Trigger.Response:
-        client: Client[Trigger.Request, Trigger.Response] = self.graph.probe.create_client(
-            Trigger, f"virtual_borders/{service}"
-        )
-        assert self.graph.spin_until(client.service_is_ready, 5.0)
-        future = client.call_async(Trigger.Request())
-        assert self.graph.spin_until(future.done, 5.0)
-        result = future.result()
-        assert result is not None
-        return result
+        return self.graph.call_trigger(f"virtual_borders/{service}")
 
 
 def _teach(graph: Graph, **params: object) -> TeachNode:

@@ -80,21 +80,17 @@ def _add(
                 help=_help(spec),
             )
         return
-    # An enum leaf is given by its value (one of the choices); configtree reads it back.
-    enum_kind = (
-        spec.kind if isinstance(spec.kind, type) and issubclass(spec.kind, enum.Enum) else None
-    )
-    is_enum = enum_kind is not None
+    # An enum leaf is given by its (string) value, one of its choices; configtree reads it back.
+    is_enum = isinstance(spec.kind, type) and issubclass(spec.kind, enum.Enum)
     if spec.kind not in (int, float, str) and not is_enum:
         raise TypeError(f"{spec.name}: no command-line option for a {spec.kind} leaf")
-    choices = [str(m.value) for m in enum_kind] if enum_kind is not None else spec.choices
     group.add_argument(
         *flags,
         dest=dest,
         type=_finite_or_inf if spec.kind is float else str if is_enum else spec.kind,
-        choices=choices,
+        choices=spec.choices,
         default=None,
-        metavar=None if choices else _metavar(spec),
+        metavar=None if spec.choices else _metavar(spec),
         help=_help(spec),
     )
 
