@@ -258,7 +258,7 @@ def test_warm_up_runs_every_kernel_for_both_depth_types(monkeypatch: pytest.Monk
 
     called: dict[str, list[str]] = {}
     names = (
-        "seed_cells",
+        "frame_spots",
         "region_spots",
         "value_and_cells",
         "blob_rows",

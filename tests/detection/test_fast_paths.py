@@ -26,7 +26,13 @@ from virtual_borders.detection import (
 )
 from virtual_borders.detection.blobs import fast_params
 from virtual_borders.detection.masks import colour_tables, rect_masks
-from virtual_borders.detection.regions import Rect, grown, seed_regions, value_and_hot_cells
+from virtual_borders.detection.regions import (
+    Rect,
+    area_px,
+    grown,
+    seed_regions,
+    value_and_hot_cells,
+)
 from virtual_borders.detection.stages import colour_masks, compute_stages
 
 from .laser_frames import render_spot
@@ -402,3 +408,90 @@ def _assert_box_stages(frame: npt.NDArray[np.uint8], config: DetectorConfig, rec
     assert np.array_equal(contrast, want.contrast[inner][ys, xs])
     assert np.array_equal(colour, want.colour[inner][ys, xs])
     assert np.array_equal(value, want.value[inner])
+
+
+def test_seed_cells_on_a_bright_floor_where_few_pixels_are_seeds() -> None:
+    # a bright orange-wood texture: almost every pixel passes the necessary byte test
+    # (V >= min_value, V - min large) but is no seed (hue outside the red range), with a few
+    # true seeds (red, and clipped pale pixels) scattered over it: the row-by-row verdicts
+    rng = np.random.default_rng(11)
+    h, w = 96, 160
+    frame = np.empty((h, w, 3), np.uint8)
+    frame[:, :, 0] = rng.integers(60, 90, (h, w))
+    frame[:, :, 1] = rng.integers(170, 200, (h, w))  # hue >= 12: not red
+    frame[:, :, 2] = rng.integers(215, 250, (h, w))
+    for k in range(12):
+        y, x = int(rng.integers(0, h)), int(rng.integers(0, w))
+        frame[y, x] = (30, 30, 240) if k % 2 else (240, 250, 255)
+    frame[h - 1, w - 1] = (30, 30, 240)  # the last pixel of the frame (the row's last bytes)
+    config = DetectorConfig()
+    params = fast_params(config)
+    cells, count = kernels.seed_cells(
+        frame.reshape(h, w * 3), w, 16, params.seed_limits, params.seed_tables
+    )
+    want = _seed_cells_by_the_stages(frame, config)
+    assert np.array_equal(cells, want)
+    assert count == cells.sum() and 0 < count < want.size
+
+
+def _frame_spots_by_regions(
+    frame: npt.NDArray[np.uint8], config: DetectorConfig
+) -> tuple[list[tuple[float, ...]], list[Rect]]:
+    """What kernels.frame_spots does, step by step from Python: seed cells, seed_regions,
+    the whole-frame rule (area_px), region_spots per region; each row once."""
+    h, w = frame.shape[:2]
+    flat = frame.reshape(h, w * 3)
+    params = fast_params(config)
+    cells, count = kernels.seed_cells(flat, w, 16, params.seed_limits, params.seed_tables)
+    if count == 0:
+        return [], []
+    rects = seed_regions(cells, h, w)
+    if area_px(rects, config.local_window_px // 2, w, h) > config.full_frame_fraction * h * w:
+        rects = [(0, 0, w, h)]
+    rows: list[tuple[float, ...]] = []
+    open_ended: list[Rect] = []
+    for x0, y0, x1, y1 in rects:
+        found, more = kernels.region_spots(
+            flat,
+            (x0, y0, x1, y1),
+            params.stages,
+            (x0 > 0, y0 > 0, x1 < w, y1 < h),
+            params.area_limits,
+            params.limits,
+            (0, 0),
+        )
+        if more:
+            open_ended.append((x0, y0, x1, y1))
+        rows.extend(r for r in map(tuple, found.tolist()) if r not in rows)
+    return rows, open_ended
+
+
+@settings(max_examples=100, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(frames())
+def test_frame_spots_is_the_regions_one_by_one(
+    case: tuple[npt.NDArray[np.uint8], DetectorConfig],
+) -> None:
+    frame, config = case
+    h, w = frame.shape[:2]
+    p = fast_params(config)
+    rows, open_ended = kernels.frame_spots(
+        frame.reshape(h, w * 3), w, p.frame_ints, p.frame_floats, p.frame_tables,
+        p.frame_divisors, 0, 0,
+    )  # fmt: skip
+    want_rows, want_open = _frame_spots_by_regions(frame, config)
+    assert list(map(tuple, rows.tolist())) == want_rows
+    assert list(map(tuple, open_ended.tolist())) == want_open
+
+
+def test_frame_spots_hands_back_a_region_its_blob_outgrows() -> None:
+    # the dim red disc around a white core of test_a_blob_beyond_its_hot_cells_grows_its_region
+    img = np.full((200, 260, 3), 30, np.uint8)
+    render_spot(img, 120.0, 88.0, 15.4, white_core=False, rim_bgr=(20.0, 25.0, 180.0))
+    render_spot(img, 120.0, 88.0, 3.0, white_core=True, rim_bgr=(255.0, 255.0, 255.0))
+    p = fast_params(DetectorConfig())
+    rows, open_ended = kernels.frame_spots(
+        img.reshape(200, 260 * 3), 260, p.frame_ints, p.frame_floats, p.frame_tables,
+        p.frame_divisors, 0, 0,
+    )  # fmt: skip
+    assert len(rows) == 0 and len(open_ended) == 1
+    assert _frame_spots_by_regions(img, DetectorConfig()) == ([], [tuple(open_ended[0])])

@@ -29,9 +29,10 @@ from virtual_borders.detection.depth import (
     RADIUS_PX,
 )
 from virtual_borders.detection.masks import RectMasks, colour_tables
+from virtual_borders.detection.regions import CELL_PX, PAD_PX, Rect
 from virtual_borders.detection.stages import Geometry, depth_filter
 
-__all__ = ["FastParams", "blob_spots", "fast_params", "region_spots"]
+__all__ = ["FastParams", "blob_spots", "fast_params", "frame_spots", "region_spots"]
 
 Floats = npt.NDArray[np.float64]
 Ints = npt.NDArray[np.int32]
@@ -73,6 +74,12 @@ class FastParams:
     stages: tuple[int, int, npt.NDArray[np.uint8], npt.NDArray[np.uint8], Ints, Ints]
     area_limits: tuple[float, float]
     limits: tuple[float, float, int]
+    # the same, as the plain arrays of kernels.frame_spots (FRAME_INTS, FRAME_FLOATS, the
+    # stacked bits and verdicts, sdiv and hdiv)
+    frame_ints: npt.NDArray[np.int64]
+    frame_floats: Floats
+    frame_tables: npt.NDArray[np.uint8]
+    frame_divisors: Ints
 
 
 @functools.lru_cache(maxsize=16)
@@ -80,8 +87,10 @@ def fast_params(config: DetectorConfig) -> FastParams:
     """The :class:`FastParams` of ``config``."""
     bits, verdicts = colour_tables(config)
     area_limits, limits = _pixel_limits(config)
+    seed = kernels.seed_limits(config.min_value, config.core_min_value, config.min_saturation)
+    window, offset = int(config.local_window_px), int(config.local_offset)
     return FastParams(
-        kernels.seed_limits(config.min_value, config.core_min_value, config.min_saturation),
+        seed,
         (bits, verdicts, kernels.SDIV, kernels.HDIV),
         (
             int(config.local_window_px),
@@ -93,7 +102,38 @@ def fast_params(config: DetectorConfig) -> FastParams:
         ),
         area_limits,
         limits,
+        np.array([CELL_PX, PAD_PX, *seed, window, offset], np.int64),
+        np.array([*area_limits, *limits[:2], config.full_frame_fraction], np.float64),
+        np.ascontiguousarray(np.concatenate([bits, verdicts]), dtype=np.uint8),
+        np.ascontiguousarray(np.stack([kernels.SDIV, kernels.HDIV]), dtype=np.int32),
     )
+
+
+def frame_spots(
+    flat: npt.NDArray[np.uint8],
+    origin: tuple[int, int],
+    *,
+    params: FastParams,
+    config: DetectorConfig,
+    geometry: Geometry,
+) -> tuple[list[SpotDetection], list[Rect]]:
+    """The default path's spots of a searched image (``flat``: its (H, 3 W) bytes; it starts
+    at ``origin`` of the frame), seed cells, regions and all, in one compiled call
+    (:func:`~.kernels.frame_spots`), through the depth filters; and the regions whose blob may
+    continue beyond them (each blob once; the caller grows those regions)."""
+    rows, open_ended = kernels.frame_spots(
+        flat,
+        flat.shape[1] // 3,
+        params.frame_ints,
+        params.frame_floats,
+        params.frame_tables,
+        params.frame_divisors,
+        origin[0],
+        origin[1],
+    )
+    spots = [] if len(rows) == 0 else _spots(rows[:, 0], rows[:, 1], rows[:, 2:6], config, geometry)
+    rects: list[Rect] = [(x0, y0, x1, y1) for x0, y0, x1, y1 in open_ended.tolist()]
+    return spots, rects
 
 
 def region_spots(

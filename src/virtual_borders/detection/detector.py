@@ -29,15 +29,19 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.detection import kernels
 from virtual_borders.detection.base import WindowedDetector
-from virtual_borders.detection.blobs import FastParams, blob_spots, fast_params, region_spots
+from virtual_borders.detection.blobs import (
+    FastParams,
+    blob_spots,
+    fast_params,
+    frame_spots,
+    region_spots,
+)
 from virtual_borders.detection.camera import CameraInfo, CameraMount, kinect_camera_info
 from virtual_borders.detection.config import DetectorConfig, SpotDetection
 from virtual_borders.detection.masks import rect_masks
 from virtual_borders.detection.reference import whole_frame_candidates
 from virtual_borders.detection.regions import (
-    CELL_PX,
     Rect,
     area_px,
     grown,
@@ -106,18 +110,21 @@ class LaserSpotDetector(WindowedDetector):
     def warm_up(self) -> None:
         """Compile the detector's kernels now rather than on the first camera frame (numba
         compiles them on first use, about 11 s once per installation, then loads them from its
-        disk cache): one small frame with a spot, with uint16 and with float32 depth, with and
-        without the red path."""
-        size = 96
-        img = np.full((size, size, 3), 40, np.uint8)
+        disk cache): one small frame with a spot and a blob that outgrows its region, with
+        uint16 and with float32 depth, with and without the red path."""
+        h, w = 240, 320  # large enough that the regions do not become the whole frame
+        img = np.full((h, w, 3), 40, np.uint8)
         cv2.circle(img, (48, 48), 5, (40, 40, 250), -1)
         cv2.circle(img, (48, 48), 2, (255, 255, 255), -1)
-        info = kinect_camera_info(size, size)
+        # a dim red disc around a white core: it outgrows its region, which then grows
+        cv2.circle(img, (200, 40), 16, (20, 25, 180), -1)
+        cv2.circle(img, (200, 40), 3, (255, 255, 255), -1)
+        info = kinect_camera_info(w, h)
         mount = CameraMount(z_m=0.5, pitch_rad=0.55)
         red_path = LaserSpotDetector(
             replace(self.config, red_excess_offset=20, grey_offset=20, verify=False)
         )
-        for depth in (np.full((size, size), 1000, np.uint16), np.ones((size, size), np.float32)):
+        for depth in (np.full((h, w), 1000, np.uint16), np.ones((h, w), np.float32)):
             self.candidates(img, depth, info, mount=mount)
             red_path.candidates(img, depth, info, mount=mount)
 
@@ -129,30 +136,28 @@ class LaserSpotDetector(WindowedDetector):
         h, w = image.shape[:2]
         image = np.ascontiguousarray(image)  # a search window is a view
         flat = image.reshape(h, w * 3)
-        value: npt.NDArray[np.uint8] | None = None
         params = self._params()
-        if cfg.red_path:  # its blobs need no colour: V's hot cells
-            value, cells = value_and_hot_cells(image, cfg.min_value)
-            hot = bool(cells.any())
-        else:
-            cells, count = kernels.seed_cells(
-                flat, w, CELL_PX, params.seed_limits, params.seed_tables
+        if not cfg.red_path:  # the whole frame in one compiled call
+            spots, open_ended = frame_spots(
+                flat, (ox, oy), params=params, config=cfg, geometry=geometry
             )
-            hot = count > 0
-        if not hot:
+            found = dict.fromkeys(spots)
+            for rect in open_ended:  # a blob continues beyond it: grow it
+                more = self._box_region(
+                    flat, (w, h), grown(rect, w, h), (ox, oy), geometry=geometry, params=params
+                )
+                found.update(dict.fromkeys(more))
+            return list(found)
+        # the red path's blobs need no colour: V's hot cells
+        value, cells = value_and_hot_cells(image, cfg.min_value)
+        if not cells.any():
             return []
         rects = seed_regions(cells, h, w)
         if area_px(rects, cfg.local_window_px // 2, w, h) > cfg.full_frame_fraction * h * w:
             rects = [(0, 0, w, h)]  # the box mean once over the frame is cheaper
-        found: dict[SpotDetection, None] = {}
+        found = {}
         for rect in rects:
-            if value is None:
-                spots = self._box_region(
-                    flat, (w, h), rect, (ox, oy), geometry=geometry, params=params
-                )
-            else:
-                spots = self._region(image, value, rect, (ox, oy), geometry)
-            for det in spots:
+            for det in self._region(image, value, rect, (ox, oy), geometry):
                 found[det] = None  # a blob two regions (or both paths) saw counts once
         return list(found)
 

@@ -22,6 +22,7 @@ from virtual_borders.detection.kernels.blobs import (
     region_spots,
 )
 from virtual_borders.detection.kernels.depth import metric_filter, spot_depths
+from virtual_borders.detection.kernels.frame import FRAME_FLOATS, FRAME_INTS, frame_spots
 from virtual_borders.detection.kernels.pixels import (
     HDIV,
     HSV_SHIFT,
@@ -39,6 +40,8 @@ from virtual_borders.detection.kernels.pixels import (
 
 __all__ = [
     "BLOB_FIELDS",
+    "FRAME_FLOATS",
+    "FRAME_INTS",
     "HDIV",
     "HSV_SHIFT",
     "SDIV",
@@ -47,6 +50,7 @@ __all__ = [
     "blob_rows",
     "cell_groups",
     "components",
+    "frame_spots",
     "metric_filter",
     "rect_stages",
     "rect_stages_box",

@@ -119,9 +119,10 @@ def seed_cells(
     the largest byte of each column per band of ``cell`` rows (SIMD). Only in a band where a
     cell's largest byte reaches ``min_value``, a necessary test in bytes (V >= min_value and
     either V >= core_min_value, as the core needs, or V - min(B, G, R) at least the third
-    limit, as every colour box's saturation needs; vectorised) is OR-ed over the band from
-    its first to its last such cell, and the HSV conversion and the verdict run only in the
-    cells where it held somewhere."""
+    limit, as every colour box's saturation needs; vectorised) runs along each row of the
+    band from its first to its last such cell, and the HSV conversion and the verdict only
+    at the pixels that pass it in such a cell not yet known to hold a seed
+    (:func:`_seed_band`)."""
     min_value = limits[0]
     h = flat.shape[0]
     gh, gw = (h + cell - 1) // cell, (w + cell - 1) // cell
@@ -129,7 +130,7 @@ def seed_cells(
     n = 3 * w
     top = np.empty(n, np.uint8)  # the largest byte of each column within the band of cells
     hot = np.zeros(gw, np.bool_)  # cells of the band whose largest byte reaches min_value
-    flags = np.empty(3 * w, np.uint8)
+    buffers = (np.empty(3 * w, np.uint8), np.empty(w, np.int64))
     count = 0
     for cy in range(gh):
         ya, yb = cy * cell, min(h, cy * cell + cell)
@@ -154,7 +155,7 @@ def seed_cells(
             hot[cx] = best >= min_value
             some |= hot[cx]
         if some:
-            _seed_band(flat, (ya, yb), cell, hot, cells[cy], flags, limits, tables)
+            _seed_band(flat, (ya, yb), cell, hot, cells[cy], buffers, limits, tables)
             for cx in range(gw):
                 count += cells[cy, cx]
     return cells, count
@@ -177,13 +178,21 @@ def _seed_band(
     cell: int,
     hot: Any,
     out: Any,
-    flags: Any,
+    buffers: tuple[Any, Any],
     limits: tuple[int, int, int],
     tables: tuple[Any, Any, Any, Any],
 ) -> None:
     """Decide the ``hot`` cells of one band (rows ``rows``) of :func:`seed_cells`: ``out[cx]``
-    becomes True where the cell holds a seed. ``flags`` has room for a row's bytes."""
-    mv, cm, dmin = np.uint8(limits[0]), np.uint8(limits[1]), np.uint8(limits[2])
+    becomes True where the cell holds a seed. ``buffers`` (uint8 room for a row's bytes,
+    int64 room for a row's pixels) are scratch space.
+
+    The necessary test at every byte from the first to the last hot cell, OR-ed over the
+    band (contiguous and in bytes, the difference truncated to 8 bits, as it fits:
+    vectorised; only each pixel's first byte counts), gives the cells where it holds
+    somewhere (:func:`_necessary`); in each of those, row by row until a seed turns up, the
+    columns of the pixels that pass it, found without a branch, and the HSV verdict only at
+    those (:func:`_row_seed`)."""
+    flags, picked = buffers
     gw, w = len(hot), flat.shape[1] // 3
     first, last = gw, -1  # the hot cells of the band lie within these
     for cx in range(gw):
@@ -193,14 +202,7 @@ def _seed_band(
     acc = flags[: 3 * (xb - xa)]
     acc[:] = 0
     for y in range(rows[0], rows[1]):
-        seg = flat[y, 3 * xa : 3 * xb]
-        # the necessary test at every byte from the first to the last hot cell, OR-ed over
-        # the band (only each pixel's first byte counts): contiguous and in bytes (the
-        # difference truncated to 8 bits, as it fits), so vectorised
-        for i in range(len(seg) - 2):
-            v = max(seg[i], seg[i + 1], seg[i + 2])
-            d = np.uint8(v - min(seg[i], seg[i + 1], seg[i + 2]))
-            acc[i] |= np.uint8(v >= mv) & (np.uint8(v >= cm) | np.uint8(d >= dmin))
+        _necessary(flat[y, 3 * xa : 3 * xb], acc, limits, True)
     for c in range(first, last + 1):
         if not hot[c]:
             continue
@@ -208,33 +210,47 @@ def _seed_band(
         some = np.uint8(0)
         for x in range(x0 - xa, x1 - xa):
             some |= acc[3 * x]
-        if some:
-            out[c] = _has_seed(flat, (x0, rows[0], x1, rows[1]), limits, tables)
+        if not some:
+            continue
+        for y in range(rows[0], rows[1]):
+            # two bytes beyond the cell where the row has them: the last pixel's test
+            seg = flat[y, 3 * x0 : min(3 * w, 3 * x1 + 2)]
+            row = flags[: len(seg)]
+            _necessary(seg, row, limits, False)
+            if _row_seed(seg, row, x1 - x0, picked, tables):
+                out[c] = True
+                break
 
 
 @compiled
-def _has_seed(
-    flat: Any,
-    rect: tuple[int, int, int, int],
-    limits: tuple[int, int, int],
-    tables: tuple[Any, Any, Any, Any],
-) -> bool:
-    """Whether ``rect`` (x0, y0, x1, y1) of the frame holds a seed (see :func:`seed_cells`):
-    the necessary test, then the HSV conversion and the verdict where it holds."""
-    min_value, core_min, dmin = limits
+def _necessary(seg: Any, acc: Any, limits: tuple[int, int, int], accumulate: bool) -> None:
+    """The necessary test of :func:`seed_cells` at every byte of ``seg`` (a row's interleaved
+    bytes) but the last two, into ``acc`` (OR-ed into it with ``accumulate``): 1 where the
+    pixel starting at that byte may be a seed."""
+    mv, cm, dmin = np.uint8(limits[0]), np.uint8(limits[1]), np.uint8(limits[2])
+    keep = np.uint8(1 if accumulate else 0)  # no branch in the loop: it stays vectorised
+    for i in range(len(seg) - 2):
+        v = max(seg[i], seg[i + 1], seg[i + 2])
+        d = np.uint8(v - min(seg[i], seg[i + 1], seg[i + 2]))
+        acc[i] = (acc[i] & keep) | (np.uint8(v >= mv) & (np.uint8(v >= cm) | np.uint8(d >= dmin)))
+
+
+@compiled
+def _row_seed(seg: Any, acc: Any, n: int, picked: Any, tables: tuple[Any, Any, Any, Any]) -> bool:
+    """Whether one of the first ``n`` pixels of ``seg`` (a row's interleaved bytes) whose
+    necessary test ``acc`` holds is a seed by its HSV verdict."""
     bits, verdicts, sdiv, hdiv = tables
-    x0, y0, x1, y1 = rect
-    for y in range(y0, y1):
-        src = flat[y, 3 * x0 : 3 * x1]
-        for x in range(x1 - x0):
-            i = 3 * x
-            b, g, r = np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2])
-            v = max(b, g, r)
-            if v < min_value or (v < core_min and v - min(b, g, r) < dmin):
-                continue
-            hue, sat, val = _hsv(b, g, r, sdiv, hdiv)
-            if verdicts[0, bits[0, hue] + bits[1, sat] + bits[2, val]] != 0:
-                return True
+    k = 0
+    for x in range(n):  # without a branch: on a bright texture it would be mispredicted
+        picked[k] = x
+        k += acc[3 * x]
+    for j in range(k):
+        i = 3 * picked[j]
+        hue, sat, val = _hsv(
+            np.int32(seg[i]), np.int32(seg[i + 1]), np.int32(seg[i + 2]), sdiv, hdiv
+        )
+        if verdicts[0, bits[0, hue] + bits[1, sat] + bits[2, val]] != 0:
+            return True
     return False
 
 
