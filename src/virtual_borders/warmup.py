@@ -66,6 +66,7 @@ WARM_UPS: tuple[WarmUp, ...] = (
             "virtual_borders.detection.kernels.blobs.region_spots",
             "virtual_borders.detection.kernels.depth.metric_filter",
             "virtual_borders.detection.kernels.depth.spot_depths",
+            "virtual_borders.detection.kernels.forest.leaf_values",
             "virtual_borders.detection.kernels.frame.frame_spots",
             "virtual_borders.detection.kernels.pixels.rect_stages_red",
             "virtual_borders.detection.kernels.pixels.red_and_grey",

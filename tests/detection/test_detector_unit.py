@@ -259,6 +259,7 @@ def test_warm_up_runs_every_kernel_for_both_depth_types(monkeypatch: pytest.Monk
     called: dict[str, list[str]] = {}
     names = (
         "frame_spots",
+        "leaf_values",
         "region_spots",
         "value_and_cells",
         "blob_rows",

@@ -34,8 +34,9 @@ from virtual_borders.detection.regions import (
     value_and_hot_cells,
 )
 from virtual_borders.detection.stages import colour_masks, compute_stages
+from virtual_borders.detection.verify import FEATURES, Verifier, default_verifier
 
-from .laser_frames import render_spot
+from .laser_frames import CAMERA, MOUNT, clutter_frame, make_frame, render_spot
 
 RED, GREEN = (30.0, 40.0, 250.0), (40.0, 250.0, 60.0)
 DIM_RED = (20.0, 25.0, 170.0)  # below min_value: with a white core, the blob outgrows its cells
@@ -495,3 +496,45 @@ def test_frame_spots_hands_back_a_region_its_blob_outgrows() -> None:
     )  # fmt: skip
     assert len(rows) == 0 and len(open_ended) == 1
     assert _frame_spots_by_regions(img, DetectorConfig()) == ([], [tuple(open_ended[0])])
+
+
+def _numpy_scores(verifier: Verifier, features: npt.NDArray[np.float64]) -> npt.NDArray[np.float64]:
+    """The verifier's scores by the numpy walk it used before the compiled one: every
+    candidate through every tree, one fancy-indexing step per level."""
+    feat, split, left, right, value = verifier._arrays
+    n = features.shape[0]
+    trees = np.arange(feat.shape[0])[None, :]
+    node = np.zeros((n, feat.shape[0]), np.int64)
+    rows = np.arange(n)[:, None]
+    for _ in range(verifier._depth):
+        f = feat[trees, node]
+        x = features[rows, np.maximum(f, 0)]
+        node = np.where(x <= split[trees, node], left[trees, node], right[trees, node])
+    logit = verifier.bias + value[trees, node].sum(axis=1)
+    out: npt.NDArray[np.float64] = 1.0 / (1.0 + np.exp(-np.clip(logit, -50, 50)))
+    return out
+
+
+def test_compiled_forest_scores_are_the_numpy_walk_bit_for_bit() -> None:
+    verifier = default_verifier()
+    rng = np.random.default_rng(3)
+    splits = verifier._arrays[1]
+    features = rng.normal(0, 3, (300, len(FEATURES)))
+    # features exactly on a split (<= goes left), and NaN (goes right)
+    features[:100] = rng.choice(splits.ravel(), (100, len(FEATURES)))
+    features[100:120, rng.integers(0, len(FEATURES), 20)] = np.nan
+    assert np.array_equal(verifier.scores(features), _numpy_scores(verifier, features))
+    assert verifier.scores(features[:0]).shape == (0,)
+
+
+def test_verified_detections_with_the_compiled_forest_are_the_numpy_ones(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    config = DetectorConfig.verified()
+    detector = LaserSpotDetector(config)
+    shots = [make_frame(seed) for seed in range(20_000, 20_012)] + [clutter_frame(1)]
+    compiled = [detector.candidates(f.bgr, f.depth, CAMERA, mount=MOUNT) for f in shots]
+    monkeypatch.setattr(Verifier, "scores", _numpy_scores)
+    walked = [detector.candidates(f.bgr, f.depth, CAMERA, mount=MOUNT) for f in shots]
+    assert compiled == walked
+    assert sum(len(c) for c in compiled) > 0  # some candidates were scored and kept

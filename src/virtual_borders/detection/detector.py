@@ -49,6 +49,7 @@ from virtual_borders.detection.regions import (
     value_and_hot_cells,
 )
 from virtual_borders.detection.stages import Geometry
+from virtual_borders.detection.verify import FEATURES, default_verifier
 
 __all__ = ["LaserSpotDetector"]
 
@@ -111,7 +112,7 @@ class LaserSpotDetector(WindowedDetector):
         """Compile the detector's kernels now rather than on the first camera frame (numba
         compiles them on first use, about 11 s once per installation, then loads them from its
         disk cache): one small frame with a spot and a blob that outgrows its region, with
-        uint16 and with float32 depth, with and without the red path."""
+        uint16 and with float32 depth, with and without the red path; the verifier's trees."""
         h, w = 240, 320  # large enough that the regions do not become the whole frame
         img = np.full((h, w, 3), 40, np.uint8)
         cv2.circle(img, (48, 48), 5, (40, 40, 250), -1)
@@ -127,6 +128,7 @@ class LaserSpotDetector(WindowedDetector):
         for depth in (np.full((h, w), 1000, np.uint16), np.ones((h, w), np.float32)):
             self.candidates(img, depth, info, mount=mount)
             red_path.candidates(img, depth, info, mount=mount)
+        default_verifier().scores(np.zeros((1, len(FEATURES))))  # the verifier's trees
 
     # -- the fast path -------------------------------------------------------------------------
     def _find(

@@ -199,16 +199,11 @@ class Verifier:
 
     def scores(self, features: Floats) -> Floats:
         """Score (0..1) of each row of ``features`` (N, len(FEATURES))."""
-        feat, split, left, right, value = self._arrays
-        n = features.shape[0]
-        trees = np.arange(feat.shape[0])[None, :]
-        node = np.zeros((n, feat.shape[0]), np.int64)
-        rows = np.arange(n)[:, None]
-        for _ in range(self._depth):
-            f = feat[trees, node]
-            x = features[rows, np.maximum(f, 0)]
-            node = np.where(x <= split[trees, node], left[trees, node], right[trees, node])
-        logit = self.bias + value[trees, node].sum(axis=1)
+        from virtual_borders.detection import kernels  # numba: imported when first needed
+
+        x = np.ascontiguousarray(features, dtype=np.float64)
+        leaves = kernels.leaf_values(x, *self._arrays)  # compiled walk of every tree
+        logit = self.bias + leaves.sum(axis=1)  # numpy's sum, as before: the same bits
         out: Floats = 1.0 / (1.0 + np.exp(-np.clip(logit, -50, 50)))
         return out
 

@@ -22,6 +22,7 @@ from virtual_borders.detection.kernels.blobs import (
     region_spots,
 )
 from virtual_borders.detection.kernels.depth import metric_filter, spot_depths
+from virtual_borders.detection.kernels.forest import leaf_values
 from virtual_borders.detection.kernels.frame import FRAME_FLOATS, FRAME_INTS, frame_spots
 from virtual_borders.detection.kernels.pixels import (
     HDIV,
@@ -51,6 +52,7 @@ __all__ = [
     "cell_groups",
     "components",
     "frame_spots",
+    "leaf_values",
     "metric_filter",
     "rect_stages",
     "rect_stages_box",
