@@ -24,6 +24,7 @@ from __future__ import annotations
 import argparse
 import importlib.util
 import json
+import os
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -102,8 +103,9 @@ def _parser() -> argparse.ArgumentParser:
             "and the reference detector must be equal (exit 1 otherwise). The last line is "
             "JSON: fps, fps_reference, ratio (goal >= 8), fps_paper, ratio_paper (goal >= 5), "
             "fps_frame_max, ratio_frame_max (goal >= 0.25), fps_worst, fps_worst_reference, "
-            "ratio_worst (goal >= 1.5), the split by spot, exposure and search window, "
-            "mismatches."
+            "ratio_worst (goal >= 1.5), fps_verified and ratio_verified_paper (the verified "
+            "path, its ratio to the authors' pipeline), the split by spot, exposure and "
+            "search window, mismatches."
         ),
     )
     parser.add_argument(
@@ -128,6 +130,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         raise SystemExit("--frames must be at least 1")
     config = DetectorConfig.verified() if args.verified else DetectorConfig()
     cv2.setNumThreads(1)
+    load_start = os.getloadavg()[0]
     gen = _load_generator()
     camera, mount = gen.CAMERA, gen.MOUNT
     frames = [gen.make_frame(seed) for seed in range(10_000, 10_000 + args.frames)]
@@ -172,10 +175,21 @@ def main(argv: Sequence[str] | None = None) -> int:
     }
     figures["fps_paper"] = _fps(lambda f: _none(paper_detect(f.bgr)), frames)
     figures["fps_frame_max"] = _fps(lambda f: _none(f.bgr.max()), frames)
+    if config.verify:
+        figures["fps_verified"] = figures["fps"]
+    else:  # the verified path on the same frames, in the same run
+        verified = LaserSpotDetector(DetectorConfig.verified())
+        figures["fps_verified"] = _fps(
+            lambda f: verified.detect(f.bgr, f.depth, camera, mount=mount), frames
+        )
+    figures["ratio_verified_paper"] = figures["fps_verified"] / figures["fps_paper"]
     figures["ratio"] = figures["fps"] / figures["fps_reference"]
     figures["ratio_paper"] = figures["fps"] / figures["fps_paper"]
     figures["ratio_frame_max"] = figures["fps"] / figures["fps_frame_max"]
     figures["ratio_worst"] = figures["fps_worst"] / figures["fps_worst_reference"]
+    # the machine's 1-minute load average at the start and at the end (ratios are what
+    # count; absolute figures drop under load)
+    figures["load_start"], figures["load_end"] = load_start, os.getloadavg()[0]
     for key, value in figures.items():
         digits = 3 if key.startswith("ratio") else 1
         print(
