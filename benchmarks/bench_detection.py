@@ -13,7 +13,9 @@ the issue asks for, all from this one run on the same frames (``ratio``: fast / 
 whole-frame, goal >= 8; ``ratio_paper``: fast / the authors' published pipeline with the same
 OpenCV calls, :mod:`virtual_borders.detection.baseline`, goal >= 5; ``ratio_frame_max``: fast /
 one plain ``frame.max()`` read, goal >= 0.25; ``ratio_worst``: worst clutter frame, fast /
-straightforward, goal >= 1.5), plus the
+straightforward, goal >= 1.5), ``fps_verified`` (``DetectorConfig.verified()`` on the same
+frames; in a ``--verified`` run the same as ``fps``), ``ratio_verified_paper`` (it over the
+authors' pipeline), ``load_start`` / ``load_end`` (the 1-minute load average), plus the
 split with / without a spot, by exposure (dim, normal, bright: a bright frame has V >= the
 detector's V threshold over much of the floor, so that V's box mean is computed over the
 whole frame) and with a search window.
