@@ -538,3 +538,37 @@ def test_verified_detections_with_the_compiled_forest_are_the_numpy_ones(
     walked = [detector.candidates(f.bgr, f.depth, CAMERA, mount=MOUNT) for f in shots]
     assert compiled == walked
     assert sum(len(c) for c in compiled) > 0  # some candidates were scored and kept
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.integers(1, 40), st.integers(1, 60), st.floats(0.0, 1.0), st.integers(0, 2**32 - 1))
+def test_compiled_labelling_numbers_components_by_their_first_pixel(
+    h: int, w: int, density: float, seed: int
+) -> None:
+    # runs of pixels joined by union-find: the partition is OpenCV's (above) and the numbers
+    # follow the first pixel of each component in raster order
+    rng = np.random.default_rng(seed)
+    mask = ((rng.random((h, w)) < density) * 255).astype(np.uint8)
+    found = cv2.findNonZero(mask)
+    points = np.zeros((0, 2), np.int32) if found is None else found.reshape(-1, 2)
+    label, count = kernels.components(np.ascontiguousarray(points, dtype=np.int32))
+    _, first = np.unique(label, return_index=True)
+    assert np.array_equal(label[np.sort(first)], np.arange(count))
+
+
+def test_compiled_labelling_joins_runs_through_diagonals_and_u_shapes() -> None:
+    mask = np.zeros((6, 12), np.uint8)
+    mask[0, 0:3] = mask[1, 3:5] = 255  # runs that touch only diagonally: one blob
+    mask[0, 7] = mask[0, 10] = 255  # a U: two arms (first pixels 7 and 10) that a run joins
+    mask[1, 7:11] = 255
+    mask[3, 0:2] = 255  # a row apart: a blob of its own
+    mask[4, 3] = 255  # two columns from the run above: another one
+    mask[5, 5:12] = 255  # two columns from (4, 3) too: a fifth
+    points = cv2.findNonZero(mask).reshape(-1, 2)
+    label, count = kernels.components(np.ascontiguousarray(points, dtype=np.int32))
+    n, want = cv2.connectedComponents(mask, connectivity=8)
+    assert count == n - 1 == 5
+    pairs = zip(want[points[:, 1], points[:, 0]].tolist(), label.tolist(), strict=True)
+    assert len(set(pairs)) == 5
+    assert label.tolist()[:5] == [0, 0, 0, 1, 1]  # row 0: (0..2), then both arms of the U
+    assert label[points[:, 0].tolist().index(10)] == label[points[:, 0].tolist().index(7)]

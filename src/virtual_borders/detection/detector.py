@@ -6,18 +6,19 @@ is wasted, because a surviving blob must have its centre on a pixel with V >= ``
 that is in the colour-or-core mask (a "seed"; V is the largest of B, G, R). So one compiled
 read of the frame marks the 16 x 16 cells that hold a seed (:func:`~.kernels.seed_cells`: the
 largest byte of each column per band of cells, SIMD; only where it reaches ``min_value`` a
-necessary test in bytes, then the HSV verdict). Groups of such cells, padded, become
-rectangles (:mod:`.regions`), and each goes through one compiled call
-(:func:`~.kernels.region_spots`): V over the rectangle plus half the box window, its exact box
+necessary test in bytes, then the HSV verdict at the pixels that pass it). Groups of such
+cells, padded, become rectangles (:mod:`.regions`), and each goes through
+:func:`~.kernels.region_spots`: V over the rectangle plus half the box window, its exact box
 mean (integer running sums, rounded as ``cv2.blur`` rounds), the contrast and colour tests
 converting only the locally bright pixels to HSV, and the blobs labelled and filtered from
-the AND mask's pixels (:mod:`.blobs`); a blob that may continue beyond its rectangle's edge
-grows the rectangle. When the rectangles would cover more than ``full_frame_fraction`` of the
-frame, the whole frame is one rectangle. With the red path on (``verified()``), whose blobs
-need no colour, the cells are V's own (:func:`~.regions.value_and_hot_cells`) and the
-rectangles go through :mod:`.masks`. The results are exactly those of
-:class:`~virtual_borders.detection.reference.ReferenceDetector` (tests check it, down to the
-last bit of every float).
+the AND mask's pixels (:mod:`.blobs`). When the rectangles would cover more than
+``full_frame_fraction`` of the frame, the whole frame is one rectangle. All of that is one
+compiled call per frame (:func:`~.kernels.frame_spots`); a rectangle whose blob may continue
+beyond its edge comes back, and is grown and run again from here. With the red path on
+(``verified()``), whose blobs need no colour, the cells are V's own
+(:func:`~.regions.value_and_hot_cells`) and the rectangles go through :mod:`.masks`. The
+results are exactly those of :class:`~virtual_borders.detection.reference.ReferenceDetector`
+(tests check it, down to the last bit of every float).
 """
 
 from __future__ import annotations

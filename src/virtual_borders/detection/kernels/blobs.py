@@ -25,40 +25,63 @@ def _root(parent: Any, i: int) -> int:
 @compiled
 def components(points: Any) -> tuple[Any, int]:
     """The 8-connected components of a set of pixels given in raster order ((N, 2) x, y):
-    (component of each pixel, numbered 0.. in the order of their first pixel; count). Each
-    pixel is joined to its left neighbour and to the pixels x - 1 .. x + 1 of the row above,
-    found by one pointer that moves along that row."""
+    (component of each pixel, numbered 0.. in the order of their first pixel; count).
+
+    The pixels are first cut into runs (consecutive pixels of a row); each run is joined to
+    the runs of the row above that reach from its first column - 1 to its last + 1, found by
+    one pointer that moves along that row (union-find over runs, not pixels: a dense blob has
+    about one run per row)."""
     n = len(points)
-    parent = np.arange(n)
+    starts = _runs(points)
+    m = len(starts) - 1
+    parent = np.arange(m)
     row_y, row_start, above_start, above_end, j = -2, 0, 0, 0, 0
-    for i in range(n):
-        x, y = points[i, 0], points[i, 1]
+    for r in range(m):
+        first, last = starts[r], starts[r + 1] - 1
+        y, x0, x1 = points[first, 1], points[first, 0], points[last, 0]
         if y != row_y:
             if y == row_y + 1:
-                above_start, above_end = row_start, i
+                above_start, above_end = row_start, r
             else:
-                above_start = above_end = i
-            row_y, row_start, j = y, i, above_start
-        if i > row_start and points[i - 1, 0] == x - 1:
-            parent[_root(parent, i)] = _root(parent, i - 1)
-        while j < above_end and points[j, 0] < x - 1:
+                above_start = above_end = r
+            row_y, row_start, j = y, r, above_start
+        while j < above_end and points[starts[j + 1] - 1, 0] < x0 - 1:
             j += 1
         k = j
-        while k < above_end and points[k, 0] <= x + 1:
-            a, b = _root(parent, i), _root(parent, k)
+        while k < above_end and points[starts[k], 0] <= x1 + 1:
+            a, b = _root(parent, r), _root(parent, k)
             if a != b:
                 parent[max(a, b)] = min(a, b)
             k += 1
-    label = np.empty(n, np.int64)
+    # a root is the smallest run of its component (unions keep the smaller), its first
+    run_label = np.empty(m, np.int64)
     count = 0
-    for i in range(n):
-        r = _root(parent, i)
-        if r == i:
-            label[i] = count
+    for r in range(m):
+        root = _root(parent, r)
+        if root == r:
+            run_label[r] = count
             count += 1
         else:
-            label[i] = label[r]
+            run_label[r] = run_label[root]
+    label = np.empty(n, np.int64)
+    for r in range(m):
+        label[starts[r] : starts[r + 1]] = run_label[r]
     return label, count
+
+
+@compiled
+def _runs(points: Any) -> Any:
+    """The first pixel of each run of consecutive pixels of a row (``points`` in raster
+    order), then len(points)."""
+    n = len(points)
+    starts = np.empty(n + 1, np.int64)
+    m = 0
+    for i in range(n):
+        if i == 0 or points[i, 1] != points[i - 1, 1] or points[i, 0] != points[i - 1, 0] + 1:
+            starts[m] = i
+            m += 1
+    starts[m] = n
+    return starts[: m + 1]
 
 
 # the columns of blob_rows' result
