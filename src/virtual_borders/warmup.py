@@ -64,7 +64,7 @@ WARM_UPS: tuple[WarmUp, ...] = (
             "virtual_borders.detection.kernels.blobs.blob_rows",
             "virtual_borders.detection.kernels.blobs.cell_groups",
             "virtual_borders.detection.kernels.blobs.region_spots",
-            "virtual_borders.detection.kernels.depth.metric_filter",
+            "virtual_borders.detection.kernels.depth.depth_rows",
             "virtual_borders.detection.kernels.depth.spot_depths",
             "virtual_borders.detection.kernels.forest.leaf_values",
             "virtual_borders.detection.kernels.frame.frame_spots",

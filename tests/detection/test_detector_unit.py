@@ -264,7 +264,7 @@ def test_warm_up_runs_every_kernel_for_both_depth_types(monkeypatch: pytest.Monk
         "value_and_cells",
         "blob_rows",
         "spot_depths",
-        "metric_filter",
+        "depth_rows",
     )
     for name in names:
         kernel = getattr(kernels, name)
@@ -276,4 +276,4 @@ def test_warm_up_runs_every_kernel_for_both_depth_types(monkeypatch: pytest.Monk
         monkeypatch.setattr(kernels, name, recording)
     LaserSpotDetector().warm_up()
     assert set(called) == set(names)
-    assert set(called["spot_depths"]) == {"uint16", "float32"}
+    assert set(called["spot_depths"]) == set(called["depth_rows"]) == {"uint16", "float32"}

@@ -10,6 +10,8 @@ numpy code it replaces.
 
 from __future__ import annotations
 
+import dataclasses
+
 import cv2
 import numpy as np
 import numpy.typing as npt
@@ -572,3 +574,24 @@ def test_compiled_labelling_joins_runs_through_diagonals_and_u_shapes() -> None:
     assert len(set(pairs)) == 5
     assert label.tolist()[:5] == [0, 0, 0, 1, 1]  # row 0: (0..2), then both arms of the U
     assert label[points[:, 0].tolist().index(10)] == label[points[:, 0].tolist().index(7)]
+
+
+@pytest.mark.parametrize("geometry", ["mount", "no mount", "distorted"])
+def test_fast_depth_filter_equals_the_reference_on_generated_frames(geometry: str) -> None:
+    # kernels.depth_rows (the spot's depth and the metric filters in one call, parameters from
+    # a cache found by identity) or, with a distorted camera and a mount, the reference's
+    # per-spot path; uint16 millimetres and float32 metres, holes at the spots
+    camera = CAMERA
+    if geometry == "distorted":
+        camera = dataclasses.replace(CAMERA, D=(0.02, 0.0, 0.0, 0.0, 0.0))
+    mount = None if geometry == "no mount" else MOUNT
+    fast, ref = LaserSpotDetector(), ReferenceDetector()
+    kept = 0
+    for seed in range(30_000, 30_024):
+        f = make_frame(seed)
+        assert f.depth is not None
+        for depth in (f.depth, (f.depth * 0.001).astype(np.float32)):
+            want = ref.candidates(f.bgr, depth, camera, mount=mount)
+            assert fast.candidates(f.bgr, depth, camera, mount=mount) == want
+            kept += sum(d.depth_m is not None for d in want)
+    assert kept > 0  # some spots had depth and passed the metric filters

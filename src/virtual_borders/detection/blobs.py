@@ -20,6 +20,7 @@ import numpy as np
 import numpy.typing as npt
 
 from virtual_borders.detection import kernels
+from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.detection.config import DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import (
     MAX_DEPTH_M,
@@ -204,48 +205,74 @@ def _depth_filter(
     geometry: Geometry,
 ) -> list[SpotDetection]:
     """:func:`~virtual_borders.detection.stages.depth_filter` on every detection (at pixels
-    ``u``, ``v``; compiled, the same float operations); a detection without depth keeps the
-    pixel verdict."""
+    ``u``, ``v``; compiled, the same float operations, one call: :func:`~.kernels.depth_rows`);
+    a detection without depth keeps the pixel verdict."""
     info, mount, depth = geometry.camera_info, geometry.mount, geometry.depth
     if depth is None or info is None:
         return found
     # contiguous: one compiled version per kernel, found by numba's fast dispatch (a strided
     # column would make it search its versions for a conversion at every call)
     u, v, axis_px = (np.ascontiguousarray(a) for a in (u, v, axis_px))
-    z = kernels.spot_depths(
-        depth,
-        depth.dtype == np.uint16,
-        u,
-        v,
-        (RADIUS_PX, MAX_RADIUS_PX, MIN_VALID_PX),
-        (MIN_DEPTH_M, MAX_DEPTH_M),
-    )
-    depths = [None if math.isnan(d) else d for d in z.tolist()]
-    if mount is not None and info.has_distortion:  # rare: the reference's own per-spot path
+    params, distorted = _depth_params(info, mount, config)
+    millimetres = depth.dtype == np.uint16
+    if distorted:  # rare: the reference's own per-spot path
+        z = kernels.spot_depths(
+            depth, millimetres, u, v, (RADIUS_PX, MAX_RADIUS_PX, MIN_VALID_PX), RANGE_M
+        )
+        depths = [None if math.isnan(d) else d for d in z.tolist()]
         kept = (
             depth_filter(d, a, config, geometry, zk)
             for d, a, zk in zip(found, axis_px.tolist(), depths, strict=True)
         )
         return [d for d in kept if d is not None]
-    r = mount.rotation_optical_to_base[2] if mount is not None else np.zeros(3)
-    z_m = float(mount.z_m) if mount is not None else 0.0
-    ok, diameters = kernels.metric_filter(
-        u,
-        v,
-        axis_px,
-        z,
-        (float(info.fx), float(info.fy), float(info.cx), float(info.cy)),
-        (float(r[0]), float(r[1]), float(r[2]), z_m, mount is not None),
-        _metric_limits(config),
-    )
+    rows = kernels.depth_rows(depth, millimetres, u, v, axis_px, params)
     out = []
-    for det, d_m, keep, diameter in zip(
-        found, depths, ok.tolist(), diameters.tolist(), strict=True
-    ):
-        if d_m is None:
+    for det, (d_m, keep, diameter) in zip(found, rows.tolist(), strict=True):
+        if math.isnan(d_m):
             out.append(det)
         elif keep:
             out.append(
                 SpotDetection(det.u, det.v, det.value, det.area_px, det.circularity, diameter, d_m)
             )
     return out
+
+
+RANGE_M = (MIN_DEPTH_M, MAX_DEPTH_M)
+# the last geometry's depth_rows parameters: (camera info, mount, config, params, distorted),
+# found by identity (a robot's frames share their camera info and mount objects)
+_last_params: list[tuple[CameraInfo, CameraMount | None, DetectorConfig, Floats, bool]] = []
+
+
+def _depth_params(
+    info: CameraInfo, mount: CameraMount | None, config: DetectorConfig
+) -> tuple[Floats, bool]:
+    """:func:`~.kernels.depth_rows`' parameters (:data:`~.kernels.DEPTH_PARAMS`) for this
+    camera, mount and config, and whether the reference's per-spot path is needed instead (a
+    mount and a distorted camera)."""
+    for last in _last_params:
+        if last[0] is info and last[1] is mount and last[2] is config:
+            return last[3], last[4]
+    r = mount.rotation_optical_to_base[2] if mount is not None else np.zeros(3)
+    z_m = float(mount.z_m) if mount is not None else 0.0
+    params = np.array(
+        [
+            RADIUS_PX,
+            MAX_RADIUS_PX,
+            MIN_VALID_PX,
+            *RANGE_M,
+            float(info.fx),
+            float(info.fy),
+            float(info.cx),
+            float(info.cy),
+            float(r[0]),
+            float(r[1]),
+            float(r[2]),
+            z_m,
+            1.0 if mount is not None else 0.0,
+            *_metric_limits(config),
+        ],
+        np.float64,
+    )
+    distorted = mount is not None and info.has_distortion
+    _last_params[:] = [(info, mount, config, params, distorted)]
+    return params, distorted

@@ -113,7 +113,8 @@ class LaserSpotDetector(WindowedDetector):
         """Compile the detector's kernels now rather than on the first camera frame (numba
         compiles them on first use, about 11 s once per installation, then loads them from its
         disk cache): one small frame with a spot and a blob that outgrows its region, with
-        uint16 and with float32 depth, with and without the red path; the verifier's trees."""
+        uint16 and with float32 depth, with and without the red path and a distorted camera;
+        the verifier's trees."""
         h, w = 240, 320  # large enough that the regions do not become the whole frame
         img = np.full((h, w, 3), 40, np.uint8)
         cv2.circle(img, (48, 48), 5, (40, 40, 250), -1)
@@ -126,8 +127,10 @@ class LaserSpotDetector(WindowedDetector):
         red_path = LaserSpotDetector(
             replace(self.config, red_excess_offset=20, grey_offset=20, verify=False)
         )
+        distorted = replace(info, D=(0.01, 0.0, 0.0, 0.0, 0.0))  # the per-spot depth path
         for depth in (np.full((h, w), 1000, np.uint16), np.ones((h, w), np.float32)):
             self.candidates(img, depth, info, mount=mount)
+            self.candidates(img, depth, distorted, mount=mount)
             red_path.candidates(img, depth, info, mount=mount)
         default_verifier().scores(np.zeros((1, len(FEATURES))))  # the verifier's trees
 

@@ -21,7 +21,12 @@ from virtual_borders.detection.kernels.blobs import (
     components,
     region_spots,
 )
-from virtual_borders.detection.kernels.depth import metric_filter, spot_depths
+from virtual_borders.detection.kernels.depth import (
+    DEPTH_PARAMS,
+    depth_rows,
+    metric_filter,
+    spot_depths,
+)
 from virtual_borders.detection.kernels.forest import leaf_values
 from virtual_borders.detection.kernels.frame import FRAME_FLOATS, FRAME_INTS, frame_spots
 from virtual_borders.detection.kernels.pixels import (
@@ -41,6 +46,7 @@ from virtual_borders.detection.kernels.pixels import (
 
 __all__ = [
     "BLOB_FIELDS",
+    "DEPTH_PARAMS",
     "FRAME_FLOATS",
     "FRAME_INTS",
     "HDIV",
@@ -51,6 +57,7 @@ __all__ = [
     "blob_rows",
     "cell_groups",
     "components",
+    "depth_rows",
     "frame_spots",
     "leaf_values",
     "metric_filter",

@@ -9,7 +9,7 @@ import numpy as np
 
 from virtual_borders.detection.kernels.jit import compiled
 
-__all__ = ["metric_filter", "spot_depths"]
+__all__ = ["DEPTH_PARAMS", "depth_rows", "metric_filter", "spot_depths"]
 
 
 @compiled
@@ -89,3 +89,44 @@ def metric_filter(
             x, y = (us[k] - cx) / fx * z, (vs[k] - cy) / fy * z
             ok[k] = not abs(r0 * x + r1 * y + r2 * z + z_m) > max_height
     return ok, diameters
+
+
+# what depth_rows reads from its parameter array, in order
+DEPTH_PARAMS = (
+    "radius_px",
+    "max_radius_px",
+    "min_valid_px",
+    "min_depth_m",
+    "max_depth_m",
+    "fx",
+    "fy",
+    "cx",
+    "cy",
+    "r0",
+    "r1",
+    "r2",
+    "z_m",
+    "check_height",
+    "min_diameter_m",
+    "max_diameter_m",
+    "blur_allowance_px",
+    "max_height_m",
+)
+
+
+@compiled
+def depth_rows(depth: Any, millimetres: bool, us: Any, vs: Any, axes_px: Any, params: Any) -> Any:
+    """:func:`spot_depths` then :func:`metric_filter` in one call, their arguments read from
+    ``params`` (float64, :data:`DEPTH_PARAMS`; one plain array: numba types it fast at each
+    call, where tuples of mixed types cost microseconds). Returns (N, 3) rows: the depth (m;
+    NaN: none), kept (1.0 / 0.0), the diameter (m; NaN without depth)."""
+    windows = (int(params[0]), int(params[1]), int(params[2]))
+    zs = spot_depths(depth, millimetres, us, vs, windows, (params[3], params[4]))
+    intrinsics = (params[5], params[6], params[7], params[8])
+    floor = (params[9], params[10], params[11], params[12], params[13] != 0.0)
+    limits = (params[14], params[15], params[16], params[17])
+    ok, diameters = metric_filter(us, vs, axes_px, zs, intrinsics, floor, limits)
+    out = np.empty((len(us), 3), np.float64)
+    for k in range(len(us)):
+        out[k, 0], out[k, 1], out[k, 2] = zs[k], 1.0 if ok[k] else 0.0, diameters[k]
+    return out
