@@ -15,7 +15,9 @@ OpenCV calls, :mod:`virtual_borders.detection.baseline`, goal >= 5; ``ratio_fram
 one plain ``frame.max()`` read, goal >= 0.25; ``ratio_worst``: worst clutter frame, fast /
 straightforward, goal >= 1.5), ``fps_verified`` (``DetectorConfig.verified()`` on the same
 frames; in a ``--verified`` run the same as ``fps``), ``ratio_verified_paper`` (it over the
-authors' pipeline), ``load_start`` / ``load_end`` (the 1-minute load average), plus the
+authors' pipeline), ``ratio_frame_max_paired`` (the same ratio as the median of 9 rounds
+of one pass of each, back to back: steadier on a loaded machine), ``load_start`` /
+``load_end`` (the 1-minute load average), plus the
 split with / without a spot, by exposure (dim, normal, bright: a bright frame has V >= the
 detector's V threshold over much of the floor, so that V's box mean is computed over the
 whole frame) and with a search window.
@@ -50,6 +52,7 @@ ROOT = Path(__file__).resolve().parents[1]
 N_FRAMES = 200
 N_CLUTTER = 5
 MIN_SECONDS = 1.0
+PAIRED_ROUNDS = 9
 
 
 def _load_generator() -> ModuleType:
@@ -91,6 +94,22 @@ def _fps(detect: Detect, frames: Sequence[Frame]) -> float:
             return done / elapsed
 
 
+def _paired_ratio(fast: Detect, floor: Detect, frames: Sequence[Frame], rounds: int) -> float:
+    """The median over ``rounds`` of (frames/s of ``fast``) / (frames/s of ``floor``), each
+    round one pass of each over ``frames`` back to back: on a loaded machine the two rates
+    then see the same load, where rates measured seconds apart do not."""
+    ratios = []
+    for _ in range(rounds):
+        start = time.process_time()
+        for frame in frames:
+            fast(frame)
+        middle = time.process_time()
+        for frame in frames:
+            floor(frame)
+        ratios.append((time.process_time() - middle) / (middle - start))
+    return float(np.median(ratios))
+
+
 def _none(_: object) -> None:
     return None
 
@@ -104,7 +123,8 @@ def _parser() -> argparse.ArgumentParser:
             "frame.max() read, on the test generator's frames; the detections of the fast "
             "and the reference detector must be equal (exit 1 otherwise). The last line is "
             "JSON: fps, fps_reference, ratio (goal >= 8), fps_paper, ratio_paper (goal >= 5), "
-            "fps_frame_max, ratio_frame_max (goal >= 0.25), fps_worst, fps_worst_reference, "
+            "fps_frame_max, ratio_frame_max (goal >= 0.25; ratio_frame_max_paired: the median of "
+            "rounds of one pass of each, back to back), fps_worst, fps_worst_reference, "
             "ratio_worst (goal >= 1.5), fps_verified and ratio_verified_paper (the verified "
             "path, its ratio to the authors' pipeline), the split by spot, exposure and "
             "search window, mismatches."
@@ -188,6 +208,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     figures["ratio"] = figures["fps"] / figures["fps_reference"]
     figures["ratio_paper"] = figures["fps"] / figures["fps_paper"]
     figures["ratio_frame_max"] = figures["fps"] / figures["fps_frame_max"]
+    figures["ratio_frame_max_paired"] = _paired_ratio(
+        run_fast, lambda f: _none(f.bgr.max()), frames, PAIRED_ROUNDS
+    )
     figures["ratio_worst"] = figures["fps_worst"] / figures["fps_worst_reference"]
     # the machine's 1-minute load average at the start and at the end (ratios are what
     # count; absolute figures drop under load)
