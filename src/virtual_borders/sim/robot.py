@@ -120,9 +120,12 @@ class DiffDriveRobot:
         self.angular_radps = 0.0
         self.collided = False
         c = self.config
-        self._drift = np.array(
-            [c.drift_std_m, c.drift_std_m, c.drift_std_rad]
-        ) * self.rng.standard_normal(3)
+        n = self.rng.standard_normal(3)
+        self._drift = (
+            c.drift_std_m * float(n[0]),
+            c.drift_std_m * float(n[1]),
+            c.drift_std_rad * float(n[2]),
+        )
         self.estimated_pose = self._estimate()
 
     def clearance_m(self, pose: Pose2D | None = None) -> float:
@@ -132,24 +135,31 @@ class DiffDriveRobot:
             return math.inf
         return self.world.clearance_at(p.x, p.y) - self.config.radius_m
 
-    def _free(self, pose: Pose2D) -> bool:
-        return self.world is None or self.clearance_m(pose) >= 0.0
-
+    # The localisation error in scalar arithmetic: per axis the float64 operations numpy's
+    # element-wise ones made, in their order, from the same draws (the same bits, faster).
     def _estimate(self) -> Pose2D:
         c = self.config
-        jitter = np.array([c.noise_std_m, c.noise_std_m, c.noise_std_rad])
         p = self.true_pose
-        if not (jitter.any() or self._drift.any()):
+        dx, dy, dyaw = self._drift
+        if not (c.noise_std_m or c.noise_std_rad or dx or dy or dyaw):
             return p
-        err = self._drift + jitter * self.rng.standard_normal(3)
-        return Pose2D(p.x + float(err[0]), p.y + float(err[1]), wrap_angle(p.yaw + float(err[2])))
+        n = self.rng.standard_normal(3)
+        ex = dx + c.noise_std_m * float(n[0])
+        ey = dy + c.noise_std_m * float(n[1])
+        eyaw = dyaw + c.noise_std_rad * float(n[2])
+        return Pose2D(p.x + ex, p.y + ey, wrap_angle(p.yaw + eyaw))
 
     def _update_drift(self, dt_s: float) -> None:
         c = self.config
         decay = math.exp(-dt_s / c.drift_time_s)
-        std = np.array([c.drift_std_m, c.drift_std_m, c.drift_std_rad])
-        shock = std * math.sqrt(1.0 - decay * decay) * self.rng.standard_normal(3)
-        self._drift = self._drift * decay + shock
+        root = math.sqrt(1.0 - decay * decay)
+        n = self.rng.standard_normal(3)
+        dx, dy, dyaw = self._drift
+        self._drift = (
+            dx * decay + c.drift_std_m * root * float(n[0]),
+            dy * decay + c.drift_std_m * root * float(n[1]),
+            dyaw * decay + c.drift_std_rad * root * float(n[2]),
+        )
 
     def step(self, cmd: VelocityCommand, dt_s: float) -> None:
         """Apply ``cmd`` for ``dt_s`` seconds (speeds limited, then integrated; see above)."""
@@ -177,8 +187,8 @@ class DiffDriveRobot:
         self.collided = False
         for k in range(n):
             nxt = _arc(self.true_pose, self.linear_mps, self.angular_radps, sub)
-            moved_away = self.clearance_m(nxt) > self.clearance_m()
-            if self._free(nxt) or moved_away:
+            ahead = self.clearance_m(nxt)  # free (>= 0), or farther from the obstacle:
+            if ahead >= 0.0 or ahead > self.clearance_m():
                 self.true_pose = nxt
                 continue
             # Blocked: keep the rotation, lose the translation, stop.

@@ -289,9 +289,10 @@ class World:
         return max(float(self.clearance_m[row, col]), 0.0)
 
     def camera_pose(self, robot: Pose2D, x_m: float, y_m: float) -> tuple[float, float]:
-        """Map position of a point (x_m, y_m) of the robot's ``base_link``."""
-        ((x, y),) = robot.transform_points([[x_m, y_m]])
-        return float(x), float(y)
+        """Map position of a point (x_m, y_m) of the robot's ``base_link``: scalar arithmetic,
+        the operations of ``Pose2D.transform_points`` in its order (so the same bits)."""
+        c, s = math.cos(robot.yaw), math.sin(robot.yaw)
+        return robot.x + c * x_m - s * y_m, robot.y + s * x_m + c * y_m
 
     def face_shade(self, points_xy: FloatArray) -> FloatArray:
         """Shading factor of the wall face hit at map points (N, 2): 1.0 on faces across the

@@ -105,6 +105,8 @@ class RgbdRenderer(RendererBase):
         self._row_bins = np.ascontiguousarray(
             np.stack([self._bins.min(axis=1), self._bins.max(axis=1)], axis=1), dtype=np.int32
         )
+        bits = self._floor_x.view(np.uint32)
+        self._row_x = bool((bits == bits[:, :1]).all())  # a camera without roll: True
         self._pairs, self._pairs_width = _texel_pairs(self.world.texture, _BORDER_DN)
         # A wall farther than every pixel's floor point is behind the floor in every pixel
         # (a pixel shows the wall only where it is nearer than the pixel's floor point): the
@@ -186,16 +188,33 @@ class RgbdRenderer(RendererBase):
     ) -> FloatArray:
         """:meth:`World.cast` by the compiled ray march (``max_range_m`` None: the world's
         range)."""
+        ang = np.asarray(angles_rad, dtype=np.float64) - self.world.scenario.prior.origin.yaw
+        return self._cast(origin_xy, np.cos(ang), np.sin(ang), max_range_m)
+
+    def _cast(
+        self,
+        origin_xy: tuple[float, float],
+        cos_grid: FloatArray,
+        sin_grid: FloatArray,
+        max_range_m: float | None,
+    ) -> FloatArray:
+        """:meth:`cast` of rays whose directions in the grid's frame are given (cosines and
+        sines of the map angles less the grid origin's yaw). The origin goes into padded-grid
+        cells as ``Pose2D.inverse_transform_points`` takes it, in scalar arithmetic (the same
+        operations in the same order)."""
         grid = self.world.scenario.prior
         o = grid.origin
-        lx, ly = o.inverse_transform_points([origin_xy])[0] / grid.resolution + self.world.pad
-        ang = np.asarray(angles_rad, dtype=np.float64) - o.yaw
-        out = np.empty(ang.shape, dtype=np.float64)
+        c, s = math.cos(o.yaw), math.sin(o.yaw)
+        dx, dy = origin_xy[0] - o.x, origin_xy[1] - o.y
+        pad = self.world.pad
+        lx = (c * dx + s * dy) / grid.resolution + pad
+        ly = (-s * dx + c * dy) / grid.resolution + pad
+        out = np.empty(cos_grid.shape, dtype=np.float64)
         self._k.cast_rays(
-            float(lx),
-            float(ly),
-            np.cos(ang),
-            np.sin(ang),
+            lx,
+            ly,
+            cos_grid,
+            sin_grid,
             1.0 / grid.resolution,
             self.world.config.max_range_m if max_range_m is None else max_range_m,
             self._occupied,
@@ -212,7 +231,12 @@ class RgbdRenderer(RendererBase):
         rays, k = self._rays, self._k
         cam = self._camera_xy(pose)
         angles = pose.yaw + rays.bin_azimuth
-        dist = self.cast(cam, angles, self._wall_range_m)
+        cos_a, sin_a = np.cos(angles), np.sin(angles)
+        grid_yaw = self.world.scenario.prior.origin.yaw
+        if grid_yaw == 0.0 and math.copysign(1.0, grid_yaw) > 0:  # angles - 0.0 is angles
+            dist = self._cast(cam, cos_a, sin_a, self._wall_range_m)
+        else:
+            dist = self.cast(cam, angles, self._wall_range_m)
         n = dist.shape[0]
         wall_dist = np.empty(n, dtype=np.float32)
         wall_shade = np.empty(n, dtype=np.float32)
@@ -221,8 +245,8 @@ class RgbdRenderer(RendererBase):
             cam[0],
             cam[1],
             dist,
-            np.cos(angles),
-            np.sin(angles),
+            cos_a,
+            sin_a,
             self._origin,
             res,
             wall_dist,
@@ -257,6 +281,7 @@ class RgbdRenderer(RendererBase):
             self._consts,
             self._row_reach,
             self._row_bins,
+            self._row_x,
             scene.base,
             scene.z,
             scene.flags,

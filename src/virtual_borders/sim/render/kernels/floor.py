@@ -146,6 +146,52 @@ def _row_coords(
 
 
 @compiled
+def _row_coords_x(
+    x: np.float32, yrow: F32, affine: F32, twp: int, thp: int, ax: F32, cy: F32, index: I32
+) -> None:  # pragma: no cover - compiled
+    """``_row_coords`` of a row whose floor points share one ``x`` (a camera without roll:
+    the floor row is at one distance ahead): the products with ``x`` are made once, the
+    same float64 products, so the coordinates are the same to the bit."""
+    m1, m2, m4, m5 = affine[1], affine[2], affine[4], affine[5]
+    mx = np.float64(affine[0]) * np.float64(x)
+    my = np.float64(affine[3]) * np.float64(x)
+    lo = np.float32(-2.0)
+    hi_x, hi_y = np.float32(twp - 4), np.float32(thp - 4)
+    for u in range(yrow.shape[0]):
+        y = yrow[u]
+        tx = np.float32(mx + np.float64(m1 * y)) + m2
+        ty = np.float32(my + np.float64(m4 * y)) + m5
+        fx0 = np.floor(tx)
+        fy0 = np.floor(ty)
+        ax[u] = tx - fx0
+        cy[u] = ty - fy0
+        fx0 = fx0 if fx0 > lo else lo
+        fx0 = fx0 if fx0 < hi_x else hi_x
+        fy0 = fy0 if fy0 > lo else lo
+        fy0 = fy0 if fy0 < hi_y else hi_y
+        index[u] = (np.int32(fy0) + 2) * twp + np.int32(fx0) + 2
+
+
+@compiled
+def _coords(
+    xrow: F32,
+    yrow: F32,
+    row_x: bool,
+    affine: F32,
+    twp: int,
+    thp: int,
+    ax: F32,
+    cy: F32,
+    index: I32,
+) -> None:  # pragma: no cover - compiled
+    """``_row_coords``, or ``_row_coords_x`` when ``row_x`` (every x of the row the same)."""
+    if row_x:
+        _row_coords_x(xrow[0], yrow, affine, twp, thp, ax, cy, index)
+    else:
+        _row_coords(xrow, yrow, affine, twp, thp, ax, cy, index)
+
+
+@compiled
 def _row_fetch(
     pairs: U64, twp: int, index: I32, q00: U32, q01: U32, q10: U32, q11: U32
 ) -> None:  # pragma: no cover - compiled
@@ -217,14 +263,39 @@ def _row_floor_colours(
 
 
 @compiled
-def _all_floor(wall_dist: F32, lo: int, hi: int, reach: np.float32) -> bool:  # pragma: no cover
-    """Whether no wall bin in ``lo..hi`` is nearer than ``reach`` (a row's farthest floor
-    point): then every pixel of the row is floor (``_row_class``: floor unless the wall's
-    distance is below the pixel's floor distance)."""
-    nearest = np.float32(np.inf)
-    for b in range(lo, hi + 1):
-        nearest = min(nearest, wall_dist[b])
-    return bool(nearest >= reach)
+def _min_table(wall_dist: F32) -> F32:  # pragma: no cover - compiled
+    """A sparse table of ``wall_dist``'s minima: row ``k`` holds the least of the ``2**k``
+    bins from each one on (fewer at the end), so that :func:`_range_min` answers any range
+    with two look-ups. A minimum is one of its values whatever the order it is taken in (the
+    distances are never NaN; +0 and -0 compare equal), so the answer is the scan's."""
+    n = wall_dist.shape[0]
+    levels = 1
+    while (1 << levels) <= n:
+        levels += 1
+    table = np.empty((levels, n), np.float32)
+    table[0] = wall_dist
+    for k in range(1, levels):
+        half = 1 << (k - 1)
+        prev = table[k - 1]
+        cur = table[k]
+        for i in range(n - half):
+            a = prev[i]
+            b = prev[i + half]
+            cur[i] = a if a < b else b
+        for i in range(n - half, n):
+            cur[i] = prev[i]
+    return table
+
+
+@compiled
+def _range_min(table: F32, lo: int, hi: int) -> np.float32:  # pragma: no cover - compiled
+    """The least wall distance of bins ``lo..hi`` (inclusive) from :func:`_min_table`."""
+    k = 0
+    while (2 << k) <= hi - lo + 1:
+        k += 1
+    a = np.float32(table[k, lo])
+    b = np.float32(table[k, hi - (1 << k) + 1])
+    return a if a < b else b
 
 
 @compiled
@@ -244,6 +315,7 @@ def scene_pass(
     consts: F32,
     row_reach: F32,
     row_bins: I32,
+    row_x: bool,
     base: U8,
     z: F32,
     flags: U8,
@@ -256,8 +328,11 @@ def scene_pass(
     this pose (float32, row-major, unpadded texture); ``consts`` = (camera height m, wall
     height m, 0.25 / wall height, 0.8, 0.07 m, 0.45, wall gains B, G, R, background B, G, R).
     ``row_reach`` is each row's farthest floor distance (m, inf when a pixel has no floor),
-    ``row_bins`` its (lowest, highest) azimuth bin: a row no wall comes before is all floor,
-    its classes, depth and colours are set without the per-pixel tests.
+    ``row_bins`` its (lowest, highest) azimuth bin: a row no wall comes before (the least
+    wall distance of its bins, from a sparse table of minima made once per frame) is all
+    floor, its classes, depth and colours are set without the per-pixel tests. ``row_x``:
+    every row's floor points share one x (bit for bit), whose products are then made once
+    per row (``_row_coords_x``).
     Each row is a few short branch-free loops (classes, texture coordinates, taps, the
     three channels) over row buffers made once, so that they vectorise."""
     h, w = bins.shape
@@ -274,11 +349,14 @@ def scene_pass(
     q01 = np.zeros(w, np.uint32)
     q10 = np.zeros(w, np.uint32)
     q11 = np.zeros(w, np.uint32)
+    nearest = _min_table(wall_dist)
     for v in range(h):
-        if _all_floor(wall_dist, row_bins[v, 0], row_bins[v, 1], row_reach[v]):
+        # no wall bin of the row nearer than its farthest floor point: every pixel is floor
+        # (``_row_class``: floor unless the wall's distance is below the pixel's)
+        if _range_min(nearest, row_bins[v, 0], row_bins[v, 1]) >= row_reach[v]:
             z[v] = floor_depth[v]
             flags[v] = FLOOR
-            _row_coords(floor_x[v], floor_y[v], affine, pairs_width, thp, ax, cy, index)
+            _coords(floor_x[v], floor_y[v], row_x, affine, pairs_width, thp, ax, cy, index)
             _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
             _row_floor_colours(ax, cy, q00, q01, q10, q11, base2[v])
             continue
@@ -299,9 +377,10 @@ def scene_pass(
             shr,
         )
         if hi > lo:  # texture taps only over the span of floor pixels
-            _row_coords(
+            _coords(
                 floor_x[v, lo:hi],
                 floor_y[v, lo:hi],
+                row_x,
                 affine,
                 pairs_width,
                 thp,

@@ -45,7 +45,8 @@ def laser_light(
             wg = float(img[v, u, 1]) + red * green
             wr = float(img[v, u, 2]) + red * 1.0
             excess = max(wr - 255.0, 0.0)
-            whiten = 1.0 - np.exp(-excess / bloom)
+            # 1 - exp(-0 / bloom) is 0 exactly: no exp where the red does not overflow
+            whiten = 1.0 - np.exp(-excess / bloom) if excess > 0.0 else 0.0
             wb += (255.0 - min(wb, 255.0)) * whiten
             wg += (255.0 - min(wg, 255.0)) * whiten
             img[v, u, 0] = np.uint8(min(max(wb, 0.0), 255.0))
