@@ -11,7 +11,8 @@ step, and a whole simulated teaching run.
 - ``teach``: a whole teaching run (``evaluation.runs.teach``: person, camera, detector,
   follower, session, robot) in simulated seconds per wall second (the real-time factor),
   the share of its wall time spent rendering, the milliseconds per step (rendering and the
-  rest), and the real-time factor by CPU time.
+  rest), the real-time factor by CPU time, and the share of frames that reused the last
+  frame's scene pass (the robot had not moved since).
 
 With ``--profile``, also where the CPU time goes (``profile``): per frame, each renderer
 kernel and the Python around them (lab-01, carpet, house, the same walk); per step of the
@@ -117,10 +118,12 @@ def bench_step(name: str, frames: int) -> tuple[float, float]:
     return rate, seen / max(visible, 1)
 
 
-def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int, float]:
+def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int, float, int]:
     """A teaching run of ``name`` (at most ``duration_s`` simulated): simulated seconds, the
     real-time factor (simulated s per wall s), the share of wall time spent rendering, the
-    number of steps (camera frames) and simulated s per s of CPU time."""
+    number of steps (camera frames), simulated s per s of CPU time and the number of frames
+    whose scene pass was the last frame's (the robot had not moved: only the sensor pass and
+    the spot were redone)."""
     rendering, cpu = [0.0], [0.0]
     original = RgbdRenderer.render
 
@@ -146,7 +149,15 @@ def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int,
         RgbdRenderer.render = original  # type: ignore[method-assign]
     simulated = run.result.total_time_s
     steps = len(run.log.times_s)
-    return simulated, simulated / wall, rendering[0] / wall, steps, simulated / max(cpu[0], 1e-9)
+    reused = run.simulation.renderer.scene_reuses
+    return (
+        simulated,
+        simulated / wall,
+        rendering[0] / wall,
+        steps,
+        simulated / max(cpu[0], 1e-9),
+        reused,
+    )
 
 
 class _Fn(Protocol):
@@ -270,19 +281,21 @@ def main() -> None:
     figures["detected_fraction_carpet"] = round(detected, 3)
     print(f"whole step (render+detect+locate+follow+drive) carpet: {step_fps:6.1f} steps/s")
     print(f"  spot detected in {100 * detected:.1f}% of the frames with the spot in view")
-    simulated, factor, share, steps, cpu_factor = bench_teach("lab-01", args.teach_s)
+    simulated, factor, share, steps, cpu_factor, reused = bench_teach("lab-01", args.teach_s)
     step_ms = 1000 * simulated / factor / max(steps, 1)
     figures["teach_simulated_s_lab-01"] = round(simulated, 1)
     figures["teach_realtime_factor_lab-01"] = round(factor, 2)
     figures["teach_render_share_lab-01"] = round(share, 3)
     figures["teach_cpu_realtime_factor_lab-01"] = round(cpu_factor, 2)
+    figures["teach_scene_reused_share_lab-01"] = round(reused / max(steps, 1), 3)
     figures["teach_step_ms_render_lab-01"] = round(step_ms * share, 2)
     figures["teach_step_ms_other_lab-01"] = round(step_ms * (1 - share), 2)
     print(
         f"teaching run lab-01: {simulated:.1f} s simulated at {factor:.2f} x real time "
         f"(rendering {100 * share:.0f}% of the wall time); per step {step_ms:.2f} ms: "
         f"rendering {step_ms * share:.2f} ms, the rest (person, detector, session, robot) "
-        f"{step_ms * (1 - share):.2f} ms; by CPU time {cpu_factor:.2f} x real time"
+        f"{step_ms * (1 - share):.2f} ms; by CPU time {cpu_factor:.2f} x real time; "
+        f"{reused} of {steps} frames reused the last frame's scene (the robot stood still)"
     )
     if args.profile:
         _print_profiles(args.frames, args.teach_s, figures)

@@ -157,6 +157,7 @@ class RgbdRenderer(RendererBase):
         self._rot = [[float(x) for x in row] for row in self.mount.rotation_optical_to_base]
         self._trans = (self.mount.x_m, self.mount.y_m, self.mount.z_m)
         self._scene: _Scene | None = None
+        self.scene_reuses = 0  # frames whose scene (steps 1-2) was the last frame's
         fits = np.abs(self._color_bank).max(initial=0) <= np.iinfo(np.int8).max
         # the colour noise as int8 when it fits: half the bytes to read per frame
         self._noise_bank: npt.NDArray[np.int8] | npt.NDArray[np.int16] = (
@@ -227,6 +228,7 @@ class RgbdRenderer(RendererBase):
     def _scene_for(self, pose: Pose2D) -> _Scene:
         key = (pose.x, pose.y, pose.yaw)
         if self._scene is not None and self._scene.key == key:
+            self.scene_reuses += 1
             return self._scene
         rays, k = self._rays, self._k
         cam = self._camera_xy(pose)
