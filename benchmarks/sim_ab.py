@@ -6,9 +6,10 @@ imports rewritten; kept in the temporary directory per commit, so that its numba
 survives), then imported beside ``virtual_borders``:
 
 - ``render``: both fast renderers on the same walk (the first start pose moving 4 mm and
-  turning 0.05 rad a frame, the spot 1 m ahead), blocks of frames alternating, the same
-  render rng per block; the frames are compared byte for byte; CPU ms per frame and the
-  old / new ratio of each pair of blocks (the first pair, a warm-up, left out);
+  turning 0.05 rad a frame, the spot 1 m ahead), blocks of frames alternating (which goes
+  first alternates too), the same render rng per block; the frames are compared byte for
+  byte; CPU ms per frame and the old / new ratio of each pair of blocks (the first pair, a
+  warm-up, left out);
 - ``teach``: lab-01's teaching run (seed 0, ``--teach-s`` simulated), old and new in turn;
   CPU ms per 15 Hz step, the real-time factor by CPU time and the ratio per pair.
 
@@ -27,18 +28,23 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
 
 import cv2
 import numba
 import numpy as np
+import numpy.typing as npt
 
 from virtual_borders.evaluation.runs import RunSpec, teach
 from virtual_borders.frames import Pose2D
 from virtual_borders.sim import CameraConfig, RgbdRenderer, load_scenario
 
 _ROOT = Path(__file__).resolve().parents[1]
+
+
+Frame = tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint16]]
 
 
 def old_package(rev: str) -> Path:
@@ -79,20 +85,26 @@ def ab_render(old: ModuleType, old_frames: ModuleType, name: str, blocks: int) -
     walk, spot = _walk(name)
     times: dict[str, list[float]] = {"old": [], "new": []}
     same = True
-    for b in range(blocks):
-        frames = []
-        for label, renderer, pose_type in (
-            ("old", old_r, old_frames.Pose2D),
-            ("new", new_r, Pose2D),
-        ):
-            rng = np.random.default_rng(b)
-            poses = [pose_type(*w) for w in walk]
+
+    def run_old(block: int) -> list[Frame]:
+        rng = np.random.default_rng(block)
+        poses = [old_frames.Pose2D(*w) for w in walk]
+        return [old_r.render(p, spot, rng) for p in poses]
+
+    def run_new(block: int) -> list[Frame]:
+        rng = np.random.default_rng(block)
+        return [new_r.render(Pose2D(*w), spot, rng) for w in walk]
+
+    both: list[tuple[str, Callable[[int], list[Frame]]]] = [("old", run_old), ("new", run_new)]
+    for block in range(blocks):
+        frames: dict[str, list[Frame]] = {}
+        for label, run in both if block % 2 == 0 else both[::-1]:
             c0 = time.process_time()
-            frames.append([renderer.render(p, spot, rng) for p in poses])
-            times[label].append(1000 * (time.process_time() - c0) / len(poses))
+            frames[label] = run(block)
+            times[label].append(1000 * (time.process_time() - c0) / len(walk))
         same &= all(
-            np.array_equal(a[0], b_[0]) and np.array_equal(a[1], b_[1])
-            for a, b_ in zip(frames[0], frames[1], strict=True)
+            np.array_equal(a[0], b[0]) and np.array_equal(a[1], b[1])
+            for a, b in zip(frames["old"], frames["new"], strict=True)
         )
     ratios = sorted(o / n for o, n in zip(times["old"][1:], times["new"][1:], strict=True))
     return {
@@ -146,7 +158,7 @@ def main() -> None:
         )
         figures.update({f"render_{k}_{name}": round(v, 3) for k, v in r.items()})
     t = ab_teach(old_runs, args.teach_s, args.teach_pairs)
-    ratios = [o / n for o, n in zip(t["old_ms"], t["new_ms"], strict=True)]
+    ratios = [o / n for o, n in zip(t["old_ms"], t["new_ms"], strict=True)] or [math.nan]
     print(
         f"teach lab-01 {args.teach_s:.0f} s: CPU ms/step {args.rev} "
         + " ".join(f"{v:.2f}" for v in t["old_ms"])
