@@ -4,7 +4,11 @@ They check that what was learned from the corpus does not refuse the plainest sp
 default detector and the verified path must both find every one, within a pixel. Since
 session 6 the verifier is also trained on a plain family (``tests/detection/corpus/plain.py``,
 random sizes, floors and noise, other seeds), shaped while this test was being run: these
-exact cases are not in it, but the test is no longer material the model never saw."""
+exact cases are not in it, but the test is no longer material the model never saw. Until
+session 7 one case (sd 2.5 px, peak 1500, colour only) failed: a fragment of the spot's flank
+3.2 px from its centre outranked the centre, because the trainer labelled every candidate
+within max(3 px, 2 sd) of the spot as the spot; since then only the candidate nearest the
+true centre is (``train_verifier.training_labels``)."""
 
 from __future__ import annotations
 
@@ -42,10 +46,6 @@ def disc_spot() -> npt.NDArray[np.uint8]:
 
 
 CASES = [(s, p) for s in (1.0, 1.5, 2.5, 4.0) for p in (150.0, 400.0, 1500.0)]
-#: known to fail (session 6): the verified path, colour only, finds this spot but ranks a
-#: fragment of its flank 3.2 px from the centre above it (the trainer labels anything within
-#: max(3 px, 2 sd) of a spot a hit, so flank fragments were learned as the spot)
-FLANK_OUTRANKS_CENTRE = (2.5, 1500.0, False)
 #: the spot's Gaussian sd on the floor (m): with depth, the floor lies where sigma_px is this
 #: (FWHM 8 mm: a pointer's spot with the camera's blur), 1.8 m for 1 px to 0.46 m for 4 px
 SPOT_SIGMA_M = 0.0035
@@ -57,8 +57,6 @@ SPOT_SIGMA_M = 0.0035
 def test_a_gaussian_spot_is_found(
     detector: LaserSpotDetector, with_depth: bool, sigma_px: float, peak: float
 ) -> None:
-    if detector is VERIFIED and (sigma_px, peak, with_depth) == FLANK_OUTRANKS_CENTRE:
-        pytest.xfail("a flank fragment 3.2 px off outranks the centre (see FLANK_OUTRANKS_CENTRE)")
     frame = gaussian_spot(sigma_px, peak)
     cam = kinect_camera_info() if with_depth else None
     depth_mm = round(1000.0 * SPOT_SIGMA_M * 525.0 / sigma_px)  # fx = 525 px

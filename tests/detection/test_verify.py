@@ -281,3 +281,46 @@ def test_the_default_configuration_proposes_no_peaks_and_no_second_run() -> None
     assert config.max_candidates is None and not config.verify
     verified = DetectorConfig.verified()
     assert verified.peak_offset is not None and verified.keep_default_detection
+
+
+def test_only_the_hit_nearest_the_centre_is_trained_as_the_spot() -> None:
+    """Frame 0: hits 3.2 px and 0.4 px off (the flank fragment becomes a negative), a far
+    candidate; frame 1: one hit 2.5 px off (the best there is: the spot); frame 2: no hit."""
+    from tests.detection.corpus.train_verifier import Samples, training_labels
+
+    y = np.array([True, True, False, True, False])
+    err = np.array([3.2, 0.4, 40.0, 2.5, math.inf])
+    index = np.array([0, 0, 0, 1, 2])
+    n = 5
+    data = Samples(
+        np.zeros((n, len(FEATURES))),
+        y,
+        err,
+        index,
+        np.array([True, True, False]),
+        np.arange(3),
+        np.ones(3, bool),
+    )
+    labels, weight = training_labels(data, fragment_weight=0.5)
+    assert labels.tolist() == [False, True, False, True, False]
+    assert weight.tolist() == [0.5, 1.0, 1.0, 1.0, 1.0]
+    assert training_labels(data, fragment_weight=0.0)[1][0] == 0.0
+
+
+def test_context_cues_tell_a_device_face_from_the_floor() -> None:
+    """A red dot in a dark housing on a smooth grey box standing on a textured floor, and the
+    same dot on the floor: the housing makes the ring darker than the surround, and the box's
+    face is smooth and of another colour than the floor 20-32 px away."""
+    rng = np.random.default_rng(3)
+    img = np.clip(rng.normal(120.0, 12.0, (200, 300, 3)), 0, 255).astype(np.uint8)
+    cv2.rectangle(img, (62, 86), (98, 114), (40, 40, 45), -1)  # the device, 36 x 28 px
+    cv2.ellipse(img, (80, 100), (5, 4), 0, 0, 360, (10, 10, 10), -1)  # its housing
+    for u in (80, 220):
+        cv2.circle(img, (u, 100), 1, (40, 40, 255), -1)
+    feats = candidate_features(img, [_candidate(80.0, 100.0), _candidate(220.0, 100.0)])
+    led, spot = feats[:, FEATURES.index("dark_ring")]
+    assert led < -0.05 < spot + 0.05
+    ratio = feats[:, FEATURES.index("texture_ratio")]
+    assert ratio[0] < ratio[1] - 0.5  # the face is smoother than the floor far off
+    step = feats[:, FEATURES.index("far_colour_step")]
+    assert step[0] > 0.3 > step[1]

@@ -27,7 +27,14 @@ the candidate's pixel: core <= 1.5, rings 1.5-3, 3-5, 5-8, the surround 8-12, th
   -1, and ``has_depth`` says whether there was depth at the spot;
 - where the candidate came from (:mod:`.peaks`): a peak proposal (its area and circularity
   are those of a 5 x 5 box, not of a blob), and whether it is the default pipeline's own
-  detection (on this project's own frames that one is nearly always the spot).
+  detection (on this project's own frames that one is nearly always the spot);
+- what the spot sits on, measurable without depth (session 7, against standby LEDs in plain
+  photos): how much darker than the surround the ring 2-6 px is at its darkest tenth (an LED
+  sits in a dark housing or bezel; a spot's halo only adds light), and a far ring 20-32 px
+  out (every second pixel) against the surround 8-12 px: its texture, the ratio of the
+  surround's texture to it, and the steps in median colour and V between the two (an LED is
+  on a device face, smooth and of another colour than the floor around the device; a spot
+  lies on one floor, the same texture near and far, unless it is on a material edge).
 
 The model (:data:`DEFAULT_VERIFIER_PATH`, plain arrays in ``verifier.json`` next to this
 module, no pickle, no scikit-learn at run time) is an ensemble of shallow gradient-boosted
@@ -101,6 +108,11 @@ FEATURES = (
     "depth_spread",
     "from_peak",
     "paper_pick",
+    "dark_ring",
+    "far_texture",
+    "texture_ratio",
+    "far_colour_step",
+    "far_value_step",
 )
 MODEL_KIND = "gradient_boosted_trees"
 PATCH_RADIUS_PX = 16
@@ -124,6 +136,14 @@ _RINGS = (_annulus(1.5, 3.0), _annulus(3.0, 5.0), _annulus(5.0, 8.0))
 _RING = _annulus(8.0, 12.0)
 _OUTER = _annulus(12.0, PATCH_RADIUS_PX)
 _NEAR = (_R <= 5.0).ravel()
+_HOUSING = _annulus(2.0, 6.0)
+#: the far ring 20-32 px out, every second pixel, and the right and lower neighbour of each
+FAR_INNER_PX, FAR_OUTER_PX = 20.0, 32.0
+_FAR_OFF = np.arange(-int(FAR_OUTER_PX), int(FAR_OUTER_PX) + 1, 2)
+_FAR_R = np.hypot(_FAR_OFF[None, :], _FAR_OFF[:, None])
+_FAR_SEL = (_FAR_R > FAR_INNER_PX) & (_FAR_R <= FAR_OUTER_PX)
+_FAR_DU = np.broadcast_to(_FAR_OFF[None, :], _FAR_R.shape)[_FAR_SEL]
+_FAR_DV = np.broadcast_to(_FAR_OFF[:, None], _FAR_R.shape)[_FAR_SEL]
 _QUADRANTS = tuple(
     (((_R > 3.0) & (_R <= 8.0)).ravel() & q)
     for q in (
@@ -320,12 +340,15 @@ def candidate_features(
     # channel-major (3, N, pixels), contiguous: B, G, R of each candidate's patch
     bgr_patch = np.ascontiguousarray(np.moveaxis(pixels, -1, 0), np.float32) / np.float32(255.0)
     source = np.zeros(len(found)) if sources is None else np.asarray(sources, np.float64)
+    colour = _colour_cues(bgr_patch)
+    ring = colour[:, [FEATURES.index(n) for n in ("ring_b", "ring_g", "ring_r")]]
     feats = np.concatenate(
         [
-            _colour_cues(bgr_patch),
+            colour,
             _blob_cues(found),
             _depth_cues(found, rows, cols, geometry),
             np.stack([source == PEAK, source == PAPER], axis=1).astype(np.float64),
+            _context_cues(bgr, bgr_patch, us, vs, ring.astype(np.float64)),
         ],
         axis=1,
     ).astype(np.float64)
@@ -393,6 +416,44 @@ def _texture(img: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
     dx = np.abs(img[:, :, 1:] - img[:, :, :-1]).reshape(n, -1)[:, _RING_DX]
     dy = np.abs(img[:, 1:, :] - img[:, :-1, :]).reshape(n, -1)[:, _RING_DY]
     out: npt.NDArray[np.float32] = 0.5 * (dx.mean(axis=1) + dy.mean(axis=1))
+    return out
+
+
+def _far_pixels(
+    bgr: npt.NDArray[np.uint8], us: Ints, vs: Ints, du: int, dv: int
+) -> npt.NDArray[np.uint8]:
+    """(N, far samples, 3) B, G, R of the far ring around each candidate, shifted by
+    (du, dv) px (clipped to the frame)."""
+    h, w = bgr.shape[:2]
+    cols = np.clip(us[:, None] + _FAR_DU[None, :] + du, 0, w - 1)
+    rows = np.clip(vs[:, None] + _FAR_DV[None, :] + dv, 0, h - 1)
+    out: npt.NDArray[np.uint8] = bgr.reshape(-1, 3)[rows * w + cols]
+    return out
+
+
+def _context_cues(
+    bgr: npt.NDArray[np.uint8], patch: npt.NDArray[np.float32], us: Ints, vs: Ints, ring: Floats
+) -> Floats:
+    """dark_ring, far_texture, texture_ratio, far_colour_step, far_value_step; ``ring``:
+    the surround's median B, G, R (0..1) of each candidate."""
+    value = np.maximum(np.maximum(patch[0], patch[1]), patch[2])
+    ring_v = np.median(value[:, _RING], axis=-1)
+    dark = np.percentile(value[:, _HOUSING], 10, axis=-1) - ring_v
+    far = _far_pixels(bgr, us, vs, 0, 0)
+    far_v, right, below = (
+        np.maximum(np.maximum(p[..., 0], p[..., 1]), p[..., 2]).astype(np.int16)
+        for p in (far, _far_pixels(bgr, us, vs, 1, 0), _far_pixels(bgr, us, vs, 0, 1))
+    )
+    far_texture = (np.abs(right - far_v).mean(axis=1) + np.abs(below - far_v).mean(axis=1)) / (
+        2.0 * 255.0
+    )
+    near_texture = _texture(value.reshape(-1, _SIDE, _SIDE)).astype(np.float64)
+    floor = 1.0 / 255.0
+    ratio = np.log((near_texture + floor) / (far_texture + floor))
+    far_bgr = np.median(far, axis=1) / 255.0
+    step = np.abs(far_bgr - ring).sum(axis=1)
+    far_step = np.median(far_v, axis=1) / 255.0 - ring_v
+    out: Floats = np.stack([dark, far_texture, ratio, step, far_step], axis=1).astype(np.float64)
     return out
 
 

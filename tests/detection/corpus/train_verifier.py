@@ -8,8 +8,10 @@ seeds 50,000 on, which its own tests do not use, so that the simulator's look st
 and N plain frames (:mod:`.plain`, seeds 3,000,000 on: spots drawn as simply as anybody would,
 so that the plainest spot is not refused for looking like neither generator), collects every
 candidate of the pixel and blob stages of :meth:`DetectorConfig.verified` (the verifier off),
-with depth and the mount (the robot) and without (a plain photo), labels each as the spot or
-not (:func:`~tests.detection.corpus.evaluate.is_hit`), and fits scikit-learn's
+with depth and the mount (the robot) and without (a plain photo), labels as the spot only the
+candidate of each (frame, mode) nearest the true centre among the hits of
+:func:`~tests.detection.corpus.evaluate.is_hit` (the other hits, fragments of the spot's flank,
+are left out: :data:`FRAGMENT_WEIGHT` 0, :func:`training_labels`), and fits scikit-learn's
 ``HistGradientBoostingClassifier`` (shallow trees, fixed seed, one thread: the same frames give
 the same file) on 4/5 of the frames. The thresholds are chosen on the other fifth's frames
 with depth (frames whose seed is 0 mod 5) of the two generators (the plain frames add
@@ -20,6 +22,10 @@ it so (:attr:`Verifier.paper_threshold`). The trees are written as plain JSON ar
 (default: the package's ``verifier.json``); detection evaluates them with numpy, no
 scikit-learn. ``--cache DIR`` keeps frames (:mod:`.frame_cache`) and features under a folder
 outside the repository so that a second run takes seconds.
+
+The shipped ``verifier.json`` (session 7) is what
+``python -m tests.detection.corpus.train_verifier --cache DIR`` writes with the defaults,
+byte for byte the same on every run from the same frames (sha256 3d0a1874...).
 """
 
 from __future__ import annotations
@@ -53,6 +59,9 @@ TARGET_PRECISION = 0.975
 #: plain frames (:mod:`.plain`, seeds 3,000,000 on) in the training set by default
 PLAIN = 800
 TREES, MAX_DEPTH, MAX_LEAVES, LEARNING_RATE, L2 = 200, 4, 12, 0.1, 1.0
+#: the training weight of a flank fragment: a candidate within the hit radius of the spot that
+#: is not the one nearest its true centre (0: left out of training, 1: a full negative)
+FRAGMENT_WEIGHT = 0.0
 
 Floats = npt.NDArray[np.float64]
 Bools = npt.NDArray[np.bool_]
@@ -61,12 +70,14 @@ Ints = npt.NDArray[np.int64]
 
 @dataclasses.dataclass(frozen=True, eq=False)
 class Samples:
-    """Every candidate's features and label, the (frame, mode) it came from, and per (frame,
+    """Every candidate's features, label (a hit as the evaluation counts it), distance to the
+    true spot (px, inf without one) and the (frame, mode) it came from, and per (frame,
     mode): whether it has a spot, its seed (-1 for the first generator) and whether it had
     depth."""
 
     x: Floats
     y: Bools
+    err: Floats
     index: Ints
     has_spot: Bools
     seed: Ints
@@ -86,6 +97,7 @@ def samples(frames: Iterable[CorpusFrame], config: DetectorConfig) -> Samples:
     detector = LaserSpotDetector(dataclasses.replace(config, verify=False))
     feats: list[Floats] = []
     labels: list[bool] = []
+    errors: list[float] = []
     index: list[int] = []
     has_spot: list[bool] = []
     seeds: list[int] = []
@@ -101,7 +113,9 @@ def samples(frames: Iterable[CorpusFrame], config: DetectorConfig) -> Samples:
                 found, sources, geometry = detector.proposed(frame.bgr)
             if found:
                 feats.append(candidate_features(frame.bgr, found, geometry, sources))
-                labels += [is_hit(frame, d)[0] for d in found]
+                hits = [is_hit(frame, d) for d in found]
+                labels += [h for h, _ in hits]
+                errors += [e for _, e in hits]
                 index += [len(has_spot)] * len(found)
             has_spot.append(frame.spot is not None)
             seeds.append(frame.seed)
@@ -110,6 +124,7 @@ def samples(frames: Iterable[CorpusFrame], config: DetectorConfig) -> Samples:
     return Samples(
         x,
         np.array(labels, bool),
+        np.array(errors, np.float64),
         np.array(index, np.int64),
         np.array(has_spot, bool),
         np.array(seeds, np.int64),
@@ -117,7 +132,26 @@ def samples(frames: Iterable[CorpusFrame], config: DetectorConfig) -> Samples:
     )
 
 
-def fit(x: Floats, y: Bools, trees: int = TREES) -> Verifier:
+def training_labels(
+    data: Samples, fragment_weight: float = FRAGMENT_WEIGHT
+) -> tuple[Bools, Floats]:
+    """The label and weight each candidate is trained with: in each (frame, mode) only the
+    hit nearest the true centre is the spot; the other hits (fragments of its flank, which
+    the evaluation's radius of max(3 px, 2 sigma) also counts) are negatives of weight
+    ``fragment_weight``, so that a fragment never learns to outrank the centre."""
+    y = np.zeros(len(data.y), bool)
+    weight = np.ones(len(data.y))
+    hits = np.flatnonzero(data.y)
+    if len(hits):
+        order = hits[np.lexsort((data.err[hits], data.index[hits]))]  # by frame, nearest first
+        first = np.ones(len(order), bool)
+        first[1:] = data.index[order][1:] != data.index[order][:-1]
+        y[order[first]] = True
+        weight[order[~first]] = fragment_weight
+    return y, weight
+
+
+def fit(x: Floats, y: Bools, trees: int = TREES, weight: Floats | None = None) -> Verifier:
     """Boosted trees (scikit-learn, one thread, fixed seed) as a :class:`Verifier`."""
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     from sklearn.ensemble import HistGradientBoostingClassifier  # type: ignore[import-untyped]
@@ -131,7 +165,7 @@ def fit(x: Floats, y: Bools, trees: int = TREES) -> Verifier:
         early_stopping=False,
         random_state=0,
     )
-    model.fit(x, y)
+    model.fit(x, y, sample_weight=weight)
     out = []
     for (tree,) in model._predictors:
         nodes = tree.nodes
@@ -190,14 +224,17 @@ def _frame_best(
 GRID = np.round(np.linspace(0.01, 0.99, 99), 2)
 
 
-def train(data: Samples, trees: int = TREES) -> tuple[Verifier, dict[str, float]]:
+def train(
+    data: Samples, trees: int = TREES, fragment_weight: float = FRAGMENT_WEIGHT
+) -> tuple[Verifier, dict[str, float]]:
     """Fit on the training frames, choose the thresholds on the validation fifth's frames
     with depth (both generators, not the plain family; the goal's figures are those with
     depth): the threshold is the lowest with frame-level precision >= TARGET_PRECISION, the
     paper threshold the lowest that keeps it so (None when no lower one does)."""
     frame_val = data.seed % 5 == 0
     cand_val = frame_val[data.index]
-    model = fit(data.x[~cand_val], data.y[~cand_val], trees)
+    y, weight = training_labels(data, fragment_weight)
+    model = fit(data.x[~cand_val], y[~cand_val], trees, weight[~cand_val])
     scores = model.scores(data.x)
     val = frame_val
     plain = data.seed >= PLAIN_SEEDS.start
@@ -267,6 +304,7 @@ def _join(parts: list[Samples]) -> Samples:
     return Samples(
         np.concatenate([p.x for p in parts]),
         np.concatenate([p.y for p in parts]),
+        np.concatenate([p.err for p in parts]),
         np.concatenate([p.index + o for p, o in zip(parts, offsets.tolist(), strict=False)]),
         np.concatenate([p.has_spot for p in parts]),
         np.concatenate([p.seed for p in parts]),
@@ -317,6 +355,12 @@ def main(argv: list[str] | None = None) -> int:
         "--plain", type=int, default=PLAIN, help="plain frames (tests/detection/corpus/plain.py)"
     )
     parser.add_argument("--trees", type=int, default=TREES)
+    parser.add_argument(
+        "--fragment-weight",
+        type=float,
+        default=FRAGMENT_WEIGHT,
+        help="weight of a flank fragment as a negative (0: left out)",
+    )
     parser.add_argument("--cache", type=Path, default=None, help="a folder outside the repo")
     parser.add_argument("--out", type=Path, default=OUT)
     parser.add_argument("--collect-only", action="store_true", help="only fill the cache")
@@ -326,7 +370,7 @@ def main(argv: list[str] | None = None) -> int:
     collected = time.perf_counter()
     if args.collect_only:
         return 0
-    model, figures = train(data, args.trees)
+    model, figures = train(data, args.trees, args.fragment_weight)
     write_text_atomic(args.out, json.dumps(model.to_dict(), separators=(",", ":")) + "\n")
     figures["collect_s"] = round(collected - start, 1)
     figures["fit_s"] = round(time.perf_counter() - collected, 1)
