@@ -8,7 +8,7 @@ the verified path caps it) and counts a frame as recalled when one candidate is 
 gets (all frames, negatives included), and, with ``--why``, the first stage that refuses each
 missed spot (:func:`~tests.detection.corpus.diagnose.stage_that_kills`).
 
-Tuning seeds only unless ``--held-back`` (for the final report):
+Tuning seeds only unless ``--held-back`` or ``--fresh`` (for the final report):
 ``python -m tests.detection.corpus.candidates [--frames N] [--default] [--why] [--cache DIR]``.
 """
 
@@ -26,6 +26,7 @@ from tests.detection.corpus.evaluate import is_hit
 from tests.detection.corpus.frame_cache import cached_frames
 from tests.detection.corpus.generate import (
     CLASSES,
+    FRESH_SEEDS,
     HELD_BACK_SEEDS,
     SPOT_CLASSES,
     TUNING_SEEDS,
@@ -132,9 +133,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--spots-only", action="store_true", help="skip the negative classes")
     parser.add_argument("--why", action="store_true", help="the stage that refuses each miss")
     parser.add_argument("--held-back", action="store_true", help="the held-back seeds (report)")
+    parser.add_argument("--fresh", action="store_true", help="the second held-back set (report)")
     parser.add_argument("--cache", type=Path, default=None, help="keep the frames here")
     args = parser.parse_args(argv)
-    seeds = list(HELD_BACK_SEEDS if args.held_back else TUNING_SEEDS)
+    seeds = list(FRESH_SEEDS if args.fresh else HELD_BACK_SEEDS if args.held_back else TUNING_SEEDS)
     seeds = seeds[args.first : args.first + args.frames]
     if args.spots_only:
         seeds = [s for s in seeds if CLASSES[s % len(CLASSES)] in SPOT_CLASSES]
