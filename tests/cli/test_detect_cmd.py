@@ -81,14 +81,29 @@ def test_json_no_spot_and_no_depth_at_the_spot(
     assert capsys.readouterr().out.rstrip().endswith("(no depth at the spot)")
 
 
-def test_debug_writes_the_stage_panel(tmp_path: Path) -> None:
+@pytest.mark.parametrize(
+    ("flags", "masks"),
+    [(["--fast"], 4), ([], 5)],  # the verified default also shows its red path's mask
+)
+def test_debug_writes_the_stage_panel(tmp_path: Path, flags: list[str], masks: int) -> None:
     img = spot_image(tmp_path / "frame.png")
     out = tmp_path / "debug"
-    assert main(["detect", str(img), "--debug", str(out)]) == 0
+    assert main(["detect", str(img), "--debug", str(out), *flags]) == 0
     panel = cv2.imread(str(out / "frame_debug.png"))
     assert panel is not None
-    assert panel.shape == (500, 5 * 640 + 4 * 4, 3)  # frame + 4 masks, titled, with gaps
-    assert panel[20 + 200, 4 * (640 + 4) + 300].tolist() == [255, 255, 255]  # accepted blob
+    # the frame and each mask, titled, with 4 px gaps; the accepted blob is the last mask
+    assert panel.shape == (500, (masks + 1) * 640 + masks * 4, 3)
+    assert panel[20 + 200, masks * (640 + 4) + 300].tolist() == [255, 255, 255]
+
+
+def test_the_verified_default_and_fast_exclude_each_other(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    img = spot_image(tmp_path / "frame.png")
+    with pytest.raises(SystemExit) as exit_info:
+        main(["detect", str(img), "--fast", "--verified"])
+    assert exit_info.value.code == 2
+    assert "not allowed with argument" in capsys.readouterr().err
 
 
 def test_green_colour_option(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -211,7 +226,7 @@ def test_calibrate_writes_a_config_that_detect_loads(
     assert "min_value: 215 ->" in text
     assert "recall 0.000 ->" in text
     assert out.is_file()
-    assert main(["detect", str(paths[0])]) == 0
+    assert main(["detect", str(paths[0]), "--fast"]) == 0  # calibrate fits the fast path
     assert capsys.readouterr().out.strip().endswith("no spot")
     assert main(["detect", str(paths[0]), "--config", str(out)]) == 0
     assert ": spot at u=" in capsys.readouterr().out
@@ -278,12 +293,16 @@ def test_verified_finds_the_spot_and_nothing_on_a_bare_floor(
 
 @pytest.mark.parametrize(
     ("extra", "match"),
-    [(["--colour", "green"], "red pointer only"), (["--config", "det.yaml"], "exclude")],
+    [
+        (["--verified", "--colour", "green"], "red pointer only"),
+        (["--verified", "--config", "det.yaml"], "--verified and --config exclude"),
+        (["--fast", "--config", "det.yaml"], "--fast and --config exclude"),
+    ],
 )
 def test_verified_refuses_what_it_cannot_do(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], extra: list[str], match: str
 ) -> None:
     img = spot_image(tmp_path / "a.png")
-    assert main(["detect", "--verified", str(img), *extra]) == 2
+    assert main(["detect", str(img), *extra]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("error:") and match in err[0]

@@ -62,7 +62,8 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
             "Run the laser-spot pipeline of Sprute et al. (IRC 2019) on colour images: red "
             "mask AND locally bright mask, blobs, size and circularity filters, the V "
             "threshold, the brightest survivor wins; with depth also the metric size filter "
-            "and the spot's position in the camera frame."
+            "and the spot's position in the camera frame. For a red pointer the candidates "
+            "then go to the shipped learned verifier (--verified, the default; --fast skips it)."
         ),
         epilog=_EPILOG,
         formatter_class=argparse.RawDescriptionHelpFormatter,
@@ -94,13 +95,23 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
     parser.add_argument(
         "--config", type=Path, metavar="DET.yaml", help="detector config (from calibrate)"
     )
-    parser.add_argument(
+    path = parser.add_mutually_exclusive_group()
+    path.add_argument(
         "--verified",
         action="store_true",
         help=(
             "red pointer: propose more candidates and let the shipped learned verifier pick "
-            "(DetectorConfig.verified()): far fewer false spots on floors and cameras the "
-            "default was not tuned on, slower (see the README's detection figures)"
+            "(DetectorConfig.verified()); the default for a red pointer without --config: far "
+            "fewer false spots on floors and cameras the fast path was not tuned on, about 0.05 s "
+            "a frame (see the README's detection figures)"
+        ),
+    )
+    path.add_argument(
+        "--fast",
+        action="store_true",
+        help=(
+            "the fast path alone (the paper's pipeline, hundreds of frames/s; what the teaching "
+            "loop runs by default), without the learned verifier"
         ),
     )
     parser.add_argument(
@@ -270,13 +281,16 @@ def _detector(args: argparse.Namespace) -> LaserSpotDetector:
     from virtual_borders.warmup import ensure_warm
 
     ensure_warm()  # a first compile of the kernels is announced, not a silent pause
-    if args.verified:
-        if args.config is not None:
-            raise ConfigError("--verified and --config exclude each other (a config says it)")
-        if args.colour != "red":
-            raise ConfigError("--verified: the verifier is trained for a red pointer only")
-        return LaserSpotDetector(DetectorConfig.verified())
+    if args.config is not None and (args.verified or args.fast):
+        flag = "--verified" if args.verified else "--fast"
+        raise ConfigError(f"{flag} and --config exclude each other (a config says it)")
+    if args.verified and args.colour != "red":
+        raise ConfigError("--verified: the verifier is trained for a red pointer only")
     if args.config is None:
+        # Photos from cameras and floors nobody tuned on: the verified path is far more
+        # precise there (README, held-back table), so it is the default for a red pointer.
+        if args.colour == "red" and not args.fast:
+            return LaserSpotDetector(DetectorConfig.verified())
         return LaserSpotDetector(DetectorConfig.for_colour(args.colour))
     from virtual_borders.detection.config_io import load_detector_config
 
