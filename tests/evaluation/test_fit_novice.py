@@ -43,9 +43,14 @@ def _result(spec: RunSpec, jaccard: float, time_s: float) -> RunResult:
 
 
 def _stand_in(specs: Sequence[RunSpec]) -> list[RunResult]:
-    """Accuracy falls with the bias of each drawn user, time grows with hesitation."""
+    """Accuracy falls with each drawn user's believed extra half angle, time grows with how
+    much nearer than it does they believe the robot stops."""
     return [
-        _result(s, 0.9 - 1.5 * abs(s.profile.bias_m), 35.0 + 300.0 * s.profile.hesitation_rate_hz)
+        _result(
+            s,
+            0.9 - 0.6 * s.profile.believed_angle_excess_rad,
+            35.0 + 250.0 * s.profile.believed_stop_short_m,
+        )
         for s in specs
     ]
 
@@ -60,11 +65,21 @@ def test_the_current_model_is_todays_novice() -> None:
 
 
 def test_users_are_drawn_around_the_models_numbers() -> None:
-    model = NoviceModel.current().with_value("hesitation_rate_hz", 0.4)
-    rates = [s.profile.hesitation_rate_hz for s in multi_user_specs(40, 0, base=model.profile())]
-    assert float(np.exp(np.mean(np.log(rates)))) == pytest.approx(0.4, rel=0.25)
+    model = NoviceModel.current().with_value("angle_excess_rad", 0.3)
+    drawn = [s.profile for s in multi_user_specs(40, 0, base=model.profile())]
+    angles = [p.believed_angle_excess_rad for p in drawn]
+    assert float(np.exp(np.mean(np.log(angles)))) == pytest.approx(0.3, rel=0.25)
+    # a participant with no wrong belief of the model's draws none
+    assert all(p.believed_stop_short_m == model.stop_short_m for p in drawn)
     with pytest.raises(ConfigError, match="unknown novice parameter 'lead_m'"):
         model.with_value("lead_m", 1.0)
+
+
+def test_a_model_the_profile_refuses_is_a_config_error() -> None:
+    with pytest.raises(ConfigError, match="believed_stop_short_m"):
+        NoviceModel.current().with_value("stop_short_m", 0.7).profile()
+    with pytest.raises(ConfigError, match="learning rates"):
+        NoviceModel.current().with_value("learning_rate", 1.5).profile()
 
 
 def test_band_distance_is_in_the_papers_standard_deviations() -> None:
@@ -73,19 +88,21 @@ def test_band_distance_is_in_the_papers_standard_deviations() -> None:
 
 
 def test_the_search_moves_one_number_at_a_time_and_stops_in_the_band() -> None:
-    levels = {"hesitation_rate_hz": (0.15, 0.25), "bias_std_m": (0.1, 0.2, 0.3)}
-    result = fit_novice(users=4, seed=1, levels=levels, evaluate=_stand_in)
-    tried = [(c.model.hesitation_rate_hz, c.model.bias_std_m) for c in result.candidates]
-    assert tried[:3] == [(0.05, 0.04), (0.15, 0.04), (0.25, 0.04)]
+    start = NoviceModel.current().with_value("angle_excess_rad", 0.1)
+    levels = {"stop_short_m": (0.1, 0.3), "angle_excess_rad": (0.2, 0.4, 0.6)}
+    result = fit_novice(users=4, seed=1, levels=levels, start=start, evaluate=_stand_in)
+    tried = [(c.model.stop_short_m, c.model.angle_excess_rad) for c in result.candidates]
+    assert tried[:3] == [(0.0, 0.1), (0.1, 0.1), (0.3, 0.1)]
     best = result.best
     assert best.in_band
     assert best is result.candidates[-1]  # it stopped at the first candidate in the band
-    assert best.model.hesitation_rate_hz == 0.25
+    assert best.model.stop_short_m == 0.3
+    assert best.model.angle_excess_rad > 0.1
     assert all(not c.in_band for c in result.candidates[:-1])
 
 
 def test_the_fit_file_round_trips_and_bad_files_are_config_errors(tmp_path: Path) -> None:
-    result = fit_novice(users=2, levels={"bias_std_m": (0.3,)}, evaluate=_stand_in)
+    result = fit_novice(users=2, levels={"stop_short_m": (0.3,)}, evaluate=_stand_in)
     path = tmp_path / "fit.json"
     write_fit(path, result.candidates, 2, 1)
     assert load_fit(path) == result.best.model
@@ -95,9 +112,9 @@ def test_the_fit_file_round_trips_and_bad_files_are_config_errors(tmp_path: Path
 
 
 def test_levels_parse_in_order_and_bad_ones_are_refused() -> None:
-    assert parse_levels(["tremor_rad=0.02,0.03", "bias_std_m=0.1"]) == {
+    assert parse_levels(["tremor_rad=0.02,0.03", "learning_rate=0.1"]) == {
         "tremor_rad": (0.02, 0.03),
-        "bias_std_m": (0.1,),
+        "learning_rate": (0.1,),
     }
     for bad in ("tremor_rad", "lead_m=1", "tremor_rad=", "tremor_rad=x"):
         with pytest.raises(ConfigError, match="--levels"):

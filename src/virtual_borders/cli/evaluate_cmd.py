@@ -66,8 +66,10 @@ def register(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) ->
         "fit-novice",
         help="fit the novice distribution to the paper's multi-user pointer figures",
         description=(
-            "Coarse coordinate search over the novice distribution's few numbers (tremor, "
-            "bias spread, hesitation rate and duration, code errors, reaction time) until the "
+            "Coarse coordinate search over the novice distribution's few numbers (how much "
+            "farther and wider than it does a novice believes the robot sees the dot, how much "
+            "nearer they believe it stops, how fast they learn better; tremor, code errors, "
+            "reaction time) until the "
             "pointer's multi-user means lie within the paper's band (66.4 +- 8.3 %, "
             "112 +- 24 s). Each candidate: USERS participants, fixed seeds. Writes fit.json "
             "after every candidate; check the best with multi-user --novice OUT/fit.json. Exit "
@@ -330,9 +332,10 @@ def _fit_novice(args: argparse.Namespace) -> int:
         if not args.quiet:
             m = candidate.model
             print(
-                f"[{len(tried)}] tremor {m.tremor_rad:g} rad, bias sd {m.bias_std_m:g} m, "
-                f"hesitation {m.hesitation_rate_hz:g} Hz x {m.hesitation_duration_s:g} s, "
-                f"miscount {m.miscount_rate:g}, reaction {m.reaction_time_s:g} s: "
+                f"[{len(tried)}] beliefs +{m.reach_excess_m:g} m, +{m.angle_excess_rad:g} rad, "
+                f"stop -{m.stop_short_m:g} m, learning {m.learning_rate:g}; tremor "
+                f"{m.tremor_rad:g} rad, miscount {m.miscount_rate:g}, reaction "
+                f"{m.reaction_time_s:g} s: "
                 f"Jaccard {100 * candidate.jaccard_mean:.1f} %, {candidate.time_mean_s:.0f} s "
                 f"(z {candidate.z_jaccard:+.2f}, {candidate.z_time:+.2f})"
                 f"{' IN BAND' if candidate.in_band else ''}",

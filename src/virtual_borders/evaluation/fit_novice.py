@@ -2,19 +2,21 @@
 
 The multiple-user experiment draws its participants around :meth:`PersonProfile.novice` with
 the spreads of :class:`NovicePopulation`. :class:`NoviceModel` names the few numbers of that
-distribution a fit varies: the hand's tremor, the spread of the aim's bias, hesitation (how
-often and how long), code errors (miscounted blink codes), lag (reaction time). The model has
-no learning term (each simulated participant teaches once, as in the paper), so none is fitted.
+distribution a fit varies: what a first-time user believes of the robot (how much farther and
+wider than it does they think it sees the dot, how much nearer the dot they think it stops:
+:mod:`virtual_borders.sim.person.belief`) and how fast they learn the truth (the fraction of
+each wrong belief one lesson removes), plus the hand's tremor, code errors (miscounted blink
+codes) and lag (reaction time).
 
 :func:`fit_novice` is a coarse coordinate search: starting from the current novice, it tries
 each parameter's levels in turn (the others at the best values so far) and keeps a level when
 the score improves; it stops as soon as a candidate lies inside the paper's band. Each
 candidate is scored on ``users`` participants with fixed seeds (the same for every
 candidate), by the figures the evaluation reports against the paper's: the mean Jaccard index
-of all runs and the mean teaching time (the time in Record, summed over the borders) of the
-completed runs. The score is the sum of both squared distances from the paper's means in units
-of the paper's standard deviations; a candidate is *in the band* when both distances are at
-most 1 (66.4 +- 8.3 %, 112 +- 24 s).
+of all runs (a run that failed or timed out counts 0) and the mean teaching time (the time in
+Record, summed over the borders) of the completed runs. The score is the sum of both squared
+distances from the paper's means in units of the paper's standard deviations; a candidate is
+*in the band* when both distances are at most 1 (66.4 +- 8.3 %, 112 +- 24 s).
 
 The fit's seed differs from the experiment's (``vborders evaluate multi-user`` uses seed 0):
 the fitted model is then checked on participants it was not fitted on.
@@ -48,54 +50,60 @@ __all__ = [
 
 @dataclass(frozen=True, slots=True)
 class NoviceModel:
-    """The novice distribution's fitted numbers (means of the drawn participants, and the
-    bias spread); the rest of :meth:`PersonProfile.novice` and :class:`NovicePopulation`
-    stays as it is.
+    """The novice distribution's fitted numbers (the typical participant's: the centre of the
+    draws); the rest of :meth:`PersonProfile.novice` and :class:`NovicePopulation` stays as
+    it is.
 
     Attributes:
+        reach_excess_m: how much farther than it does the typical participant believes the
+            robot sees the dot (m).
+        angle_excess_rad: how much wider, on each side (rad).
+        stop_short_m: how much nearer the dot they believe it stops (m).
+        learning_rate: the fraction of each wrong belief one lesson removes (0..1).
         tremor_rad: the typical hand tremor (rad, std of the angular jitter).
-        bias_std_m: std of a participant's constant aim offset (m).
-        hesitation_rate_hz: how often a typical participant stops advancing the dot while
-            recording (events per s).
-        hesitation_duration_s: how long such a stop lasts (s).
         miscount_rate: probability that a blink code has a wrong number of pulses.
         reaction_time_s: the lag between the LED changing and the participant acting (s).
     """
 
+    reach_excess_m: float
+    angle_excess_rad: float
+    stop_short_m: float
+    learning_rate: float
     tremor_rad: float
-    bias_std_m: float
-    hesitation_rate_hz: float
-    hesitation_duration_s: float
     miscount_rate: float
     reaction_time_s: float
 
     @classmethod
     def current(cls) -> NoviceModel:
-        """The numbers of today's :meth:`PersonProfile.novice` and :class:`NovicePopulation`."""
-        base, population = PersonProfile.novice(), NovicePopulation()
+        """The numbers of today's :meth:`PersonProfile.novice`."""
+        base = PersonProfile.novice()
         return cls(
+            reach_excess_m=base.believed_reach_excess_m,
+            angle_excess_rad=base.believed_angle_excess_rad,
+            stop_short_m=base.believed_stop_short_m,
+            learning_rate=base.learning_rate,
             tremor_rad=base.tremor_rad,
-            bias_std_m=population.bias_std_m,
-            hesitation_rate_hz=base.hesitation_rate_hz,
-            hesitation_duration_s=base.hesitation_duration_s,
             miscount_rate=base.miscount_rate,
             reaction_time_s=base.reaction_time_s,
         )
 
     def profile(self) -> PersonProfile:
-        """The typical participant (the centre of the draws)."""
+        """The typical participant (the centre of the draws); ConfigError for numbers a
+        profile refuses."""
         return replace(
             PersonProfile.novice(),
+            believed_reach_excess_m=self.reach_excess_m,
+            believed_angle_excess_rad=self.angle_excess_rad,
+            believed_stop_short_m=self.stop_short_m,
+            learning_rate=self.learning_rate,
             tremor_rad=self.tremor_rad,
-            hesitation_rate_hz=self.hesitation_rate_hz,
-            hesitation_duration_s=self.hesitation_duration_s,
             miscount_rate=self.miscount_rate,
             reaction_time_s=self.reaction_time_s,
         )
 
     def population(self) -> NovicePopulation:
-        """The spreads around :meth:`profile`."""
-        return replace(NovicePopulation(), bias_std_m=self.bias_std_m)
+        """The spreads around :meth:`profile` (today's)."""
+        return NovicePopulation()
 
     def with_value(self, name: str, value: float) -> NoviceModel:
         """A copy with the field ``name`` set to ``value`` (ConfigError for another name)."""
@@ -105,16 +113,17 @@ class NoviceModel:
         return replace(self, **{name: float(value)})
 
 
-#: The coarse levels tried per parameter, in the order the search visits them: the time
-#: levers first (before the fit, novices were three times too quick), then the accuracy
-#: levers, then code errors and lag. The span of the three rounds of the fit in the README.
+#: The coarse levels tried per parameter, in the order the search visits them: the beliefs
+#: and the learning rate first (they set how often the robot loses the dot, which costs time
+#: and, where the person gives up, accuracy), then tremor, code errors and lag.
 DEFAULT_LEVELS: dict[str, tuple[float, ...]] = {
-    "hesitation_duration_s": (6.0,),
-    "hesitation_rate_hz": (0.15, 0.2, 0.25, 0.3),
-    "bias_std_m": (0.3, 0.45),
-    "tremor_rad": (0.03,),
-    "miscount_rate": (0.3,),
-    "reaction_time_s": (2.0,),
+    "angle_excess_rad": (0.2, 0.35, 0.5),
+    "learning_rate": (0.3, 0.15, 0.08),
+    "reach_excess_m": (0.5, 1.0),
+    "stop_short_m": (0.2, 0.35),
+    "tremor_rad": (0.02,),
+    "miscount_rate": (0.25,),
+    "reaction_time_s": (1.5,),
 }
 
 

@@ -266,8 +266,8 @@ class MarkerSimulation(Simulation):
     def _person_step(self) -> None:
         """The person's step, planned in the view where the robot sees the card."""
         floor = self.person.floor
-        if floor.view is not self.handling.view:
-            floor.view = self.handling.view
+        if floor.true_view is not self.handling.view:
+            floor.true_view = self.handling.view
         super()._person_step()
 
     @property

@@ -5,8 +5,9 @@ distance: they first lead it to a point a little behind the border's first point
 border's extension, then point ahead along the first edge so that it drives onto the start and
 lines up; once it stands within ``start_tolerance_m`` of it they make ``next``.
 
-**Record.** They aim at the border point ``lead_m`` ahead of the robot's closest point (with
-a personal lateral ``bias_m``, hesitations and the odd lost dot), all the way round a
+**Record.** They aim at the border point ``lead_m`` ahead of the robot's closest point (less
+as much nearer as they believe the robot stops: :mod:`~virtual_borders.sim.person.belief`;
+with a personal lateral ``bias_m``, hesitations and the odd lost dot), all the way round a
 polygon. At a corner they keep aiming straight on until the robot is within
 ``corner_tolerance_m`` of it, so it does not cut it. Past the end they keep the dot on the
 border's continuation until the robot has reached the end, then make ``next``.
@@ -111,6 +112,20 @@ class BorderGuide:
         self._finishing = False
         self._hold_until = None
 
+    @property
+    def hold_until_s(self) -> float | None:
+        """Until when the dot is held still (s; None: it is not held)."""
+        return self._hold_until
+
+    @property
+    def lead_m(self) -> float:
+        """How far ahead the person aims while recording (m): their ``lead_m``, less as much
+        as they believe the robot stops nearer the dot than it does (they keep the dot as far
+        beyond where they think it stops as a trained user does beyond where it stops; none
+        less once they know it). The robot's speed grows with how far beyond its true stop
+        distance the dot is, so a person who believes it stops nearer leads it slowly."""
+        return self.profile.lead_m - self.patience.beliefs.stop_short_m
+
     def release(self) -> None:
         """Stop holding the dot still (a code has been answered)."""
         self._hold_until = None
@@ -183,7 +198,7 @@ class BorderGuide:
         stuck = still and now_s - phase_since_s > p.settle_s
         giving_up = self.patience.level is PatienceLevel.GIVING_UP
         if back > 0 and gap > t.behind_reached_m and not stuck and not giving_up:
-            stop = self.profile.tuning.watch.learnt_stop_distance_m
+            stop = self.patience.beliefs.stop_distance_m
             return self._beyond(behind, here, stop + t.behind_overshoot_m)
         return None
 
@@ -196,7 +211,7 @@ class BorderGuide:
         start = self.path.point_at(0.0)
         tx, ty = self.path.tangent_at(0.0)
         here = (robot.x, robot.y)
-        stop = self.profile.tuning.watch.learnt_stop_distance_m
+        stop = self.patience.beliefs.stop_distance_m
         aim = self._beyond(start, (start[0] - tx, start[1] - ty), stop + t.start_overshoot_m)
         close = math.dist(here, start) < p.start_tolerance_m
         early = self.early and math.dist(here, start) < t.early_within_m
@@ -238,19 +253,26 @@ class BorderGuide:
         """The target while recording (None: the dot is lost), and ``next`` at the end."""
         p, t, path = self.profile, self.tuning, self.path
         here = (robot.x, robot.y)
+        lead = self.lead_m
         lo = self.progress_m - t.record_window_back_m
-        hi = self.progress_m + max(p.lead_m, t.record_window_min_lead_m) + t.record_window_ahead_m
+        hi = self.progress_m + max(lead, t.record_window_min_lead_m) + t.record_window_ahead_m
         self.progress_m = max(self.progress_m, path.project(here, lo, hi))
         if self.patience.level is PatienceLevel.GIVING_UP:
             self._skip_ahead(robot)
-        s_aim = self.progress_m + p.lead_m
+        s_aim = self.progress_m + lead
         # at corners the border folds back towards the robot: look further along it until
-        # the aim point is lead_m away, or the robot would stop short of it and stay there
-        cap = min(self.progress_m + t.aim_search_leads * p.lead_m, path.length_m)
-        while s_aim < cap and math.dist(path.point_at(s_aim), here) < p.lead_m:
+        # the aim point is the lead away, or the robot would stop short of it and stay there
+        cap = min(self.progress_m + t.aim_search_leads * lead, path.length_m)
+        while s_aim < cap and math.dist(path.point_at(s_aim), here) < lead:
             s_aim += t.aim_search_step_m
         far_from_end = path.length_m - self.progress_m > t.no_mistakes_near_end_m
-        if far_from_end and self.rng.random() < p.hesitation_rate_hz * dt:
+        # a hesitation that starts while one is under way does not extend it (the draw is
+        # made all the same, so the random stream does not depend on it)
+        if (
+            far_from_end
+            and self.rng.random() < p.hesitation_rate_hz * dt
+            and not self._holding(now_s)
+        ):
             self._hold_until = now_s + p.hesitation_duration_s
         if far_from_end and self.rng.random() < p.spot_loss_rate_hz * dt:
             self._lost_until = now_s + p.spot_loss_duration_s
@@ -316,7 +338,7 @@ class BorderGuide:
         straight on along the incoming edge."""
         t = self.tuning
         here = (robot.x, robot.y)
-        lead = self.profile.lead_m
+        lead = self.lead_m
         for k, s_v in enumerate(self._corners):
             passed = s_v <= self.progress_m - t.corner_behind_m
             if k in self._corners_done or passed or s_v >= s_aim:

@@ -89,9 +89,13 @@ class SimulatedPerson:
         self.border_index = 0
         self.machine = PersonMachine()
         tuning = self.profile.tuning
-        self.floor = Floor(scenario, self.profile.sun_margin_m, tuning=tuning.floor)
+        #: what the person believes of the robot's view and stop distance (learnt on)
+        self.beliefs = self.profile.beliefs()
+        self.floor = Floor(
+            scenario, self.profile.sun_margin_m, tuning=tuning.floor, beliefs=self.beliefs
+        )
         self.watch = RobotWatch(self.profile.settle_s, tuning.watch)
-        self.patience = Patience(self.profile)
+        self.patience = Patience(self.profile, self.beliefs)
         self.hand = Hand(self.profile, self.rng)
         self.coder = CodeMaker(self.profile, self.rng)
         self.guide = BorderGuide(self.profile, self.floor, self.patience, self.rng)

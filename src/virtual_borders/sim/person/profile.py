@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,7 +13,14 @@ from virtual_borders.errors import ConfigError
 from virtual_borders.interaction.events import BlinkCodeConfig
 from virtual_borders.sim.person.tuning import PersonTuning
 
+if TYPE_CHECKING:
+    from virtual_borders.sim.person.belief import Beliefs
+
 __all__ = ["NovicePopulation", "PersonProfile"]
+
+#: No drawn participant believes the robot sees more than this wider on each side (rad):
+#: a view of half a turn either way is no view at all.
+_ANGLE_EXCESS_MAX_RAD = 1.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -34,6 +42,12 @@ class NovicePopulation:
             never be understood and the participant would have stopped.
         reaction_sigma: reaction time and patience differ by about a third.
         mistake_max: no participant makes a mistake more often than every other time.
+        belief_sigma: how wrong first-time users are about the robot's view and stop
+            distance differs a lot (a factor of about 1.6 either way) ...
+        stop_short_max_m: ... but nobody believes it drives nearer the dot than the true stop
+            distance less this (m; the true one is ``tuning.watch.learnt_stop_distance_m``).
+        learning_sigma: people learn at different speeds (a factor of about 1.5) ...
+        learning_max: ... but no lesson removes more than this fraction of a wrong belief.
     """
 
     default_sigma: float = 0.35
@@ -48,6 +62,10 @@ class NovicePopulation:
     jitter_max_s: float = 0.08
     reaction_sigma: float = 0.3
     mistake_max: float = 0.5
+    belief_sigma: float = 0.5
+    stop_short_max_m: float = 0.5
+    learning_sigma: float = 0.4
+    learning_max: float = 0.9
 
 
 @dataclass(frozen=True, slots=True)
@@ -93,6 +111,14 @@ class PersonProfile:
         notice_mistake_s: time until an early start is noticed and undone (s).
         sun_margin_m: a sunlit patch of floor washes the dot out (the person sees that too):
             the person keeps the dot at least this far outside it (m).
+        believed_reach_excess_m: how much farther than it does the person believes the
+            robot sees the dot (m; 0: they know its view, as a trained user does) ...
+        believed_angle_excess_rad: ... and how much wider (rad, on each half angle);
+        believed_stop_short_m: how much nearer the dot than it does they believe the robot
+            stops (m; less than ``tuning.watch.learnt_stop_distance_m``).
+        learning_rate: the fraction of each wrong belief that one lesson (the robot stopped
+            or ignored a dot they expected it to follow) removes (0..1): see
+            :mod:`~virtual_borders.sim.person.belief`.
         uses_buttons: press the robot's buttons instead of making blink codes.
         blink: the blink code timing (shared with the decoder).
         tuning: the habits every person shares (thresholds with their reasons:
@@ -126,12 +152,16 @@ class PersonProfile:
     early_next_rate: float = 0.0
     notice_mistake_s: float = 2.0
     sun_margin_m: float = 0.08
+    believed_reach_excess_m: float = 0.0
+    believed_angle_excess_rad: float = 0.0
+    believed_stop_short_m: float = 0.0
+    learning_rate: float = 0.0
     uses_buttons: bool = False
     blink: BlinkCodeConfig = field(default_factory=BlinkCodeConfig)
     tuning: PersonTuning = field(default_factory=PersonTuning)
 
     def __post_init__(self) -> None:
-        rates = (self.miscount_rate, self.early_next_rate)
+        rates = (self.miscount_rate, self.early_next_rate, self.learning_rate)
         nonneg = (
             self.tremor_rad,
             self.hesitation_rate_hz,
@@ -139,6 +169,9 @@ class PersonProfile:
             self.blink_jitter_s,
             self.reaction_time_s,
             self.sun_margin_m,
+            self.believed_reach_excess_m,
+            self.believed_angle_excess_rad,
+            self.believed_stop_short_m,
         )
         positive = (
             self.lead_m,
@@ -153,17 +186,40 @@ class PersonProfile:
             self.stuck_after_s,
         )
         if not all(0.0 <= r <= 1.0 for r in rates):
-            raise ConfigError("PersonProfile: mistake rates are probabilities in 0..1")
+            raise ConfigError("PersonProfile: mistake and learning rates are probabilities in 0..1")
         if not all(math.isfinite(v) and v >= 0 for v in nonneg):
             raise ConfigError(
-                "PersonProfile: tremor, rates, jitter, reaction and margins must be >= 0"
+                "PersonProfile: tremor, rates, jitter, reaction, margins and belief excesses "
+                "must be >= 0"
             )
         if not all(math.isfinite(v) and v > 0 for v in positive):
             raise ConfigError("PersonProfile: lead, speeds, tolerances and waits must be > 0")
         if self.code_retries < 0:
             raise ConfigError("PersonProfile: code_retries must be >= 0")
+        if self.believed_stop_short_m >= self.tuning.watch.learnt_stop_distance_m:
+            raise ConfigError(
+                "PersonProfile: believed_stop_short_m must be less than the stop distance "
+                f"{self.tuning.watch.learnt_stop_distance_m} m"
+            )
+        if self.believed_angle_excess_rad >= math.pi / 2:
+            raise ConfigError("PersonProfile: believed_angle_excess_rad must be below pi/2")
         if self.spot_loss_duration_s <= self.blink.off_max_s:
             raise ConfigError("spot_loss_duration_s must exceed the blink code's off_max_s")
+
+    def beliefs(self) -> Beliefs:
+        """This person's beliefs about the robot, before any lesson (around the default
+        view and the learnt stop distance)."""
+        from virtual_borders.sim.person.belief import Beliefs
+        from virtual_borders.sim.person.view import RobotView
+
+        return Beliefs(
+            self.believed_reach_excess_m,
+            self.believed_angle_excess_rad,
+            self.believed_stop_short_m,
+            self.learning_rate,
+            true_view=RobotView(),
+            true_stop_m=self.tuning.watch.learnt_stop_distance_m,
+        )
 
     @classmethod
     def expert(cls) -> PersonProfile:
@@ -225,6 +281,14 @@ class PersonProfile:
             stuck_after_s=spread(base.stuck_after_s, n.reaction_sigma),
             miscount_rate=min(spread(base.miscount_rate, n.rate_sigma), n.mistake_max),
             early_next_rate=min(spread(base.early_next_rate, n.rate_sigma), n.mistake_max),
+            believed_reach_excess_m=spread(base.believed_reach_excess_m, n.belief_sigma),
+            believed_angle_excess_rad=min(
+                spread(base.believed_angle_excess_rad, n.belief_sigma), _ANGLE_EXCESS_MAX_RAD
+            ),
+            believed_stop_short_m=min(
+                spread(base.believed_stop_short_m, n.belief_sigma), n.stop_short_max_m
+            ),
+            learning_rate=min(spread(base.learning_rate, n.learning_sigma), n.learning_max),
         )
 
     @classmethod

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 import numpy.typing as npt
@@ -21,6 +22,9 @@ from scipy.ndimage import distance_transform_edt
 from virtual_borders.frames import Pose2D, wrap_angle
 from virtual_borders.sim.person.tuning import FloorTuning
 from virtual_borders.sim.scenario import Scenario
+
+if TYPE_CHECKING:
+    from virtual_borders.sim.person.belief import Beliefs
 
 __all__ = ["Floor", "RobotView", "polar", "relative"]
 
@@ -75,9 +79,11 @@ class Floor:
     Args:
         scenario: the world (its prior map and lighting).
         sun_margin_m: how far outside a sunlit patch the person keeps the dot (m).
-        view: the robot's view as the person knows it.
+        view: the robot's true view (None: ``beliefs``' true view, or the default one).
         tuning: how the person judges floor (margins, steps); a ``margin_m`` of None below
             is ``tuning.dot_margin_m``.
+        beliefs: what the person believes of that view (None: they know it); every plan
+            here (:attr:`view`, :meth:`sees`, :meth:`along_ray`) uses the believed view.
     """
 
     def __init__(
@@ -86,6 +92,7 @@ class Floor:
         sun_margin_m: float = 0.08,
         view: RobotView | None = None,
         tuning: FloorTuning | None = None,
+        beliefs: Beliefs | None = None,
     ) -> None:
         grid = scenario.prior
         self._grid = grid
@@ -100,8 +107,30 @@ class Floor:
             np.asarray(p.polygon, dtype=np.float64) for p in scenario.lighting.sun_patches
         )
         self.sun_margin_m = sun_margin_m
-        self.view = view or RobotView()
+        self.beliefs = beliefs
+        if view is None:
+            view = RobotView() if beliefs is None else beliefs.true_view
+        self._view = view
+        if beliefs is not None:
+            beliefs.true_view = view
         self.tuning = tuning or FloorTuning()
+
+    @property
+    def view(self) -> RobotView:
+        """The robot's view as the person believes it (the true view when they know it)."""
+        return self._view if self.beliefs is None else self.beliefs.view
+
+    @property
+    def true_view(self) -> RobotView:
+        """The robot's true view."""
+        return self._view
+
+    @true_view.setter
+    def true_view(self, view: RobotView) -> None:
+        """Plan around another true view (the marker person's: where the card is found)."""
+        self._view = view
+        if self.beliefs is not None:
+            self.beliefs.true_view = view
 
     # -- the floor -----------------------------------------------------------------------
     def clearance(self, xy: npt.ArrayLike) -> FloatArray:

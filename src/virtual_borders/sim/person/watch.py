@@ -15,6 +15,7 @@ import enum
 import math
 
 from virtual_borders.frames import Pose2D, wrap_angle
+from virtual_borders.sim.person.belief import Beliefs
 from virtual_borders.sim.person.profile import PersonProfile
 from virtual_borders.sim.person.tuning import WatchTuning
 from virtual_borders.sim.person.view import relative
@@ -60,12 +61,15 @@ class Patience:
     """The person's patience with a robot that ignores the dot.
 
     ``ignored`` counts the dots the robot ignored and the person has not forgiven yet (it may
-    exceed the last level); :attr:`level` is what the person makes of that count.
+    exceed the last level); :attr:`level` is what the person makes of that count. Each dot
+    counted is a lesson for :attr:`beliefs` (:meth:`Beliefs.learn`); the stop distance the
+    person expects is the believed one.
     """
 
-    def __init__(self, profile: PersonProfile) -> None:
+    def __init__(self, profile: PersonProfile, beliefs: Beliefs | None = None) -> None:
         self.profile = profile
         self.tuning = profile.tuning.watch
+        self.beliefs = beliefs or profile.beliefs()
         self.ignored = 0
         self.mark_s = 0.0
         #: dots the robot ignored: the person avoids pointing there again (map metres)
@@ -106,12 +110,13 @@ class Patience:
         shown."""
         p, t = self.profile, self.tuning
         reach, bearing = relative(aim, robot)
-        drives = reach > t.learnt_stop_distance_m + t.expects_drive_margin_m
+        drives = reach > self.beliefs.stop_distance_m + t.expects_drive_margin_m
         expects = abs(bearing) > t.expects_turn_rad or (not turn_only and drives)
         since = max(still_since_s, self.mark_s)
         if expects and now_s - since >= p.stuck_after_s:
             self.ignored += 1
             self.mark_s = now_s
+            self.beliefs.learn()
             if shown is not None:
                 first = max(len(self.blind) - t.blind_memory + 1, 0)
                 self.blind = [*self.blind[first:], shown]
