@@ -134,3 +134,17 @@ def test_cli_refuses_bad_levels_and_a_missing_fit(
     missing = str(tmp_path / "none.json")
     assert main(["evaluate", "multi-user", "--novice", missing, "--out", out, "--quiet"]) == 2
     assert "not a fit-novice result" in capsys.readouterr().err
+
+
+def test_cli_refuses_a_start_the_profile_refuses(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from virtual_borders.cli import main
+
+    out = str(tmp_path / "out")
+    args = ["evaluate", "fit-novice", "--start", "stop_short_m=0.9", "--out", out, "--quiet"]
+    assert main(args) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("error:")
+    assert "believed_stop_short_m" in err[0]

@@ -321,6 +321,7 @@ def _fit_novice(args: argparse.Namespace) -> int:
     start = NoviceModel.current()
     for name, values in (parse_levels(args.start) if args.start else {}).items():
         start = start.with_value(name, values[0])
+    start.profile()  # a start the profile refuses is an error before any run
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     ensure_warm()
