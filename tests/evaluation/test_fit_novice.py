@@ -65,11 +65,11 @@ def test_the_current_model_is_todays_novice() -> None:
 
 
 def test_users_are_drawn_around_the_models_numbers() -> None:
-    model = NoviceModel.current().with_value("angle_excess_rad", 0.3)
+    model = NoviceModel.current().with_value("angle_excess_rad", 0.3).with_value("stop_short_m", 0)
     drawn = [s.profile for s in multi_user_specs(40, 0, base=model.profile())]
     angles = [p.believed_angle_excess_rad for p in drawn]
     assert float(np.exp(np.mean(np.log(angles)))) == pytest.approx(0.3, rel=0.25)
-    # a participant with no wrong belief of the model's draws none
+    # where the model has no wrong belief, no participant has one
     assert all(p.believed_stop_short_m == model.stop_short_m for p in drawn)
     with pytest.raises(ConfigError, match="unknown novice parameter 'lead_m'"):
         model.with_value("lead_m", 1.0)
@@ -88,7 +88,7 @@ def test_band_distance_is_in_the_papers_standard_deviations() -> None:
 
 
 def test_the_search_moves_one_number_at_a_time_and_stops_in_the_band() -> None:
-    start = NoviceModel.current().with_value("angle_excess_rad", 0.1)
+    start = NoviceModel.current().with_value("angle_excess_rad", 0.1).with_value("stop_short_m", 0)
     levels = {"stop_short_m": (0.1, 0.3), "angle_excess_rad": (0.2, 0.4, 0.6)}
     result = fit_novice(users=4, seed=1, levels=levels, start=start, evaluate=_stand_in)
     tried = [(c.model.stop_short_m, c.model.angle_excess_rad) for c in result.candidates]

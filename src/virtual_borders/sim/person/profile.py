@@ -228,7 +228,10 @@ class PersonProfile:
 
     @classmethod
     def novice(cls) -> PersonProfile:
-        """A typical first-time user of the multiple-user experiment."""
+        """A typical first-time user of the multiple-user experiment. The beliefs and the
+        learning rate are the ones ``vborders evaluate fit-novice`` fitted to the paper's
+        first-time users (docs/evaluation/fit-novice/fit.json, fit seed 1, checked on the
+        experiment's seed 0: see the README); the rest was set by hand."""
         return cls(
             lead_m=1.1,
             tremor_rad=0.012,
@@ -249,6 +252,10 @@ class PersonProfile:
             code_retries=3,
             miscount_rate=0.1,
             early_next_rate=0.15,
+            believed_reach_excess_m=1.0,
+            believed_angle_excess_rad=0.5,
+            believed_stop_short_m=0.35,
+            learning_rate=0.08,
         )
 
     @classmethod
