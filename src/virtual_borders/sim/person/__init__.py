@@ -3,8 +3,10 @@
 Modules: :mod:`.profile` (how a person handles the pointer), :mod:`.tuning` (the habits every
 person shares: each threshold named, with its unit and reason), :mod:`.phases` (the plan as a
 state machine: phases and one validated table), :mod:`.view` (what they see of the room and
-know of the robot's view), :mod:`.watch` (what they make of the robot's motion, and their
-patience), :mod:`.hand` (standing and tremor), :mod:`.codes` (blink codes and buttons),
+know of the robot's view), :mod:`.belief` (what they believe of that view and of the
+robot's stop distance, and how they learn), :mod:`.watch` (what they make of the robot's
+motion, and their patience), :mod:`.hand` (standing and tremor), :mod:`.codes` (blink codes
+and buttons),
 :mod:`.guide` (approach, recording, corners and finish along a border), :mod:`.keep_off`
 (showing the side to keep off) and :mod:`.person` (the whole plan).
 """
