@@ -28,6 +28,16 @@ def test_single_user_covers_ten_maps_with_different_starts() -> None:
     assert [s.seed for s in single_user_specs(runs=5, seed=1)] != [s.seed for s in specs]
 
 
+@pytest.mark.parametrize("maps", [["lab-03"], ["lab-10", "lab-03"]])
+def test_a_subset_of_maps_repeats_those_maps_runs_of_the_whole_experiment(
+    maps: list[str],
+) -> None:
+    whole = {(s.scenario, s.run): s for s in single_user_specs(runs=2, seed=0)}
+    subset = single_user_specs(runs=2, seed=0, scenarios=maps)
+    assert [s.scenario for s in subset] == [m for m in maps for _ in range(2)]
+    assert subset == [whole[(s.scenario, s.run)] for s in subset]
+
+
 def test_multi_user_draws_distinct_novices() -> None:
     specs = multi_user_specs(users=15, seed=0)
     assert {s.scenario for s in specs} == {"carpet"}

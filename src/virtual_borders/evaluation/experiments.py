@@ -69,9 +69,13 @@ def single_user_specs(
     """The single-user experiment: every lab map, ``runs`` runs, expert, varied start poses."""
     if runs < 1:
         raise ConfigError("runs must be at least 1")
-    names = list(scenarios) if scenarios is not None else lab_scenarios()
+    labs = lab_scenarios()
+    names = list(scenarios) if scenarios is not None else labs
     specs: list[RunSpec] = []
-    for m, name in enumerate(names):
+    for position, name in enumerate(names):
+        # A lab map's seeds follow its place among the ten, not in the list given, so that
+        # `--maps lab-03` repeats lab-03's runs of the whole experiment.
+        m = labs.index(name) if name in labs else len(labs) + position
         starts = len(load_scenario(name).start_poses)
         for r in range(runs):
             base = RunSpec(scenario=name, profile=PersonProfile.expert())
