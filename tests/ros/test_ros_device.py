@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 import pytest
 from rclpy.parameter import Parameter
 
@@ -55,8 +57,9 @@ def test_a_marker_node_processes_frames_through_its_device(graph: Graph) -> None
     node = _teach(graph, device="marker")
     probe.map.publish(conv.grid_to_msg(_room()))
     assert graph.spin_until(lambda: node.session is not None)
-    sent = probe.stream(1.0)
-    assert node.last_frame_stamp_s > sent.frame_s - 0.5  # frames went through the session
+    start = time.time()  # the stream's frames are stamped from now on
+    probe.stream(1.0, until=lambda: node.last_frame_stamp_s >= start)
+    assert node.last_frame_stamp_s >= start  # frames went through the session
     assert probe.states[-1] == "start"  # no card: nothing happened, nothing failed
 
 

@@ -3,7 +3,9 @@ bad frames dropped, activation, and the zero velocity when each input stops (by 
 
 from __future__ import annotations
 
+import math
 import time
+from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -31,6 +33,8 @@ from virtual_borders.ros.teach_node import CMD_TOPIC, ODOM_QOS, TeachNode
 from virtual_borders.store import Author, BorderStore, ChangeKind, store_path_for
 
 from .conftest import Graph
+
+STREAM_LIMIT_S = 20.0  # how long Probe.stream waits for its condition at most (s)
 
 pytestmark = pytest.mark.ros
 
@@ -112,12 +116,24 @@ class Probe:
         self.depth.publish(conv.depth_to_image(depth, info.frame_id, t_s))
         self.color.publish(color)
 
-    def stream(self, duration_s: float, *, frames: bool = True, odom: bool = True) -> Sent:
-        """Odometry at 50 Hz and frames at 15 Hz, stamped now, for ``duration_s``."""
-        end = time.time() + duration_s
+    def stream(
+        self,
+        duration_s: float,
+        *,
+        frames: bool = True,
+        odom: bool = True,
+        until: Callable[[], bool] | None = None,
+    ) -> Sent:
+        """Odometry at 50 Hz and frames at 15 Hz, stamped now, for ``duration_s``; with
+        ``until``, on beyond that until it holds (at most ``STREAM_LIMIT_S``), so that what a
+        test waits for does not depend on how fast a loaded machine delivers."""
+        start = time.time()
+        end = start + duration_s
         sent = Sent()
-        next_odom = next_frame = time.time()
-        while (now := time.time()) < end:
+        next_odom = next_frame = start
+        while (now := time.time()) < end or (
+            until is not None and now < start + STREAM_LIMIT_S and not until()
+        ):
             if odom and now >= next_odom:
                 self.send_odom(now)
                 next_odom, sent.odom_s = now + 0.02, now
@@ -298,7 +314,7 @@ def test_bad_frames_are_dropped_good_frames_drive(graph: Graph) -> None:
         graph.spin_for(0.05)
     assert probe.cmds == []
     assert node.session is not None
-    probe.stream(0.7)
+    probe.stream(0.7, until=lambda: len(probe.cmds) >= 5)
     assert len(probe.cmds) >= 5
     assert all(c.linear.x == 0.0 and c.angular.z == 0.0 for _, c in probe.cmds)  # no spot
 
@@ -319,7 +335,7 @@ def test_inactive_publishes_nothing_and_deactivation_sends_one_zero(graph: Graph
     assert probe.cmds == []
     assert probe.active[-1:] == [False]
     assert probe.call("activate").success
-    probe.stream(0.6)
+    probe.stream(0.6, until=lambda: len(probe.cmds) >= 5)
     assert graph.spin_until(lambda: probe.active[-1:] == [True])
     assert len(probe.cmds) >= 5
     assert probe.call("deactivate").success
@@ -338,6 +354,17 @@ def test_first_next_activates_when_allowed(graph: Graph) -> None:
     assert node.active
 
 
+def _zero_after_silence(
+    node: TeachNode, after: list[tuple[float, TwistStamped]], killed: str
+) -> bool:
+    """Whether a command stamped past the silenced input's last message has come."""
+    if killed == "frames":
+        last, margin = node.last_frame_stamp_s, 0.2
+    else:
+        last, margin = node.poses.newest_stamp_s or math.inf, 0.1
+    return any(t > last + margin for t, _ in after)
+
+
 @pytest.mark.parametrize("killed", ["frames", "odometry", "fault"])
 def test_one_zero_velocity_follows_the_last_input(graph: Graph, killed: str) -> None:
     """Frames and odometry flow and the node commands (zeros: there is no spot); then one
@@ -350,7 +377,7 @@ def test_one_zero_velocity_follows_the_last_input(graph: Graph, killed: str) -> 
     node = _started(graph, probe, cmd_vel_stamped=True, **fault)
     probe.call("activate")
     if killed == "fault":
-        probe.stream(1.6)  # the 12th frame arrives after ~0.8 s and raises
+        probe.stream(1.6, until=lambda: not node.active)  # the 12th frame raises
         assert not node.active
         stamps = [t for t, _ in probe.stamped]
         assert 5 <= len(stamps) <= 12
@@ -358,10 +385,15 @@ def test_one_zero_velocity_follows_the_last_input(graph: Graph, killed: str) -> 
         assert (zero.linear.x, zero.angular.z) == (0.0, 0.0)
         assert stamps[-1] >= stamps[-2]  # after the last good frame's command
         return
-    probe.stream(1.0)
-    assert len(probe.stamped) >= 5  # commands flow (15 Hz frames; fewer on a loaded machine)
+    probe.stream(1.0, until=lambda: len(probe.stamped) >= 5)
+    assert len(probe.stamped) >= 5  # commands flow (15 Hz frames)
     before = len(probe.stamped)
-    sent = probe.stream(1.0, frames=killed != "frames", odom=killed != "odometry")
+    sent = probe.stream(
+        1.0,
+        frames=killed != "frames",
+        odom=killed != "odometry",
+        until=lambda: _zero_after_silence(node, probe.stamped[before:], killed),
+    )
     after = probe.stamped[before:]
     if killed == "frames":  # (the last frame's own command may still have been in flight)
         last_input = node.last_frame_stamp_s
