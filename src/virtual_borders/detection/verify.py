@@ -335,15 +335,14 @@ def candidate_features(
     # channel-major (3, N, pixels), contiguous: B, G, R of each candidate's patch
     bgr_patch = np.ascontiguousarray(np.moveaxis(pixels, -1, 0), np.float32) / np.float32(255.0)
     source = np.zeros(len(found)) if sources is None else np.asarray(sources, np.float64)
-    colour = _colour_cues(bgr_patch)
-    ring = colour[:, [FEATURES.index(n) for n in ("ring_b", "ring_g", "ring_r")]]
+    colour, value, ring_v = _colour_cues(bgr_patch)
     feats = np.concatenate(
         [
             colour,
             _blob_cues(found),
             _depth_cues(found, rows, cols, geometry),
             np.stack([source == PEAK, source == PAPER], axis=1).astype(np.float64),
-            _context_cues(bgr, bgr_patch, us, vs, ring.astype(np.float64)),
+            _context_cues(bgr, us, vs, colour, value=value, ring_v=ring_v),
         ],
         axis=1,
     ).astype(np.float64)
@@ -351,7 +350,11 @@ def candidate_features(
     return out
 
 
-def _colour_cues(patch: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
+def _colour_cues(
+    patch: npt.NDArray[np.float32],
+) -> tuple[npt.NDArray[np.float32], npt.NDArray[np.float32], npt.NDArray[np.float32]]:
+    """The colour cues of each candidate's patch, with the patch's V and the surround's
+    median V (which :func:`_context_cues` reads too)."""
     b, g, r = patch[0], patch[1], patch[2]
     gb = np.maximum(g, b)
     value = np.maximum(gb, r)
@@ -396,7 +399,7 @@ def _colour_cues(patch: npt.NDArray[np.float32]) -> npt.NDArray[np.float32]:
         (value >= core_v[:, None] - 0.1).mean(axis=1),
         quads.max(axis=1) - quads.min(axis=1),
     ]
-    return np.stack(cues, axis=1).astype(np.float32)
+    return np.stack(cues, axis=1).astype(np.float32), value, ring_median_v
 
 
 _SIDE = 2 * PATCH_RADIUS_PX + 1
@@ -427,12 +430,18 @@ def _far_pixels(
 
 
 def _context_cues(
-    bgr: npt.NDArray[np.uint8], patch: npt.NDArray[np.float32], us: Ints, vs: Ints, ring: Floats
+    bgr: npt.NDArray[np.uint8],
+    us: Ints,
+    vs: Ints,
+    colour: npt.NDArray[np.float32],
+    *,
+    value: npt.NDArray[np.float32],
+    ring_v: npt.NDArray[np.float32],
 ) -> Floats:
-    """dark_ring, far_texture, texture_ratio, far_colour_step, far_value_step; ``ring``:
-    the surround's median B, G, R (0..1) of each candidate."""
-    value = np.maximum(np.maximum(patch[0], patch[1]), patch[2])
-    ring_v = np.median(value[:, _RING], axis=-1)
+    """dark_ring, far_texture, texture_ratio, far_colour_step, far_value_step, from the
+    frame and what :func:`_colour_cues` measured (its cues, the patch's V, the surround's
+    median V)."""
+    ring = colour[:, [FEATURES.index(n) for n in ("ring_b", "ring_g", "ring_r")]].astype(np.float64)
     dark = np.percentile(value[:, _HOUSING], 10, axis=-1) - ring_v
     far = _far_pixels(bgr, us, vs, 0, 0)
     far_v, right, below = (
@@ -442,7 +451,7 @@ def _context_cues(
     far_texture = (np.abs(right - far_v).mean(axis=1) + np.abs(below - far_v).mean(axis=1)) / (
         2.0 * 255.0
     )
-    near_texture = _texture(value.reshape(-1, _SIDE, _SIDE)).astype(np.float64)
+    near_texture = colour[:, FEATURES.index("texture_value")].astype(np.float64)
     floor = 1.0 / 255.0
     ratio = np.log((near_texture + floor) / (far_texture + floor))
     far_bgr = np.median(far, axis=1) / 255.0
