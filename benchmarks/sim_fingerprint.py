@@ -9,11 +9,13 @@ object exactly when the frames are bit-identical and the runs reproduce.
 - ``frames``: scenarios lab-01, lab-06, lab-10 (sunlit patch, distractors), carpet, house and
   demo; 12 poses each (the first start pose turning and moving, the spot 1 m ahead and in a
   few frames out of view), the render rng seeded 0.
-- ``runs``: single-user run 0 of lab-01 and lab-10 (the expert, ``single_user_specs``), and
-  multi-user user 0 on the carpet (a novice, ``multi_user_specs``) cut at 30 s simulated.
+- ``runs``: single-user run 0 of lab-01 and lab-10 (the expert, ``single_user_specs``),
+  multi-user user 0 on the carpet (a novice, ``multi_user_specs``) cut at 30 s simulated, and
+  single-user run 0 of lab-03 with marker cards (the expert's card person, the card
+  overlay and OpenCV's ArUco detector) cut at 40 s simulated.
 
 Run: ``.venv/bin/python benchmarks/sim_fingerprint.py [--quick] > fp.json``; compare two
-outputs with ``diff``. ``--quick``: frames and the 30 s novice run only.
+outputs with ``diff``. ``--quick``: frames and the two cut runs only.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ from virtual_borders.evaluation.experiments import multi_user_specs, single_user
 from virtual_borders.evaluation.runs import TaughtRun, teach
 from virtual_borders.frames import Pose2D
 from virtual_borders.sim import CameraConfig, RgbdRenderer, load_scenario
+from virtual_borders.teaching.devices import DeviceKind
 
 _SCENARIOS = ("lab-01", "lab-06", "lab-10", "carpet", "house", "demo")
 
@@ -92,11 +95,14 @@ def run_outcome(run: TaughtRun) -> dict[str, object]:
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
-    parser.add_argument("--quick", action="store_true", help="frames and the novice run only")
+    parser.add_argument("--quick", action="store_true", help="frames and the two cut runs only")
     args = parser.parse_args()
     runs: dict[str, object] = {}
     novice = dataclasses.replace(multi_user_specs()[0], max_duration_s=30.0)
     runs["carpet-novice-0-30s"] = run_outcome(teach(novice))
+    (lab03,) = single_user_specs(runs=1, scenarios=["lab-03"])
+    cards = dataclasses.replace(lab03, device=DeviceKind.MARKER, max_duration_s=40.0)
+    runs["lab-03-marker-0-40s"] = run_outcome(teach(cards))
     if not args.quick:
         for spec in single_user_specs(runs=1):
             if spec.scenario in ("lab-01", "lab-10"):
