@@ -4,9 +4,13 @@ contrast's arithmetic, the merge order, and both detectors giving the same candi
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import numpy.typing as npt
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from tests.detection import laser_frames as lf
 from virtual_borders.detection import (
@@ -23,7 +27,9 @@ from virtual_borders.detection.peaks import (
     merged,
     peak_candidates,
     peak_contrast,
+    reference_peak_candidates,
 )
+from virtual_borders.detection.kernels.peaks import pairwise_sum
 from virtual_borders.detection.stages import Geometry
 from virtual_borders.errors import ConfigError
 
@@ -122,3 +128,111 @@ def test_both_detectors_propose_the_same_candidates_with_peaks() -> None:
         fast = LaserSpotDetector(config).candidates(*args, mount=lf.MOUNT)
         ref = ReferenceDetector(config).candidates(*args, mount=lf.MOUNT)
         assert fast == ref
+
+
+# -- the compiled proposal against the reference (numpy and OpenCV) ---------------------------
+
+
+def _same_peaks(
+    bgr: npt.NDArray[np.uint8],
+    config: DetectorConfig,
+    geometry: Geometry,
+    origin: tuple[int, int] = (0, 0),
+) -> int:
+    """Asserts both implementations propose the same list (every float bit for bit: the
+    dataclasses compare their fields with ==, and no field is NaN); returns its length."""
+    fast = peak_candidates(bgr, origin, config, geometry)
+    ref = reference_peak_candidates(bgr, origin, config, geometry)
+    assert fast == ref
+    return len(ref)
+
+
+def test_compiled_peaks_are_the_reference_on_generated_frames() -> None:
+    config = DetectorConfig.verified()
+    proposed = 0
+    for seed in (*range(10_000, 10_012), *range(0, 60, 7)):
+        frame = lf.make_frame(seed)
+        proposed += _same_peaks(frame.bgr, config, Geometry(frame.depth, lf.CAMERA, lf.MOUNT))
+        proposed += _same_peaks(frame.bgr, config, Geometry())  # no depth: no metric filter
+    frame = lf.clutter_frame(1)
+    proposed += _same_peaks(frame.bgr, config, Geometry(frame.depth, lf.CAMERA, lf.MOUNT))
+    assert proposed > 200  # the frames do propose: the comparison is not of empty lists
+
+
+def test_compiled_peaks_are_the_reference_on_corpus_and_plain_frames() -> None:
+    from tests.detection.corpus.generate import TUNING_SEEDS, make_frame
+    from tests.detection.corpus.plain import PLAIN_SEEDS, make_plain_frame
+
+    config = DetectorConfig.verified()
+    proposed = 0
+    for frame in [make_frame(TUNING_SEEDS[i]) for i in range(0, 400, 50)] + [
+        make_plain_frame(PLAIN_SEEDS[i]) for i in range(0, 40, 5)
+    ]:
+        geometry = Geometry(frame.depth, frame.camera, frame.mount)
+        proposed += _same_peaks(frame.bgr, config, geometry)
+    assert proposed > 50
+
+
+@pytest.mark.slow  # building the scenes' renderers takes most of a minute
+def test_compiled_peaks_are_the_reference_on_simulator_frames() -> None:
+    from virtual_borders.frames import Pose2D
+    from virtual_borders.sim import RgbdRenderer, load_scenario
+
+    config = DetectorConfig.verified()
+    rng = np.random.default_rng(0)
+    proposed = 0
+    for name in ("lab-10", "carpet"):
+        renderer = RgbdRenderer(load_scenario(name))
+        pose = renderer.world.scenario.start_poses[0]
+        for k in range(3):
+            ahead = Pose2D(pose.x, pose.y, pose.yaw + 0.3 * k)
+            spot = (pose.x + math.cos(ahead.yaw), pose.y + math.sin(ahead.yaw))
+            bgr, depth = renderer.render(ahead, spot if k < 2 else None, rng)
+            proposed += _same_peaks(bgr, config, Geometry(depth, renderer.info, renderer.mount))
+    assert proposed > 0
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.integers(3, 40),
+    st.integers(3, 40),
+    st.integers(0, 2**32 - 1),
+    st.sampled_from([0.0, 3.0, 8.0, 8.5, 40.0, 254.0, 255.0]),
+    st.sampled_from([(1, 2), (2, 5), (1, 6)]),
+    st.booleans(),
+)
+def test_compiled_peaks_are_the_reference_on_small_random_images(
+    h: int,
+    w: int,
+    seed: int,
+    offset: float,
+    boxes: tuple[int, int],
+    levels: bool,
+) -> None:
+    # few grey levels make plateaus: ties of contrast and of value in a 5 x 5 box, the
+    # maxima's hardest case; images smaller than the boxes mirror more than once
+    rng = np.random.default_rng(seed)
+    img = rng.integers(0, 256, (h, w, 3)).astype(np.uint8)
+    if levels:
+        img = (img // 128 * 120).astype(np.uint8)
+    config = DetectorConfig(
+        peak_offset=offset, peak_inner_px=boxes[0], peak_outer_px=boxes[1], max_peaks=3
+    )
+    _same_peaks(img, config, Geometry(), origin=(7, 11))
+
+
+def test_compiled_peaks_are_the_reference_in_search_windows() -> None:
+    config = DetectorConfig.verified(max_peaks=40)  # the limit on each channel's peaks binds
+    frame = lf.make_frame(10_004)
+    geometry = Geometry(frame.depth, lf.CAMERA, lf.MOUNT)
+    for x0, y0, x1, y1 in ((0, 0, 97, 61), (301, 203, 640, 480), (100, 50, 103, 53)):
+        window = frame.bgr[y0:y1, x0:x1]  # a view, as the detector passes it
+        _same_peaks(window, config, geometry, origin=(x0, y0))
+
+
+def test_pairwise_sum_is_numpys_sum() -> None:
+    rng = np.random.default_rng(5)
+    for n in range(1, 26):
+        for _ in range(20):
+            values = rng.standard_normal(n) * 10.0 ** rng.integers(-3, 4, n)
+            assert pairwise_sum(values, n) == float(values.sum())

@@ -48,11 +48,13 @@ __all__ = [
     "merged",
     "peak_candidates",
     "peak_contrast",
+    "reference_peak_candidates",
 ]
 
 #: a peak within this many pixels (Chebyshev) of a stronger one is the same spot
 NMS_PX = 3
 _CENTROID_HALF_PX = 2  # the centroid and area are measured over a 5 x 5 box
+_BOX_5 = np.ones((5, 5), np.uint8)  # the box of a local maximum
 #: where a candidate came from (the verifier's ``source`` cue)
 BLOB, PEAK, PAPER = 0, 1, 2
 
@@ -210,7 +212,69 @@ def peak_candidates(
 ) -> list[SpotDetection]:
     """The peak proposals of ``bgr`` (an image of its own, starting at ``origin`` (x, y) of
     the frame whose pixels the results and ``geometry.depth`` use), strongest first; [] when
-    ``config.peak_offset`` is None."""
+    ``config.peak_offset`` is None. The local maxima and each proposal's description are
+    compiled (:mod:`.kernels.peaks`); the results are those of
+    :func:`reference_peak_candidates`, bit for bit (a test compares them)."""
+    from virtual_borders.detection.kernels.peaks import describe_peak, peak_maxima
+
+    if config.peak_offset is None or bgr.shape[0] < 3 or bgr.shape[1] < 3:
+        return []
+    if config.peak_offset >= 255:  # no contrast (uint8) is above it: no peak
+        return []
+    channels = _channels(bgr)
+    contrast, rings = peak_contrast(channels, config.peak_inner_px, config.peak_outer_px)
+    rings = rings.reshape(channels.shape)
+    found_rows, starts = peak_maxima(
+        contrast.reshape(channels.shape), channels, *_peak_hits(contrast, config.peak_offset)
+    )
+    limit = 4 * config.max_peaks
+    peaks: list[tuple[float, int, int, int]] = []
+    for k in range(channels.shape[2]):
+        rows, cols, strength = found_rows[starts[k] : starts[k + 1]].T
+        if len(strength) > limit:  # the same array as _maxima's: the same picks among ties
+            top = np.argpartition(-strength, limit - 1)[:limit]
+            rows, cols, strength = rows[top], cols[top], strength[top]
+        peaks += zip(
+            (strength / 256.0).tolist(), rows.tolist(), cols.tolist(), [k] * len(rows), strict=True
+        )
+    value = channels[:, :, 2]
+    found: list[SpotDetection] = []
+    for _, row, col, k in _strongest(peaks, config.max_peaks):
+        got = describe_peak(channels[:, :, k], int(rings[row, col, k]), row, col, value)
+        if len(got) == 0:
+            continue
+        cu, cv, v, area, circularity, axis_px = got.tolist()
+        det = SpotDetection(cu + origin[0], cv + origin[1], int(v), area, circularity)
+        kept = _metric(det, axis_px, config, geometry)
+        if kept is not None:
+            found.append(kept)
+    return found
+
+
+def _peak_hits(
+    contrast: npt.NDArray[np.uint8], offset: float
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint64]]:
+    """The candidates of :func:`.kernels.peaks.peak_maxima` (see there), flat, and their
+    first bytes as uint64 words: contrast > ``offset`` (integer contrasts: > floor(offset),
+    i.e. >= floor(offset) + 1; ``offset`` < 255) and equal to the 5 x 5 box's largest (``cv2.dilate`` takes the
+    largest over the box clipped to the image with BORDER_REPLICATE; it is never below the
+    pixel's own), in two SIMD passes: the box's largest raised to floor(offset) + 1, then
+    ``>=``."""
+    flat = contrast.reshape(contrast.shape[0], -1)  # one channel to OpenCV: a scalar is one
+    top = cv2.dilate(contrast, _BOX_5, borderType=cv2.BORDER_REPLICATE).reshape(flat.shape)
+    top = cv2.max(top, float(math.floor(offset) + 1))
+    hits = cv2.compare(flat, top, cv2.CMP_GE).reshape(-1)
+    return hits, hits[: len(hits) // 8 * 8].view(np.uint64)
+
+
+def reference_peak_candidates(
+    bgr: npt.NDArray[np.uint8],
+    origin: tuple[int, int],
+    config: DetectorConfig,
+    geometry: Geometry,
+) -> list[SpotDetection]:
+    """:func:`peak_candidates` in numpy and OpenCV alone (the readable specification the
+    compiled one is checked against)."""
     if config.peak_offset is None or bgr.shape[0] < 3 or bgr.shape[1] < 3:
         return []
     channels = _channels(bgr)
