@@ -164,12 +164,35 @@ def _spots(
     u: Floats, v: Floats, rest: Floats, config: DetectorConfig, geometry: Geometry
 ) -> list[SpotDetection]:
     """The detections at (``u``, ``v``) with ``rest`` = (value, area, circularity, major
-    axis) rows, through the depth filters."""
+    axis) rows, through the depth filters (the rows' depths first, where the common case,
+    no distortion, can be measured in one call: each detection is then made once)."""
+    info, depth = geometry.camera_info, geometry.depth
+    if depth is not None and info is not None:
+        u, v, axis_px = (np.ascontiguousarray(a) for a in (u, v, rest[:, 3]))
+        params, distorted = _depth_params(info, geometry.mount, config)
+        if not distorted:
+            rows = kernels.depth_rows(depth, depth.dtype == np.uint16, u, v, axis_px, params)
+            return _with_depths(u, v, rest, rows)
     found = [
         SpotDetection(uk, vk, int(row[0]), row[1], row[2])
         for uk, vk, row in zip(u.tolist(), v.tolist(), rest.tolist(), strict=True)
     ]
     return _depth_filter(found, u, v, rest[:, 3], config=config, geometry=geometry)
+
+
+def _with_depths(u: Floats, v: Floats, rest: Floats, rows: Floats) -> list[SpotDetection]:
+    """The detections of :func:`_spots` whose :func:`~.kernels.depth_rows` row keeps them
+    (the same as :func:`_depth_filter` on them: no depth keeps the pixel verdict, else the
+    row's verdict with its diameter and depth)."""
+    out = []
+    for uk, vk, row, (d_m, keep, diameter) in zip(
+        u.tolist(), v.tolist(), rest.tolist(), rows.tolist(), strict=True
+    ):
+        if math.isnan(d_m):
+            out.append(SpotDetection(uk, vk, int(row[0]), row[1], row[2]))
+        elif keep:
+            out.append(SpotDetection(uk, vk, int(row[0]), row[1], row[2], diameter, d_m))
+    return out
 
 
 @functools.lru_cache(maxsize=16)

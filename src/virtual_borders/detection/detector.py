@@ -30,7 +30,7 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.detection.base import WindowedDetector
+from virtual_borders.detection.base import WindowedDetector, check_frame
 from virtual_borders.detection.blobs import (
     FastParams,
     blob_spots,
@@ -49,7 +49,7 @@ from virtual_borders.detection.regions import (
     seed_regions,
     value_and_hot_cells,
 )
-from virtual_borders.detection.stages import Geometry
+from virtual_borders.detection.stages import Geometry, rank
 from virtual_borders.detection.verify import FEATURES, default_verifier
 
 __all__ = ["LaserSpotDetector"]
@@ -66,6 +66,35 @@ class LaserSpotDetector(WindowedDetector):
     """
 
     _cached_params: tuple[DetectorConfig, FastParams] | None = None
+
+    def candidates(
+        self,
+        bgr: npt.NDArray[np.uint8],
+        depth: npt.NDArray[np.generic[object]] | None = None,
+        camera_info: CameraInfo | None = None,
+        *,
+        near: tuple[float, float] | None = None,
+        mount: CameraMount | None = None,
+    ) -> list[SpotDetection]:
+        """See :meth:`WindowedDetector.candidates`. The common case (the whole frame at its
+        own size, blobs only: no verifier, no peak proposal, no paper detection) goes straight
+        to :meth:`_find`: the general path would give the same list (the window is the frame,
+        the working copy is the frame itself and maps back unchanged, the merge of blobs alone
+        is their ranked list cut at ``max_candidates``, and no verifier keeps them all) at
+        about 30 us more a frame, a twentieth of the detector's time."""
+        cfg = self.config
+        if (
+            near is not None
+            or self.verifier is not None
+            or self._paper is not None
+            or cfg.peak_offset is not None
+        ):
+            return super().candidates(bgr, depth, camera_info, near=near, mount=mount)
+        image = check_frame(bgr, depth, camera_info)
+        if cfg.working_width_px is not None and image.shape[1] > cfg.working_width_px:
+            return super().candidates(bgr, depth, camera_info, near=near, mount=mount)
+        found = self._find(image, 0, 0, Geometry(depth, camera_info, mount))
+        return rank(list(dict.fromkeys(found)))[: cfg.max_candidates]
 
     def debug_masks(
         self,
