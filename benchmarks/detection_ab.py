@@ -31,8 +31,8 @@ import numpy as np
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from bench_detection import Frame, _load_generator  # noqa: E402
-from sim_ab import old_package  # noqa: E402
+from bench_detection import Frame, _load_generator
+from sim_ab import old_package
 
 
 def _pass_ms(run: Callable[[Frame], object], frames: Sequence[Frame]) -> float:

@@ -19,6 +19,7 @@ from virtual_borders.detection import (
     ReferenceDetector,
     SpotDetection,
 )
+from virtual_borders.detection.kernels.peaks import pairwise_sum
 from virtual_borders.detection.peaks import (
     BLOB,
     PAPER,
@@ -29,7 +30,6 @@ from virtual_borders.detection.peaks import (
     peak_contrast,
     reference_peak_candidates,
 )
-from virtual_borders.detection.kernels.peaks import pairwise_sum
 from virtual_borders.detection.stages import Geometry
 from virtual_borders.errors import ConfigError
 
@@ -194,23 +194,18 @@ def test_compiled_peaks_are_the_reference_on_simulator_frames() -> None:
 
 @settings(max_examples=60, deadline=None)
 @given(
-    st.integers(3, 40),
-    st.integers(3, 40),
+    st.tuples(st.integers(3, 40), st.integers(3, 40)),
     st.integers(0, 2**32 - 1),
     st.sampled_from([0.0, 3.0, 8.0, 8.5, 40.0, 254.0, 255.0]),
     st.sampled_from([(1, 2), (2, 5), (1, 6)]),
     st.booleans(),
 )
 def test_compiled_peaks_are_the_reference_on_small_random_images(
-    h: int,
-    w: int,
-    seed: int,
-    offset: float,
-    boxes: tuple[int, int],
-    levels: bool,
+    size: tuple[int, int], seed: int, offset: float, boxes: tuple[int, int], levels: bool
 ) -> None:
     # few grey levels make plateaus: ties of contrast and of value in a 5 x 5 box, the
     # maxima's hardest case; images smaller than the boxes mirror more than once
+    h, w = size
     rng = np.random.default_rng(seed)
     img = rng.integers(0, 256, (h, w, 3)).astype(np.uint8)
     if levels:

@@ -256,14 +256,14 @@ def _peak_hits(
 ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint64]]:
     """The candidates of :func:`.kernels.peaks.peak_maxima` (see there), flat, and their
     first bytes as uint64 words: contrast > ``offset`` (integer contrasts: > floor(offset),
-    i.e. >= floor(offset) + 1; ``offset`` < 255) and equal to the 5 x 5 box's largest (``cv2.dilate`` takes the
-    largest over the box clipped to the image with BORDER_REPLICATE; it is never below the
-    pixel's own), in two SIMD passes: the box's largest raised to floor(offset) + 1, then
-    ``>=``."""
+    i.e. >= floor(offset) + 1; ``offset`` < 255) and equal to the largest of its 5 x 5 box
+    (``cv2.dilate`` takes the largest over the box clipped to the image with
+    BORDER_REPLICATE; it is never below the pixel's own). Both in one comparison, SIMD:
+    contrast >= max(box's largest, floor(offset) + 1)."""
     flat = contrast.reshape(contrast.shape[0], -1)  # one channel to OpenCV: a scalar is one
     top = cv2.dilate(contrast, _BOX_5, borderType=cv2.BORDER_REPLICATE).reshape(flat.shape)
     top = cv2.max(top, float(math.floor(offset) + 1))
-    hits = cv2.compare(flat, top, cv2.CMP_GE).reshape(-1)
+    hits = cast(npt.NDArray[np.uint8], cv2.compare(flat, top, cv2.CMP_GE)).reshape(-1)
     return hits, hits[: len(hits) // 8 * 8].view(np.uint64)
 
 

@@ -43,7 +43,7 @@ def peak_maxima(contrast: Any, channels: Any, hits: Any, words: Any) -> tuple[An
     A peak's key (contrast << 8 | value) is the largest of its box, so its contrast (the
     key's high byte) is the box's largest contrast: a peak is a candidate, and each
     candidate is held to the full test on the keys."""
-    h, w, nc = contrast.shape
+    _, w, nc = contrast.shape
     cap = 256
     found = np.empty((cap, 4), np.int32)
     n = 0
@@ -94,12 +94,13 @@ def _is_peak(contrast: Any, channels: Any, y: int, x: int, k: int) -> bool:
 
 
 @compiled
-def _key(contrast: Any, channels: Any, y: int, x: int, k: int) -> int:
+def _key(contrast: Any, channels: Any, y: int, x: int, k: int) -> Any:
+    """The peak key of (y, x) in channel k: contrast << 8 | the channel's value (int32)."""
     return (np.int32(contrast[y, x, k]) << 8) | np.int32(channels[y, x, k])
 
 
 @compiled
-def pairwise_sum(values: Any, n: int) -> float:
+def pairwise_sum(values: Any, n: int) -> Any:
     """numpy's sum of the first ``n`` (at most 128) float64 ``values``, in its order."""
     if n < 8:
         res = 0.0
@@ -127,6 +128,14 @@ def pairwise_sum(values: Any, n: int) -> float:
 
 
 @compiled
+def _rise(level: Any, ring: int) -> int:
+    """How far ``level`` (uint8) rises above ``ring``, 0 below it (the reference's float32
+    ``max(channel - ring, 0)``: an integer, exact)."""
+    rise = int(level) - ring
+    return rise if rise > 0 else 0
+
+
+@compiled
 def describe_peak(channel: Any, ring: int, row: int, col: int, value: Any) -> Any:
     """``peaks._describe`` at (``row``, ``col``) of the (H, W) uint8 ``channel`` (possibly a
     strided view) whose ring mean there is ``ring``: float64 [u, v, V, area, circularity,
@@ -141,7 +150,7 @@ def describe_peak(channel: Any, ring: int, row: int, col: int, value: Any) -> An
     top = 0
     for y in range(y0, y1):
         for x in range(x0, x1):
-            rise = max(np.int64(channel[y, x]) - ring, 0)
+            rise = _rise(channel[y, x], ring)
             total += rise
             sx += rise * x
             sy += rise * y
@@ -156,7 +165,7 @@ def describe_peak(channel: Any, ring: int, row: int, col: int, value: Any) -> An
     n = 0
     for y in range(y0, y1):  # row-major, as boolean indexing gives them
         for x in range(x0, x1):
-            rise = max(np.int64(channel[y, x]) - ring, 0)
+            rise = _rise(channel[y, x], ring)
             if 2 * rise >= top:  # rise >= float32(0.5) * max: exact, both are integers
                 du[n] = x - cu
                 dv[n] = y - cv
