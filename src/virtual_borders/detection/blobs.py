@@ -33,7 +33,14 @@ from virtual_borders.detection.masks import RectMasks, colour_tables
 from virtual_borders.detection.regions import CELL_PX, PAD_PX, Rect
 from virtual_borders.detection.stages import Geometry, depth_filter
 
-__all__ = ["FastParams", "blob_spots", "fast_params", "frame_spots", "region_spots"]
+__all__ = [
+    "FastParams",
+    "blob_spots",
+    "depth_filter_all",
+    "fast_params",
+    "frame_spots",
+    "region_spots",
+]
 
 Floats = npt.NDArray[np.float64]
 Ints = npt.NDArray[np.int32]
@@ -261,6 +268,20 @@ def _depth_filter(
                 SpotDetection(det.u, det.v, det.value, det.area_px, det.circularity, diameter, d_m)
             )
     return out
+
+
+def depth_filter_all(
+    found: list[SpotDetection],
+    u: Floats,
+    v: Floats,
+    axis_px: Floats,
+    *,
+    config: DetectorConfig,
+    geometry: Geometry,
+) -> list[SpotDetection]:
+    """:func:`_depth_filter` for other callers (the peak proposal): each detection at (``u``,
+    ``v``) with its major axis ``axis_px``, through the depth filters in one call."""
+    return _depth_filter(found, u, v, axis_px, config=config, geometry=geometry)
 
 
 RANGE_M = (MIN_DEPTH_M, MAX_DEPTH_M)

@@ -239,16 +239,19 @@ def peak_candidates(
         )
     value = channels[:, :, 2]
     found: list[SpotDetection] = []
+    axes: list[float] = []
     for _, row, col, k in _strongest(peaks, config.max_peaks):
         got = describe_peak(channels[:, :, k], int(rings[row, col, k]), row, col, value)
         if len(got) == 0:
             continue
         cu, cv, v, area, circularity, axis_px = got.tolist()
-        det = SpotDetection(cu + origin[0], cv + origin[1], int(v), area, circularity)
-        kept = _metric(det, axis_px, config, geometry)
-        if kept is not None:
-            found.append(kept)
-    return found
+        found.append(SpotDetection(cu + origin[0], cv + origin[1], int(v), area, circularity))
+        axes.append(axis_px)
+    if not found or geometry.depth is None or geometry.camera_info is None:
+        return found
+    # the metric filters of all of them in one compiled call: what _metric does to each
+    # (the blobs' own depth filter, checked against the reference's per-blob one)
+    return depth_filtered(found, axes, config, geometry)
 
 
 def _peak_hits(
@@ -299,6 +302,19 @@ def reference_peak_candidates(
         if kept is not None:
             found.append(kept)
     return found
+
+
+def depth_filtered(
+    found: list[SpotDetection], axes: list[float], config: DetectorConfig, geometry: Geometry
+) -> list[SpotDetection]:
+    """:func:`_metric` of each of ``found`` (with its major axis in ``axes``), in order."""
+    from virtual_borders.detection.blobs import depth_filter_all
+
+    u = np.array([d.u for d in found], np.float64)
+    v = np.array([d.v for d in found], np.float64)
+    return depth_filter_all(
+        found, u, v, np.array(axes, np.float64), config=config, geometry=geometry
+    )
 
 
 def _metric(
