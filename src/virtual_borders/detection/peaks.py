@@ -225,7 +225,7 @@ def peak_candidates(
     contrast, rings = peak_contrast(channels, config.peak_inner_px, config.peak_outer_px)
     rings = rings.reshape(channels.shape)
     found_rows, starts = peak_maxima(
-        contrast.reshape(channels.shape), channels, *_peak_hits(contrast, config.peak_offset)
+        channels.shape, *_peak_hits(contrast, channels, config.peak_offset)
     )
     limit = 4 * config.max_peaks
     peaks: list[tuple[float, int, int, int]] = []
@@ -255,19 +255,23 @@ def peak_candidates(
 
 
 def _peak_hits(
-    contrast: npt.NDArray[np.uint8], offset: float
-) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint64]]:
-    """The candidates of :func:`.kernels.peaks.peak_maxima` (see there), flat, and their
-    first bytes as uint64 words: contrast > ``offset`` (integer contrasts: > floor(offset),
-    i.e. >= floor(offset) + 1; ``offset`` < 255) and equal to the largest of its 5 x 5 box
-    (``cv2.dilate`` takes the largest over the box clipped to the image with
-    BORDER_REPLICATE; it is never below the pixel's own). Both in one comparison, SIMD:
-    contrast >= max(box's largest, floor(offset) + 1)."""
-    flat = contrast.reshape(contrast.shape[0], -1)  # one channel to OpenCV: a scalar is one
-    top = cv2.dilate(contrast, _BOX_5, borderType=cv2.BORDER_REPLICATE).reshape(flat.shape)
-    top = cv2.max(top, float(math.floor(offset) + 1))
-    hits = cast(npt.NDArray[np.uint8], cv2.compare(flat, top, cv2.CMP_GE)).reshape(-1)
-    return hits, hits[: len(hits) // 8 * 8].view(np.uint64)
+    contrast: npt.NDArray[np.uint8], channels: npt.NDArray[np.uint8], offset: float
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint64], npt.NDArray[np.uint16]]:
+    """The peaks of :func:`_maxima`, as :func:`.kernels.peaks.peak_maxima` reads them: the
+    flat (H W C) mask (nonzero at a peak), its first bytes as uint64 words, and the keys
+    (H, W C) uint16. The same test as there, in OpenCV's SIMD passes over the frame: the key
+    contrast << 8 | value is made by interleaving the two bytes (little-endian uint16), a peak
+    has its key equal to the 5 x 5 dilation's (``>=``, BORDER_REPLICATE, per channel) and a
+    contrast above ``offset`` (integer contrasts: > floor(offset))."""
+    h = contrast.shape[0]
+    flat, values = contrast.reshape(h, -1), channels.reshape(h, -1)
+    keys = cv2.merge([values, flat]).view("<u2").reshape(channels.shape)  # low byte: value
+    top = cv2.dilate(keys, _BOX_5, borderType=cv2.BORDER_REPLICATE)
+    keys, top = keys.reshape(h, -1), top.reshape(h, -1)
+    above = cv2.threshold(flat, math.floor(offset), 255, cv2.THRESH_BINARY)[1]
+    hits = cv2.bitwise_and(cv2.compare(keys, top, cv2.CMP_GE), above)
+    mask = cast(npt.NDArray[np.uint8], hits).reshape(-1)
+    return mask, mask[: len(mask) // 8 * 8].view(np.uint64), keys
 
 
 def reference_peak_candidates(

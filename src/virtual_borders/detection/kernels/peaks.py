@@ -1,13 +1,10 @@
 """Kernels of the peak proposal (:mod:`virtual_borders.detection.peaks`).
 
-:func:`peak_maxima` is ``peaks._maxima``'s search in one pass: a pixel is a peak when its
-contrast is above the offset and its key (contrast << 8 | channel value) is the largest of the
-5 x 5 box around it, the box clipped to the image (``cv2.dilate`` with BORDER_REPLICATE takes
-the maximum over exactly those pixels: a replicated pixel repeats one inside). The contrast
-test comes first, so the 25 keys are read only around the few pixels above the offset (a key
-below the offset's cannot be a peak whatever its neighbours: the same decision). Peaks come
-out per channel in row-major order, as ``np.nonzero`` gives them, so that the caller's
-``argpartition`` picks the same ones among ties.
+:func:`peak_maxima` lists the peaks of ``peaks._maxima`` that ``peaks._peak_hits`` marks (a
+pixel whose key, contrast << 8 | channel value, is the largest of its 5 x 5 box and whose
+contrast is above the offset: the reference's own test, in OpenCV), per channel in row-major
+order, as ``np.nonzero`` gives them, so that the caller's ``argpartition`` picks the same ones
+among ties.
 
 :func:`describe_peak` is ``peaks._describe`` in compiled code, bit for bit: the rise above the
 ring is an integer (uint8 minus an integer, in float32, exact), so its sums (total and first
@@ -33,70 +30,43 @@ _HALF_PX = 2  # the 5 x 5 box of the local maximum and of the centroid
 
 
 @compiled
-def peak_maxima(contrast: Any, channels: Any, hits: Any, words: Any) -> tuple[Any, Any]:
-    """The peaks of the (H, W, C) uint8 ``contrast`` whose channel values are ``channels``:
-    (P, 3) int32 rows of (row, column, key) and the (C + 1) offsets of each channel's rows
-    in it (channel k's peaks are ``rows[starts[k]:starts[k + 1]]``, row-major). ``hits``: the
-    flat (H W C) candidates, nonzero where the contrast is above the offset and the largest
-    of its 5 x 5 box; ``words``: its first bytes read 8 at a time (uint64), to skip them fast.
-
-    A peak's key (contrast << 8 | value) is the largest of its box, so its contrast (the
-    key's high byte) is the box's largest contrast: a peak is a candidate, and each
-    candidate is held to the full test on the keys."""
-    _, w, nc = contrast.shape
-    cap = 256
-    found = np.empty((cap, 4), np.int32)
+def peak_maxima(shape: tuple[int, int, int], hits: Any, words: Any, keys: Any) -> tuple[Any, Any]:
+    """The peaks of an (H, W, C) image (``shape``) whose flat (H W C) mask ``hits`` is
+    nonzero at a peak (``words``: its first bytes read 8 at a time, to skip them fast;
+    ``keys``: (H, W C) uint16 keys): (P, 3) int32 rows of (row, column, key) and the (C + 1)
+    offsets of each channel's rows in it (channel k's are ``rows[starts[k]:starts[k + 1]]``,
+    in row-major order, as ``np.nonzero`` of the channel gives them)."""
+    _, w, nc = shape
+    span = w * nc
     n = 0
     size = len(hits)
+    count = np.zeros(nc + 1, np.int64)
+    for i in range(len(words)):  # first the count of each channel's peaks
+        if words[i] != 0:
+            for j in range(8 * i, 8 * i + 8):
+                if hits[j] != 0:
+                    count[j % nc + 1] += 1
+    for j in range(8 * len(words), size):
+        if hits[j] != 0:
+            count[j % nc + 1] += 1
+    starts = np.cumsum(count)
+    out = np.empty((starts[nc], 3), np.int32)
+    at = starts[:nc].copy()
     j0 = 0
     while j0 < size:
-        if j0 + 8 <= size and words[j0 // 8] == 0:  # eight bytes without a candidate
+        if j0 + 8 <= size and words[j0 // 8] == 0:  # eight bytes without a peak
             j0 += 8
             continue
         for j in range(j0, min(j0 + 8, size)):
             if hits[j] == 0:
                 continue
-            y, rest = j // (w * nc), j % (w * nc)
-            x, k = rest // nc, rest % nc
-            if not _is_peak(contrast, channels, y, x, k):
-                continue
-            if n == cap:
-                cap *= 2
-                more = np.empty((cap, 4), np.int32)
-                more[:n] = found[:n]
-                found = more
-            found[n, 0], found[n, 1] = y, x
-            found[n, 2], found[n, 3] = _key(contrast, channels, y, x, k), k
-            n += 1
+            y, rest = j // span, j % span
+            k = rest % nc
+            n = at[k]
+            out[n, 0], out[n, 1], out[n, 2] = y, rest // nc, keys[y, rest]
+            at[k] = n + 1
         j0 += 8
-    out = np.empty((n, 3), np.int32)
-    starts = np.zeros(nc + 1, np.int64)
-    m = 0
-    for k in range(nc):  # by channel, each in the order found (row-major)
-        for i in range(n):
-            if found[i, 3] == k:
-                out[m, 0], out[m, 1], out[m, 2] = found[i, 0], found[i, 1], found[i, 2]
-                m += 1
-        starts[k + 1] = m
     return out, starts
-
-
-@compiled
-def _is_peak(contrast: Any, channels: Any, y: int, x: int, k: int) -> bool:
-    """Whether the key at (y, x) of channel k is the largest of its 5 x 5 box (clipped)."""
-    h, w = contrast.shape[0], contrast.shape[1]
-    key = _key(contrast, channels, y, x, k)
-    for yy in range(max(0, y - _HALF_PX), min(h, y + _HALF_PX + 1)):
-        for xx in range(max(0, x - _HALF_PX), min(w, x + _HALF_PX + 1)):
-            if _key(contrast, channels, yy, xx, k) > key:
-                return False
-    return True
-
-
-@compiled
-def _key(contrast: Any, channels: Any, y: int, x: int, k: int) -> Any:
-    """The peak key of (y, x) in channel k: contrast << 8 | the channel's value (int32)."""
-    return (np.int32(contrast[y, x, k]) << 8) | np.int32(channels[y, x, k])
 
 
 @compiled
