@@ -265,9 +265,10 @@ def _peak_hits(
     contrast above ``offset`` (integer contrasts: > floor(offset))."""
     h = contrast.shape[0]
     flat, values = contrast.reshape(h, -1), channels.reshape(h, -1)
-    keys = cv2.merge([values, flat]).view("<u2").reshape(channels.shape)  # low byte: value
-    top = cv2.dilate(keys, _BOX_5, borderType=cv2.BORDER_REPLICATE)
-    keys, top = keys.reshape(h, -1), top.reshape(h, -1)
+    merged = cast(npt.NDArray[np.uint8], cv2.merge([values, flat]))
+    keys: npt.NDArray[np.uint16] = merged.view("<u2").reshape(channels.shape)  # low: value
+    top = cv2.dilate(keys, _BOX_5, borderType=cv2.BORDER_REPLICATE).reshape(h, -1)
+    keys = keys.reshape(h, -1)
     above = cv2.threshold(flat, math.floor(offset), 255, cv2.THRESH_BINARY)[1]
     hits = cv2.bitwise_and(cv2.compare(keys, top, cv2.CMP_GE), above)
     mask = cast(npt.NDArray[np.uint8], hits).reshape(-1)
