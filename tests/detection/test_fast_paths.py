@@ -326,7 +326,7 @@ def test_seed_cells_are_the_cells_of_bright_colour_or_core_pixels(
     h, w = frame.shape[:2]
     params = fast_params(config)
     cells, count = kernels.seed_cells(
-        frame.reshape(h, w * 3), w, 16, params.seed_limits, params.seed_tables, params.seed_hues
+        frame.reshape(h, w * 3), w, 16, params.seed_limits, params.seed_tables
     )
     assert np.array_equal(cells, _seed_cells_by_the_stages(frame, config))
     assert count == cells.sum()
@@ -344,7 +344,7 @@ def test_seed_cells_on_every_colour_near_the_thresholds() -> None:
     params = fast_params(config)
     h, w = frame.shape[:2]
     cells, count = kernels.seed_cells(
-        frame.reshape(h, w * 3), w, 16, params.seed_limits, params.seed_tables, params.seed_hues
+        frame.reshape(h, w * 3), w, 16, params.seed_limits, params.seed_tables
     )
     assert np.array_equal(cells, _seed_cells_by_the_stages(frame, config))
     assert count == cells.sum()
@@ -430,7 +430,7 @@ def test_seed_cells_on_a_bright_floor_where_few_pixels_are_seeds() -> None:
     config = DetectorConfig()
     params = fast_params(config)
     cells, count = kernels.seed_cells(
-        frame.reshape(h, w * 3), w, 16, params.seed_limits, params.seed_tables, params.seed_hues
+        frame.reshape(h, w * 3), w, 16, params.seed_limits, params.seed_tables
     )
     want = _seed_cells_by_the_stages(frame, config)
     assert np.array_equal(cells, want)
@@ -445,9 +445,7 @@ def _frame_spots_by_regions(
     h, w = frame.shape[:2]
     flat = frame.reshape(h, w * 3)
     params = fast_params(config)
-    cells, count = kernels.seed_cells(
-        flat, w, 16, params.seed_limits, params.seed_tables, params.seed_hues
-    )
+    cells, count = kernels.seed_cells(flat, w, 16, params.seed_limits, params.seed_tables)
     if count == 0:
         return [], []
     rects = seed_regions(cells, h, w)
@@ -597,41 +595,3 @@ def test_fast_depth_filter_equals_the_reference_on_generated_frames(geometry: st
             assert fast.candidates(f.bgr, depth, camera, mount=mount) == want
             kept += sum(d.depth_m is not None for d in want)
     assert kept > 0  # some spots had depth and passed the metric filters
-
-
-@pytest.mark.parametrize(
-    "hue_ranges",
-    [
-        ((0, 8), (168, 179)),  # red (the default)
-        ((45, 85),),  # green
-        ((100, 130),),  # blue
-        ((0, 179),),  # every hue
-        ((29, 31), (89, 91), (149, 151)),  # the sectors' edges
-        ((10, 10),),
-    ],
-)
-def test_the_seed_hue_bound_holds_for_every_colour_in_a_hue_range(
-    hue_ranges: tuple[tuple[int, int], ...],
-) -> None:
-    # the cheap hue bound of the seed test must pass every colour whose OpenCV hue is in a
-    # range (with V >= min_value, below the clipping level, saturated enough): it only
-    # spares the HSV conversion of pixels that cannot be seeds
-    from virtual_borders.detection.kernels.pixels import _necessary_hue
-
-    code = np.arange(1 << 24, dtype=np.uint32)
-    bgr = np.stack([code >> 16, (code >> 8) & 255, code & 255], axis=-1).astype(np.uint8)
-    hsv = cv2.cvtColor(bgr.reshape(4096, 4096, 3), cv2.COLOR_BGR2HSV).reshape(-1, 3)
-    limits = kernels.seed_limits(120, 250, 30)
-    acc = np.zeros(3 * len(bgr), np.uint8)
-    _necessary_hue(bgr.reshape(-1), acc, len(bgr), limits, kernels.seed_hue_bounds(hue_ranges))
-    passed = acc[::3].astype(bool)
-    hue, sat, val = hsv[:, 0], hsv[:, 1], hsv[:, 2]
-    in_range = np.zeros(len(bgr), bool)
-    for low, high in hue_ranges:
-        in_range |= (hue >= low) & (hue <= high)
-    must = in_range & (sat >= 30) & (val >= 120) & (val < 250)
-    assert passed[must].all()
-    assert passed[val >= 250].all()  # the core and the clipped boxes: any hue
-    assert not passed[val < 120].any()
-    if len(hue_ranges) == 1 and hue_ranges[0][1] - hue_ranges[0][0] < 60:
-        assert passed[(val >= 120) & (val < 250)].mean() < 0.6  # and it does reject

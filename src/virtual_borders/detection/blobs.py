@@ -79,7 +79,6 @@ class FastParams:
 
     seed_limits: tuple[int, int, int]
     seed_tables: tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint8], Ints, Ints]
-    seed_hues: tuple[int, int, int, int, int, int]
     stages: tuple[int, int, npt.NDArray[np.uint8], npt.NDArray[np.uint8], Ints, Ints]
     area_limits: tuple[float, float]
     limits: tuple[float, float, int]
@@ -97,12 +96,10 @@ def fast_params(config: DetectorConfig) -> FastParams:
     bits, verdicts = colour_tables(config)
     area_limits, limits = _pixel_limits(config)
     seed = kernels.seed_limits(config.min_value, config.core_min_value, config.min_saturation)
-    hues = kernels.seed_hue_bounds(tuple(config.hue_ranges))
     window, offset = int(config.local_window_px), int(config.local_offset)
     return FastParams(
         seed,
         (bits, verdicts, kernels.SDIV, kernels.HDIV),
-        hues,
         (
             int(config.local_window_px),
             int(config.local_offset),
@@ -113,7 +110,7 @@ def fast_params(config: DetectorConfig) -> FastParams:
         ),
         area_limits,
         limits,
-        np.array([CELL_PX, PAD_PX, *seed, window, offset, *hues], np.int64),
+        np.array([CELL_PX, PAD_PX, *seed, window, offset], np.int64),
         np.array([*area_limits, *limits[:2], config.full_frame_fraction], np.float64),
         np.ascontiguousarray(np.concatenate([bits, verdicts]), dtype=np.uint8),
         np.ascontiguousarray(np.stack([kernels.SDIV, kernels.HDIV]), dtype=np.int32),

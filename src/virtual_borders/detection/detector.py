@@ -6,8 +6,7 @@ is wasted, because a surviving blob must have its centre on a pixel with V >= ``
 that is in the colour-or-core mask (a "seed"; V is the largest of B, G, R). So one compiled
 read of the frame marks the 16 x 16 cells that hold a seed (:func:`~.kernels.seed_cells`: the
 largest byte of each column per band of cells, SIMD; only where it reaches ``min_value`` a
-necessary test in bytes, then in a cell's rows a bound on the hue from the bytes, then the
-HSV verdict at the pixels that pass both). Groups of such
+necessary test in bytes, then the HSV verdict at the pixels that pass it). Groups of such
 cells, padded, become rectangles (:mod:`.regions`), and each goes through
 :func:`~.kernels.region_spots`: V over the rectangle plus half the box window, its exact box
 mean (integer running sums, rounded as ``cv2.blur`` rounds), the contrast and colour tests

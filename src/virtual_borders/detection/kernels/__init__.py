@@ -40,7 +40,6 @@ from virtual_borders.detection.kernels.pixels import (
     red_and_grey,
     reflect_101,
     seed_cells,
-    seed_hue_bounds,
     seed_limits,
     value_and_cells,
 )
@@ -69,7 +68,6 @@ __all__ = [
     "reflect_101",
     "region_spots",
     "seed_cells",
-    "seed_hue_bounds",
     "seed_limits",
     "spot_depths",
     "value_and_cells",

@@ -31,13 +31,6 @@ FRAME_INTS = (
     "least_contrast",
     "local_window_px",
     "local_offset",
-    # seed_hue_bounds: (lo, hi) of the R, G and B sectors
-    "hue_lo_r",
-    "hue_hi_r",
-    "hue_lo_g",
-    "hue_hi_g",
-    "hue_lo_b",
-    "hue_hi_b",
 )
 FRAME_FLOATS = (
     "min_area_px",
@@ -77,8 +70,7 @@ def frame_spots(
     stages = (ints[5], ints[6], bits, verdicts, sdiv, hdiv)
     area_limits = (floats[0], floats[1])
     blob_limits = (floats[2], floats[3], ints[2])
-    hues = (ints[7], ints[8], ints[9], ints[10], ints[11], ints[12])
-    cells, count = seed_cells(flat, w, cell, limits, (bits, verdicts, sdiv, hdiv), hues)
+    cells, count = seed_cells(flat, w, cell, limits, (bits, verdicts, sdiv, hdiv))
     none = np.empty((0, 4), np.int64)
     if count == 0:
         return np.empty((0, 6), np.float64), none

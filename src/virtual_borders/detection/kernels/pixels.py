@@ -27,7 +27,6 @@ __all__ = [
     "red_and_grey",
     "reflect_101",
     "seed_cells",
-    "seed_hue_bounds",
     "seed_limits",
     "value_and_cells",
 ]
@@ -106,12 +105,7 @@ def reflect_101(p: int, n: int) -> int:
 
 @compiled
 def seed_cells(
-    flat: Any,
-    w: int,
-    cell: int,
-    limits: tuple[int, int, int],
-    tables: tuple[Any, Any, Any, Any],
-    hues: tuple[int, int, int, int, int, int],
+    flat: Any, w: int, cell: int, limits: tuple[int, int, int], tables: tuple[Any, Any, Any, Any]
 ) -> tuple[Any, int]:
     """The (ceil(H / cell), ceil(W / cell)) cells of the frame (its (H, 3 W) interleaved BGR
     bytes) that hold a seed, and how many they are. A seed is a pixel with V >= ``min_value``
@@ -127,8 +121,8 @@ def seed_cells(
     either V >= core_min_value, as the core needs, or V - min(B, G, R) at least the third
     limit, as every colour box's saturation needs; vectorised) runs along each row of the
     band from its first to its last such cell, and the HSV conversion and the verdict only
-    at the pixels that pass it, and the hue bound ``hues`` (:func:`seed_hue_bounds`), in such
-    a cell not yet known to hold a seed (:func:`_seed_band`)."""
+    at the pixels that pass it in such a cell not yet known to hold a seed
+    (:func:`_seed_band`)."""
     min_value = limits[0]
     h = flat.shape[0]
     gh, gw = (h + cell - 1) // cell, (w + cell - 1) // cell
@@ -161,7 +155,7 @@ def seed_cells(
             hot[cx] = best >= min_value
             some |= hot[cx]
         if some:
-            _seed_band(flat, (ya, yb), cell, hot, cells[cy], buffers, limits, tables, hues)
+            _seed_band(flat, (ya, yb), cell, hot, cells[cy], buffers, limits, tables)
             for cx in range(gw):
                 count += cells[cy, cx]
     return cells, count
@@ -187,7 +181,6 @@ def _seed_band(
     buffers: tuple[Any, Any],
     limits: tuple[int, int, int],
     tables: tuple[Any, Any, Any, Any],
-    hues: tuple[int, int, int, int, int, int],
 ) -> None:
     """Decide the ``hot`` cells of one band (rows ``rows``) of :func:`seed_cells`: ``out[cx]``
     becomes True where the cell holds a seed. ``buffers`` (uint8 room for a row's bytes,
@@ -197,8 +190,8 @@ def _seed_band(
     band (contiguous and in bytes, the difference truncated to 8 bits, as it fits:
     vectorised; only each pixel's first byte counts), gives the cells where it holds
     somewhere (:func:`_necessary`); in each of those, row by row until a seed turns up, the
-    columns of the pixels that pass it and the hue bound (:func:`_necessary_hue`), found
-    without a branch, and the HSV verdict only at those (:func:`_row_seed`)."""
+    columns of the pixels that pass it, found without a branch, and the HSV verdict only at
+    those (:func:`_row_seed`)."""
     flags, picked = buffers
     gw, w = len(hot), flat.shape[1] // 3
     first, last = gw, -1  # the hot cells of the band lie within these
@@ -223,7 +216,7 @@ def _seed_band(
             # two bytes beyond the cell where the row has them: the last pixel's test
             seg = flat[y, 3 * x0 : min(3 * w, 3 * x1 + 2)]
             row = flags[: len(seg)]
-            _necessary_hue(seg, row, x1 - x0, limits, hues)
+            _necessary(seg, row, limits, False)
             if _row_seed(seg, row, x1 - x0, picked, tables):
                 out[c] = True
                 break
@@ -240,57 +233,6 @@ def _necessary(seg: Any, acc: Any, limits: tuple[int, int, int], accumulate: boo
         v = max(seg[i], seg[i + 1], seg[i + 2])
         d = np.uint8(v - min(seg[i], seg[i + 1], seg[i + 2]))
         acc[i] = (acc[i] & keep) | (np.uint8(v >= mv) & (np.uint8(v >= cm) | np.uint8(d >= dmin)))
-
-
-def seed_hue_bounds(
-    hue_ranges: tuple[tuple[int, int], ...],
-) -> tuple[int, int, int, int, int, int]:
-    """:func:`_necessary_hue`'s bounds: for the hue sectors where R, G or B is V (OpenCV's
-    order: R first, then G), (lo, hi) such that a pixel of that sector whose hue lies in one
-    of ``hue_ranges`` has lo d < 30 s < hi d (d = V - min(B, G, R); s = G - B, B - R, R - G).
-
-    Why: OpenCV's hue is h = base + t (mod 180), base 0, 60, 120 by sector and t the rounded
-    30 s / d (``(x hdiv[d] + 2048) >> 12`` with x = s, s + 2 d, s + 4 d and hdiv[d] =
-    round(122880 / d): |t - 30 s / d| <= 0.5 + 5 d 0.5 / 4096 < 1). So with t between the
-    least and the largest t of the sector whose hue is in a range, 30 s / d lies within 1 of
-    them. A sector no range reaches gets (31, -31): no pixel with d > 0 passes (|30 s| <=
-    30 d); d = 0 passes every bound."""
-    out: list[int] = []
-    for base in (0, 60, 120):
-        ts = [
-            t
-            for t in range(-30, 31)
-            if any(low <= (base + t) % 180 <= high for low, high in hue_ranges)
-        ]
-        out += [min(ts) - 1, max(ts) + 1] if ts else [31, -31]
-    return out[0], out[1], out[2], out[3], out[4], out[5]
-
-
-@compiled
-def _necessary_hue(
-    seg: Any, acc: Any, n: int, limits: tuple[int, int, int], hues: tuple[int, ...]
-) -> None:
-    """``acc[3 x]`` = 1 where the x-th of the first ``n`` pixels of ``seg`` (a row's
-    interleaved bytes) passes :func:`_necessary`'s test and, unless V >= ``core_min_value``
-    (the core and the clipped hue boxes: any hue), the hue bound of
-    :func:`seed_hue_bounds` (a colour pixel below the clipping level has its hue in
-    ``hue_ranges``): a cheaper necessary condition of the seed verdict than the HSV
-    conversion, and a tighter one (a bright orange wood floor passes the bytes test but not
-    the hue bound of red)."""
-    mv, cm, dmin = limits
-    for x in range(n):
-        i = 3 * x
-        b, g, r = np.int32(seg[i]), np.int32(seg[i + 1]), np.int32(seg[i + 2])
-        v = max(b, g, r)
-        d = v - min(b, g, r)
-        if v == r:
-            s, lo, hi = g - b, hues[0], hues[1]
-        elif v == g:
-            s, lo, hi = b - r, hues[2], hues[3]
-        else:
-            s, lo, hi = r - g, hues[4], hues[5]
-        hue = lo * d <= 30 * s and 30 * s <= hi * d
-        acc[i] = np.uint8(v >= mv and (v >= cm or (d >= dmin and hue)))
 
 
 @compiled
