@@ -277,3 +277,24 @@ def test_warm_up_runs_every_kernel_for_both_depth_types(monkeypatch: pytest.Monk
     LaserSpotDetector().warm_up()
     assert set(called) == set(names)
     assert set(called["spot_depths"]) == set(called["depth_rows"]) == {"uint16", "float32"}
+
+
+def test_the_direct_path_of_candidates_is_the_general_one() -> None:
+    # LaserSpotDetector.candidates skips the window, working copy, merge and verifier steps
+    # when none of them changes anything: the same lists as the general path
+    from virtual_borders.detection.base import WindowedDetector
+
+    from .laser_frames import CAMERA, MOUNT, clutter_frame, make_frame
+
+    for config in (DetectorConfig(), DetectorConfig(max_candidates=2)):
+        detector = LaserSpotDetector(config)
+        found = 0
+        for frame in [make_frame(seed) for seed in range(10_000, 10_012)] + [clutter_frame(0)]:
+            for args in ((frame.bgr,), (frame.bgr, frame.depth, CAMERA)):
+                direct = detector.candidates(*args, mount=MOUNT)
+                general = WindowedDetector.candidates(detector, *args, mount=MOUNT)
+                assert direct == general
+                found += len(direct)
+        assert found > 10
+    with pytest.raises(DetectionError):  # the input checks stay
+        LaserSpotDetector().candidates(np.zeros((4, 4), np.uint8))
