@@ -33,7 +33,14 @@ from virtual_borders.detection.masks import RectMasks, colour_tables
 from virtual_borders.detection.regions import CELL_PX, PAD_PX, Rect
 from virtual_borders.detection.stages import Geometry, depth_filter
 
-__all__ = ["FastParams", "blob_spots", "fast_params", "frame_spots", "region_spots"]
+__all__ = [
+    "FastParams",
+    "blob_spots",
+    "depth_filter_all",
+    "fast_params",
+    "frame_spots",
+    "region_spots",
+]
 
 Floats = npt.NDArray[np.float64]
 Ints = npt.NDArray[np.int32]
@@ -164,12 +171,35 @@ def _spots(
     u: Floats, v: Floats, rest: Floats, config: DetectorConfig, geometry: Geometry
 ) -> list[SpotDetection]:
     """The detections at (``u``, ``v``) with ``rest`` = (value, area, circularity, major
-    axis) rows, through the depth filters."""
+    axis) rows, through the depth filters (the rows' depths first, where the common case,
+    no distortion, can be measured in one call: each detection is then made once)."""
+    info, depth = geometry.camera_info, geometry.depth
+    if depth is not None and info is not None:
+        u, v, axis_px = (np.ascontiguousarray(a) for a in (u, v, rest[:, 3]))
+        params, distorted = _depth_params(info, geometry.mount, config)
+        if not distorted:
+            rows = kernels.depth_rows(depth, depth.dtype == np.uint16, u, v, axis_px, params)
+            return _with_depths(u, v, rest, rows)
     found = [
         SpotDetection(uk, vk, int(row[0]), row[1], row[2])
         for uk, vk, row in zip(u.tolist(), v.tolist(), rest.tolist(), strict=True)
     ]
     return _depth_filter(found, u, v, rest[:, 3], config=config, geometry=geometry)
+
+
+def _with_depths(u: Floats, v: Floats, rest: Floats, rows: Floats) -> list[SpotDetection]:
+    """The detections of :func:`_spots` whose :func:`~.kernels.depth_rows` row keeps them
+    (the same as :func:`_depth_filter` on them: no depth keeps the pixel verdict, else the
+    row's verdict with its diameter and depth)."""
+    out = []
+    for uk, vk, row, (d_m, keep, diameter) in zip(
+        u.tolist(), v.tolist(), rest.tolist(), rows.tolist(), strict=True
+    ):
+        if math.isnan(d_m):
+            out.append(SpotDetection(uk, vk, int(row[0]), row[1], row[2]))
+        elif keep:
+            out.append(SpotDetection(uk, vk, int(row[0]), row[1], row[2], diameter, d_m))
+    return out
 
 
 @functools.lru_cache(maxsize=16)
@@ -235,6 +265,20 @@ def _depth_filter(
                 SpotDetection(det.u, det.v, det.value, det.area_px, det.circularity, diameter, d_m)
             )
     return out
+
+
+def depth_filter_all(
+    found: list[SpotDetection],
+    u: Floats,
+    v: Floats,
+    axis_px: Floats,
+    *,
+    config: DetectorConfig,
+    geometry: Geometry,
+) -> list[SpotDetection]:
+    """:func:`_depth_filter` for other callers (the peak proposal): each detection at (``u``,
+    ``v``) with its major axis ``axis_px``, through the depth filters in one call."""
+    return _depth_filter(found, u, v, axis_px, config=config, geometry=geometry)
 
 
 RANGE_M = (MIN_DEPTH_M, MAX_DEPTH_M)

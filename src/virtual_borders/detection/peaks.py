@@ -48,11 +48,13 @@ __all__ = [
     "merged",
     "peak_candidates",
     "peak_contrast",
+    "reference_peak_candidates",
 ]
 
 #: a peak within this many pixels (Chebyshev) of a stronger one is the same spot
 NMS_PX = 3
 _CENTROID_HALF_PX = 2  # the centroid and area are measured over a 5 x 5 box
+_BOX_5 = np.ones((5, 5), np.uint8)  # the box of a local maximum
 #: where a candidate came from (the verifier's ``source`` cue)
 BLOB, PEAK, PAPER = 0, 1, 2
 
@@ -210,7 +212,77 @@ def peak_candidates(
 ) -> list[SpotDetection]:
     """The peak proposals of ``bgr`` (an image of its own, starting at ``origin`` (x, y) of
     the frame whose pixels the results and ``geometry.depth`` use), strongest first; [] when
-    ``config.peak_offset`` is None."""
+    ``config.peak_offset`` is None. The local maxima and each proposal's description are
+    compiled (:mod:`.kernels.peaks`); the results are those of
+    :func:`reference_peak_candidates`, bit for bit (a test compares them)."""
+    from virtual_borders.detection.kernels.peaks import describe_peak, peak_maxima
+
+    if config.peak_offset is None or bgr.shape[0] < 3 or bgr.shape[1] < 3:
+        return []
+    if config.peak_offset >= 255:  # no contrast (uint8) is above it: no peak
+        return []
+    channels = _channels(bgr)
+    contrast, rings = peak_contrast(channels, config.peak_inner_px, config.peak_outer_px)
+    rings = rings.reshape(channels.shape)
+    found_rows, starts = peak_maxima(
+        channels.shape, *_peak_hits(contrast, channels, config.peak_offset)
+    )
+    limit = 4 * config.max_peaks
+    peaks: list[tuple[float, int, int, int]] = []
+    for k in range(channels.shape[2]):
+        rows, cols, strength = found_rows[starts[k] : starts[k + 1]].T
+        if len(strength) > limit:  # the same array as _maxima's: the same picks among ties
+            top = np.argpartition(-strength, limit - 1)[:limit]
+            rows, cols, strength = rows[top], cols[top], strength[top]
+        peaks += zip(
+            (strength / 256.0).tolist(), rows.tolist(), cols.tolist(), [k] * len(rows), strict=True
+        )
+    value = channels[:, :, 2]
+    found: list[SpotDetection] = []
+    axes: list[float] = []
+    for _, row, col, k in _strongest(peaks, config.max_peaks):
+        got = describe_peak(channels[:, :, k], int(rings[row, col, k]), row, col, value)
+        if len(got) == 0:
+            continue
+        cu, cv, v, area, circularity, axis_px = got.tolist()
+        found.append(SpotDetection(cu + origin[0], cv + origin[1], int(v), area, circularity))
+        axes.append(axis_px)
+    if not found or geometry.depth is None or geometry.camera_info is None:
+        return found
+    # the metric filters of all of them in one compiled call: what _metric does to each
+    # (the blobs' own depth filter, checked against the reference's per-blob one)
+    return depth_filtered(found, axes, config, geometry)
+
+
+def _peak_hits(
+    contrast: npt.NDArray[np.uint8], channels: npt.NDArray[np.uint8], offset: float
+) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint64], npt.NDArray[np.uint16]]:
+    """The peaks of :func:`_maxima`, as :func:`.kernels.peaks.peak_maxima` reads them: the
+    flat (H W C) mask (nonzero at a peak), its first bytes as uint64 words, and the keys
+    (H, W C) uint16. The same test as there, in OpenCV's SIMD passes over the frame: the key
+    contrast << 8 | value is made by interleaving the two bytes (little-endian uint16), a peak
+    has its key equal to the 5 x 5 dilation's (``>=``, BORDER_REPLICATE, per channel) and a
+    contrast above ``offset`` (integer contrasts: > floor(offset))."""
+    h = contrast.shape[0]
+    flat, values = contrast.reshape(h, -1), channels.reshape(h, -1)
+    merged = cast(npt.NDArray[np.uint8], cv2.merge([values, flat]))
+    keys: npt.NDArray[np.uint16] = merged.view("<u2").reshape(channels.shape)  # low: value
+    top = cv2.dilate(keys, _BOX_5, borderType=cv2.BORDER_REPLICATE).reshape(h, -1)
+    keys = keys.reshape(h, -1)
+    above = cv2.threshold(flat, math.floor(offset), 255, cv2.THRESH_BINARY)[1]
+    hits = cv2.bitwise_and(cv2.compare(keys, top, cv2.CMP_GE), above)
+    mask = cast(npt.NDArray[np.uint8], hits).reshape(-1)
+    return mask, mask[: len(mask) // 8 * 8].view(np.uint64), keys
+
+
+def reference_peak_candidates(
+    bgr: npt.NDArray[np.uint8],
+    origin: tuple[int, int],
+    config: DetectorConfig,
+    geometry: Geometry,
+) -> list[SpotDetection]:
+    """:func:`peak_candidates` in numpy and OpenCV alone (the readable specification the
+    compiled one is checked against)."""
     if config.peak_offset is None or bgr.shape[0] < 3 or bgr.shape[1] < 3:
         return []
     channels = _channels(bgr)
@@ -235,6 +307,19 @@ def peak_candidates(
         if kept is not None:
             found.append(kept)
     return found
+
+
+def depth_filtered(
+    found: list[SpotDetection], axes: list[float], config: DetectorConfig, geometry: Geometry
+) -> list[SpotDetection]:
+    """:func:`_metric` of each of ``found`` (with its major axis in ``axes``), in order."""
+    from virtual_borders.detection.blobs import depth_filter_all
+
+    u = np.array([d.u for d in found], np.float64)
+    v = np.array([d.v for d in found], np.float64)
+    return depth_filter_all(
+        found, u, v, np.array(axes, np.float64), config=config, geometry=geometry
+    )
 
 
 def _metric(
