@@ -167,8 +167,20 @@ class WindowedDetector:
         paper: list[SpotDetection] = []
         if self._paper is not None:
             paper = rank(self._paper._find(window, x0, y0, win.geometry))[:1]
-        peaks = peak_candidates(window, (x0, y0), self.config, win.geometry)
+        peaks = self._peaks(window, (x0, y0), self.config, win.geometry)
         return Proposals(blobs, peaks, paper)
+
+    def _peaks(
+        self,
+        image: npt.NDArray[np.uint8],
+        origin: tuple[int, int],
+        config: DetectorConfig,
+        geometry: Geometry,
+    ) -> list[SpotDetection]:
+        """The peak proposals of ``image`` (:func:`~virtual_borders.detection.peaks.
+        peak_candidates`, compiled); the reference detector overrides it with the readable
+        version."""
+        return peak_candidates(image, origin, config, geometry)
 
     def _working_window(
         self,

@@ -15,6 +15,7 @@ import numpy.typing as npt
 
 from virtual_borders.detection.base import WindowedDetector, check_frame, search_window
 from virtual_borders.detection.config import DetectorConfig, SpotDetection
+from virtual_borders.detection.peaks import reference_peak_candidates
 from virtual_borders.detection.stages import (
     Geometry,
     StageMasks,
@@ -81,3 +82,14 @@ class ReferenceDetector(WindowedDetector):
     ) -> list[SpotDetection]:
         _, found = whole_frame_candidates(image, ox, oy, self.config, geometry)
         return found
+
+    def _peaks(
+        self,
+        image: npt.NDArray[np.uint8],
+        origin: tuple[int, int],
+        config: DetectorConfig,
+        geometry: Geometry,
+    ) -> list[SpotDetection]:
+        """The peak proposal in numpy and OpenCV alone (``reference_peak_candidates``), so
+        that comparing the fast detector with this one checks the compiled proposal too."""
+        return reference_peak_candidates(image, origin, config, geometry)
