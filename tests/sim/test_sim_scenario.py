@@ -21,6 +21,7 @@ from virtual_borders.sim.scenario import (
     load_scenario,
     resolve_scenario,
     scenario_names,
+    shared_scenario,
 )
 from virtual_borders.sim.world import World
 
@@ -221,3 +222,34 @@ def test_the_readmes_minimal_custom_scenario_loads_on_a_users_map(tmp_path: Path
     (rug,) = sc.ground_truth
     assert rug.kind is BorderKind.POLYGON and rug.length_m == pytest.approx(5.4)
     World(sc)  # the simulator builds its world from it
+
+
+def test_a_shared_scenario_is_loaded_once_while_its_files_are_unchanged(tmp_path: Path) -> None:
+    path = tmp_path / "tiny.yaml"
+    path.write_text(MINIMAL)
+    first = shared_scenario(path)
+    assert shared_scenario(path) is first and shared_scenario(str(path)) is first
+    assert first.prior.width == 42 and load_scenario(path) is not first
+    path.write_text(MINIMAL.replace("width_m: 2.0", "width_m: 2.5"))
+    wider = shared_scenario(path)
+    assert wider is not first and wider.prior.width == 52
+    assert shared_scenario("lab-01") is shared_scenario("lab-01")
+
+
+def test_a_shared_scenario_notices_a_changed_map_image(tmp_path: Path) -> None:
+    import shutil
+
+    for name in ("map.yaml", "map.pgm"):
+        shutil.copy(SHARED_MAPS / "aws_small_house" / name, tmp_path / name)
+    text = MINIMAL.replace(
+        "  room: {width_m: 2.0, height_m: 1.5, resolution_m: 0.05, wall_thickness_m: 0.05}",
+        "  file: map.yaml",
+    )
+    start = shared_scenario("house").start_poses[0]
+    text = text.split("start_poses:")[0] + f"start_poses: [[{start.x}, {start.y}, 0]]\n"
+    (tmp_path / "s.yaml").write_text(text)
+    first = shared_scenario(tmp_path / "s.yaml")
+    assert shared_scenario(tmp_path / "s.yaml") is first
+    image = (tmp_path / "map.pgm").read_bytes()
+    (tmp_path / "map.pgm").write_bytes(image + b"\n")  # one byte more: another size
+    assert shared_scenario(tmp_path / "s.yaml") is not first

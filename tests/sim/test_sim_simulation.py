@@ -12,11 +12,13 @@ from shapely.geometry import LineString, Point
 from tests.sim.helpers import room
 from virtual_borders.control.command import VelocityCommand
 from virtual_borders.errors import ConfigError
+from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import STATE_LED, Beep, TeachingState
 from virtual_borders.sim.person import PersonProfile
+from virtual_borders.sim.render import CameraConfig, RgbdRenderer
 from virtual_borders.sim.scenario import load_scenario
-from virtual_borders.sim.simulation import Simulation
+from virtual_borders.sim.simulation import Simulation, renderer_for, world_for
 from virtual_borders.teaching.protocols import SensorFrame
 
 SCENE = room()
@@ -111,3 +113,31 @@ def test_time_limit_and_bad_rate() -> None:
     assert sim.timed_out and sim.clock_s == pytest.approx(1.0, abs=0.07)
     with pytest.raises(ConfigError):
         Simulation(SCENE, frame_rate_hz=0.0)
+
+
+def test_renderers_from_one_template_render_as_new_ones_even_side_by_side() -> None:
+    world = world_for(SCENE)
+    a, b = renderer_for(world), renderer_for(world)
+    assert a is not b and a._rays is b._rays  # the tables are made once
+    assert world_for(SCENE) is world and Simulation(SCENE).renderer._rays is a._rays
+    camera = CameraConfig(exposure=1.1)
+    assert renderer_for(world, camera)._rays is not a._rays
+    assert renderer_for(world, camera).config is camera
+    fresh = RgbdRenderer(world)
+    rngs = [np.random.default_rng(7) for _ in range(3)]
+    start = SCENE.start_poses[0]
+    for k in range(6):
+        # b stands still (its scene is reused) while a turns: each keeps its own last scene
+        pose_a = Pose2D(start.x + 0.02 * k, start.y, 0.3 * k)
+        pose_b = Pose2D(start.x, start.y, 0.5)
+        spot = (start.x + 1.0, start.y + 0.1)
+        got_a, got_b = a.render(pose_a, spot, rngs[0]), b.render(pose_b, spot, rngs[1])
+        want_a = fresh.render(pose_a, spot, rngs[2])
+        assert np.array_equal(got_a[0], want_a[0]) and np.array_equal(got_a[1], want_a[1])
+        if k == 0:
+            first_b = (got_b[0].copy(), got_b[1].copy())
+    assert b.scene_reuses == 5 and a.scene_reuses == 0
+    assert renderer_for(world).scene_reuses == 0
+    rng = np.random.default_rng(7)
+    again = RgbdRenderer(world).render(Pose2D(start.x, start.y, 0.5), spot, rng)
+    assert np.array_equal(again[0], first_b[0]) and np.array_equal(again[1], first_b[1])

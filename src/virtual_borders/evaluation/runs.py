@@ -19,8 +19,9 @@ import numpy.typing as npt
 from virtual_borders.borders import Border, BorderKind, BorderLayer
 from virtual_borders.evaluation.metrics import jaccard_index
 from virtual_borders.interaction import FeedbackLog
-from virtual_borders.sim import PersonProfile, RobotConfig, Scenario, Simulation, load_scenario
+from virtual_borders.sim import PersonProfile, RobotConfig, Scenario, Simulation
 from virtual_borders.sim.marker_sim import CardHandling
+from virtual_borders.sim.scenario import shared_scenario
 from virtual_borders.teaching import (
     CommittedBorder,
     FeedbackTee,
@@ -154,9 +155,11 @@ def teach(
     scenario: Scenario | None = None,
     on_frame: Callable[[TeachingLog], None] | None = None,
 ) -> TaughtRun:
-    """Carry out one simulated teaching run and score it."""
+    """Carry out one simulated teaching run and score it. Without ``scenario``, the spec's is
+    :func:`~virtual_borders.sim.scenario.shared_scenario`'s: loaded once per process, so
+    that the runs of a scenario share its world and renderer tables."""
     started = time.perf_counter()
-    scen = scenario if scenario is not None else load_scenario(spec.scenario)
+    scen = scenario if scenario is not None else shared_scenario(spec.scenario)
     sim, session, log_feedback = _simulated_session(spec, scen)
 
     def clock() -> float:

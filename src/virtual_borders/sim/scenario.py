@@ -38,6 +38,7 @@ __all__ = [
     "load_scenario",
     "resolve_scenario",
     "scenario_names",
+    "shared_scenario",
 ]
 
 DATA_DIR = Path(__file__).resolve().parent / "data"
@@ -222,7 +223,45 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     Raises:
         ScenarioError: unknown name, a folder, unreadable or malformed file.
     """
-    path = resolve_scenario(name_or_path)
+    return _load(resolve_scenario(name_or_path))[0]
+
+
+#: :func:`shared_scenario`'s scenarios: YAML path -> (stamps of the files read, scenario)
+_SHARED: dict[Path, tuple[tuple[tuple[Path, int, int], ...], Scenario]] = {}
+_SHARED_MAX = 16
+
+
+def shared_scenario(name_or_path: str | Path) -> Scenario:
+    """:func:`load_scenario`, loaded once per process while its files are unchanged.
+
+    Runs of one scenario in a process (an experiment's, a sweep's) then share one
+    :class:`Scenario` object, so that what is built from it once per object (the world's
+    textures, the renderer's tables: :func:`~virtual_borders.sim.simulation.world_for`) is
+    built once, not for every run. A scenario is immutable (frozen, read-only arrays), so
+    sharing it changes no run. The YAML and the map image it names are checked (modification
+    time and size) on every call; a changed file is loaded again.
+    """
+    path = resolve_scenario(name_or_path).resolve()
+    hit = _SHARED.get(path)
+    if hit is not None and all(_stamp(f) == (f, m, n) for f, m, n in hit[0]):
+        return hit[1]
+    scenario, files = _load(path)
+    if len(_SHARED) >= _SHARED_MAX:
+        _SHARED.clear()
+    _SHARED[path] = (tuple(_stamp(f) for f in files), scenario)
+    return scenario
+
+
+def _stamp(path: Path) -> tuple[Path, int, int]:
+    try:
+        st = path.stat()
+    except OSError:
+        return path, -1, -1
+    return path, st.st_mtime_ns, st.st_size
+
+
+def _load(path: Path) -> tuple[Scenario, tuple[Path, ...]]:
+    """The scenario of YAML ``path`` and the files it was read from (the YAML, its map)."""
     try:
         data = yaml.safe_load(path.read_text(encoding="utf-8"))
     except OSError as exc:
@@ -232,7 +271,7 @@ def load_scenario(name_or_path: str | Path) -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(f"{path}: a scenario is a YAML mapping")
     try:
-        return _parse(data, path)
+        return _parse(data, path), (path, *_map_files(data, path))
     except ScenarioError as exc:
         raise ScenarioError(f"{path}: {exc}") from exc
     except (TypeError, ValueError, KeyError, IndexError) as exc:
@@ -289,6 +328,19 @@ def _room_grid(room: Mapping[str, object], obstacles: Sequence[object]) -> Occup
         c1, r1 = math.ceil((x1 - origin.x) / res - eps), math.ceil((y1 - origin.y) / res - eps)
         cells[max(r0, 0) : max(r1, 0), max(c0, 0) : max(c1, 0)] = 100
     return OccupancyGrid(cells, res, origin)
+
+
+def _map_files(data: Mapping[str, object], path: Path) -> tuple[Path, ...]:
+    """The map_server YAML and its image that scenario ``data`` (of ``path``) reads, if any."""
+    spec = data.get("map")
+    if not isinstance(spec, dict) or not isinstance(spec.get("file"), str):
+        return ()
+    map_yaml = path.parent / spec["file"]
+    try:
+        image = yaml.safe_load(map_yaml.read_text(encoding="utf-8")).get("image")
+    except (OSError, yaml.YAMLError, AttributeError, UnicodeDecodeError):
+        image = None
+    return (map_yaml,) if not isinstance(image, str) else (map_yaml, map_yaml.parent / image)
 
 
 def _parse_map(data: Mapping[str, object], path: Path) -> OccupancyGrid:

@@ -16,6 +16,7 @@ person each draw from their own generator spawned from ``seed``, so a run is rep
 
 from __future__ import annotations
 
+import copy
 from collections.abc import Sequence
 
 import numpy as np
@@ -37,6 +38,10 @@ from virtual_borders.teaching.protocols import SensorFrame
 __all__ = ["Simulation"]
 
 _WORLDS: dict[int, tuple[Scenario, World]] = {}
+#: renderer_for's templates: (id of the world, id of the camera config or None) -> (the
+#: world, the config, a renderer that has never rendered)
+_RENDERERS: dict[tuple[int, int | None], tuple[World, CameraConfig | None, RgbdRenderer]] = {}
+_RENDERERS_MAX = 4
 
 
 def world_for(scenario: Scenario) -> World:
@@ -50,6 +55,27 @@ def world_for(scenario: Scenario) -> World:
     world = World(scenario)
     _WORLDS[key] = (scenario, world)
     return world
+
+
+def renderer_for(world: World, camera: CameraConfig | None = None) -> RgbdRenderer:
+    """A fresh :class:`RgbdRenderer` of ``world`` and ``camera`` (None: the default camera).
+
+    The renderer's tables (every pixel's ray, the noise banks, the packed texture) depend on
+    the world and the camera only and cost about a tenth of a second: they are made once per
+    world and camera object, in a template that never renders, and each call returns a
+    shallow copy of it. A copy shares the template's arrays, which rendering only reads; what
+    a renderer changes as it renders (the last frame's scene, kept for a robot that stands
+    still, and ``scene_reuses``) it sets on itself, so copies are as independent as new
+    renderers (``tests/sim/test_sim_simulation.py`` renders with two at once).
+    """
+    key = (id(world), None if camera is None else id(camera))
+    hit = _RENDERERS.get(key)
+    if hit is None or hit[0] is not world or hit[1] is not camera:
+        if len(_RENDERERS) >= _RENDERERS_MAX:
+            _RENDERERS.clear()
+        hit = (world, camera, RgbdRenderer(world, camera))
+        _RENDERERS[key] = hit
+    return copy.copy(hit[2])
 
 
 class Simulation:
@@ -90,7 +116,7 @@ class Simulation:
         self.world = world_for(scenario)
         start = scenario.start_poses[start_index % len(scenario.start_poses)]
         self.robot = DiffDriveRobot(start, self.world, robot, rng_robot)
-        self.renderer = RgbdRenderer(self.world, camera)
+        self.renderer = renderer_for(self.world, camera)
         chosen = None if borders is None else list(borders)
         self.person = SimulatedPerson(scenario, profile, rng_person, chosen)
         self.clock_s = 0.0
