@@ -7,12 +7,14 @@ import math
 from dataclasses import replace
 
 import numpy as np
+import pytest
 
 from tests.sim.helpers import room
 from virtual_borders.control import FollowerConfig, SpotFollower
 from virtual_borders.control.follower import FollowMode
 from virtual_borders.frames import Pose2D
-from virtual_borders.sim.person.leading import toward
+from virtual_borders.sim.person.leading import can_turn, toward
+from virtual_borders.sim.person.tuning import FloorTuning, LeadTuning
 from virtual_borders.sim.person.view import Floor, relative
 from virtual_borders.sim.scenario import Lighting, SunPatch
 
@@ -78,3 +80,40 @@ def test_a_robot_is_turned_the_long_way_round_when_the_short_way_is_sunlit() -> 
     assert signs[0] == 1.0  # left: the short way (right) has only sunlit floor at hand
     assert not any(floor.sunlit([d])[0] for d in dots if d is not None)
     assert abs(relative(target, pose)[1]) < 0.3
+
+
+def _can_turn_by_arrays(
+    floor: Floor, robot: Pose2D, sign: float, span_rad: float, tuning: LeadTuning
+) -> bool:
+    """``can_turn`` as it was written with arrays (every heading and dot at once)."""
+    steps = max(int(span_rad / tuning.turn_check_step_rad), 1)
+    heads = robot.yaw + sign * np.linspace(0.0, span_rad, steps + 1)
+    dots = np.array(tuning.turn_dots)
+    angle = heads[:, None] + sign * dots[None, :, 0]
+    xs = robot.x + dots[None, :, 1] * np.cos(angle)
+    ys = robot.y + dots[None, :, 1] * np.sin(angle)
+    ok = floor.usable(np.stack([xs.ravel(), ys.ravel()], axis=1)).reshape(xs.shape)
+    return bool(np.all(np.any(ok, axis=1)))
+
+
+@pytest.mark.parametrize("name", ["lab-01", "lab-10", "carpet"])
+def test_the_scalar_turn_check_is_the_array_one(name: str) -> None:
+    from virtual_borders.sim.scenario import load_scenario
+
+    scenario = load_scenario(name)
+    floor = Floor(scenario, tuning=FloorTuning(dot_margin_m=0.05))
+    grid = scenario.prior
+    rng = np.random.default_rng(5)
+    lo = np.array([grid.origin.x, grid.origin.y])
+    hi = lo + np.array([grid.width, grid.height]) * grid.resolution
+    outcomes = set()
+    for k in range(300):
+        x, y = rng.uniform(lo, hi)
+        robot = Pose2D(float(x), float(y), float(rng.uniform(-4, 4)))
+        sign = 1.0 if k % 2 else -1.0
+        span = 0.0 if k % 17 == 0 else float(rng.uniform(0.0, 2 * math.pi))
+        tuning = LeadTuning() if k % 3 else LeadTuning(turn_check_step_rad=0.05)
+        want = _can_turn_by_arrays(floor, robot, sign, span, tuning)
+        assert can_turn(floor, robot, sign, span, tuning) is want
+        outcomes.add(want)
+    assert outcomes == {True, False}

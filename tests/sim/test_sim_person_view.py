@@ -81,3 +81,33 @@ def test_the_robot_sees_no_dot_on_or_behind_a_wall_or_too_near() -> None:
     assert not floor.sees(pose, (3.8, 1.5))  # 0.3 m: under the camera
     assert floor.sees(pose, (3.96, 1.5))  # 0.46 m, 4 cm from the wall
     assert floor.along_ray(pose, 0.0, 1.5) == pytest.approx((3.95, 1.5))
+
+
+def _clear_line_by_arrays(floor: Floor, a: tuple[float, float], b: tuple[float, float]) -> bool:
+    """``Floor.clear_line`` as it was written with arrays (np.linspace, ``clearance``)."""
+    n = max(int(math.dist(a, b) / floor.tuning.line_step_m), 1)
+    f = np.linspace(0.0, 1.0, n + 1)[:, None]
+    pts = np.asarray(a) + f * (np.asarray(b) - np.asarray(a))
+    return bool(np.all(floor.clearance(pts) > 0.0))
+
+
+@pytest.mark.parametrize("name", ["lab-01", "lab-10", "house"])
+def test_the_scalar_sight_line_is_the_array_one(name: str) -> None:
+    from virtual_borders.sim.scenario import load_scenario
+
+    scenario = load_scenario(name)
+    floor = Floor(scenario)
+    grid = scenario.prior
+    rng = np.random.default_rng(11)
+    lo = np.array([grid.origin.x, grid.origin.y]) - 0.2
+    hi = lo + np.array([grid.width, grid.height]) * grid.resolution + 0.4
+    outcomes = set()
+    for _ in range(400):
+        a = rng.uniform(lo, hi)
+        b = a + rng.normal(0.0, 1.0, 2) if rng.random() < 0.8 else a  # some of no length
+        pa, pb = (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
+        want = _clear_line_by_arrays(floor, pa, pb)
+        assert floor.clear_line(pa, pb) is want
+        outcomes.add(want)
+    assert outcomes == {True, False}
+    assert floor.clear_line((1.0, 1.0), (1.0, 1.0)) is _clear_line_by_arrays(floor, (1, 1), (1, 1))

@@ -13,8 +13,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from virtual_borders.frames import Pose2D
 from virtual_borders.sim.person.tuning import LeadTuning
 from virtual_borders.sim.person.view import Floor, polar, relative
@@ -70,15 +68,26 @@ def can_turn(
     floor: Floor, robot: Pose2D, sign: float, span_rad: float, tuning: LeadTuning = _DEFAULT
 ) -> bool:
     """Whether the robot can be turned on the spot by ``span_rad`` (rad) in direction
-    ``sign`` with a dot on usable floor at the side of its view all the way round."""
+    ``sign`` with a dot on usable floor at the side of its view all the way round.
+
+    The headings are ``np.linspace(0, span_rad, steps + 1)``'s (``k * (span_rad / steps)``,
+    the last exactly ``span_rad``); each heading's dots are tried in order in scalar
+    arithmetic (the operations of the array version, ``tests/sim/test_sim_person_leading.py``
+    holds it to it), and the answer is known at the first heading with none usable."""
     steps = max(int(span_rad / tuning.turn_check_step_rad), 1)
-    heads = robot.yaw + sign * np.linspace(0.0, span_rad, steps + 1)
-    dots = np.array(tuning.turn_dots)
-    angle = heads[:, None] + sign * dots[None, :, 0]
-    xs = robot.x + dots[None, :, 1] * np.cos(angle)
-    ys = robot.y + dots[None, :, 1] * np.sin(angle)
-    ok = floor.usable(np.stack([xs.ravel(), ys.ravel()], axis=1)).reshape(xs.shape)
-    return bool(np.all(np.any(ok, axis=1)))
+    step = span_rad / steps
+    x, y, yaw = robot.x, robot.y, robot.yaw
+    dots = [(sign * b, r) for b, r in tuning.turn_dots]
+    usable_at = floor.usable_at
+    for k in range(steps + 1):
+        head = yaw + sign * (span_rad if k == steps else k * step)
+        for b, r in dots:
+            angle = head + b
+            if usable_at((x + r * math.cos(angle), y + r * math.sin(angle))):
+                break
+        else:
+            return False
+    return True
 
 
 def _turning_spot(floor: Floor, robot: Pose2D, sign: float, tuning: LeadTuning) -> XY | None:

@@ -186,6 +186,8 @@ class Floor:
     def out_of_sun(self, xy: tuple[float, float]) -> tuple[float, float]:
         """``xy``, or the nearest point just outside the sunlit patches (the person moves the
         dot off the bright floor); unchanged where no such point is found nearby."""
+        if not self._patches:
+            return float(xy[0]), float(xy[1])
         p = np.asarray(xy, dtype=np.float64)
         for _ in range(self.tuning.sun_tries):
             if not self.sunlit([p])[0]:
@@ -206,11 +208,23 @@ class Floor:
         return float(p[0]), float(p[1])
 
     def clear_line(self, a: tuple[float, float], b: tuple[float, float]) -> bool:
-        """No wall between map points ``a`` and ``b`` (the camera sees over the floor)."""
+        """No wall between map points ``a`` and ``b`` (the camera sees over the floor): every
+        one of the ``n + 1`` points ``a + f (b - a)``, f = 0, 1/n, .., 1, has clearance.
+
+        In scalar arithmetic, stopping at the first point in a wall: f is what
+        ``np.linspace(0, 1, n + 1)`` gives (``k * (1 / n)``, the last exactly 1), and each
+        point's clearance is :meth:`clearance_at`'s, the operations :meth:`clearance` does
+        (``tests/sim/test_sim_person_view.py`` holds it to the array version)."""
         n = max(int(math.dist(a, b) / self.tuning.line_step_m), 1)
-        f = np.linspace(0.0, 1.0, n + 1)[:, None]
-        pts = np.asarray(a) + f * (np.asarray(b) - np.asarray(a))
-        return bool(np.all(self.clearance(pts) > 0.0))
+        ax, ay = float(a[0]), float(a[1])
+        dx, dy = float(b[0]) - ax, float(b[1]) - ay
+        step = 1.0 / n
+        clearance_at = self.clearance_at
+        for k in range(n):
+            f = k * step
+            if not clearance_at(ax + f * dx, ay + f * dy) > 0.0:
+                return False
+        return clearance_at(ax + dx, ay + dy) > 0.0
 
     # -- the robot's view ----------------------------------------------------------------
     def sees(self, robot: Pose2D, xy: tuple[float, float], margin_m: float | None = None) -> bool:
