@@ -10,11 +10,14 @@ survives), then imported beside ``virtual_borders``:
   first alternates too), the same render rng per block; the frames are compared byte for
   byte; CPU ms per frame and the old / new ratio of each pair of blocks (the first pair, a
   warm-up, left out);
-- ``teach``: lab-01's teaching run (seed 0, ``--teach-s`` simulated), old and new in turn;
-  CPU ms per 15 Hz step, the real-time factor by CPU time and the ratio per pair.
+- ``teach``: lab-01's teaching run (seed 0, ``--teach-s`` simulated; ``--teach-scenarios``
+  for others), old and new in turn (which goes first alternates), each after a 1 s run of
+  the same scenario in the same process (as an experiment's runs follow one another); CPU ms
+  per 15 Hz step, of it rendering (``RgbdRenderer.render``, both timed) and the rest, the
+  real-time factor by CPU time with and without rendering, and the ratios per pair.
 
-Run: ``.venv/bin/python benchmarks/sim_ab.py [--rev main] [--teach-pairs 3]``. The last line
-is one JSON object.
+Run: ``.venv/bin/python benchmarks/sim_ab.py [--rev main] [--teach-pairs 3] [--no-render]``.
+The last line is one JSON object.
 """
 
 from __future__ import annotations
@@ -31,6 +34,7 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
+from typing import Protocol
 
 import cv2
 import numba
@@ -117,22 +121,92 @@ def ab_render(old: ModuleType, old_frames: ModuleType, name: str, blocks: int) -
     }
 
 
-def ab_teach(runs: ModuleType, duration_s: float, pairs: int) -> dict[str, list[float]]:
-    """CPU ms per step and the CPU real-time factor of lab-01's run, old and new in turn."""
-    teach(RunSpec("lab-01", max_duration_s=1.0))
-    runs.teach(runs.RunSpec("lab-01", max_duration_s=1.0))
-    out: dict[str, list[float]] = {"old_ms": [], "new_ms": [], "old_rtf": [], "new_rtf": []}
-    for _ in range(pairs):
-        for label in ("old", "new"):
-            c0 = time.process_time()
-            if label == "old":
-                run = runs.teach(runs.RunSpec("lab-01", max_duration_s=duration_s))
-            else:
-                run = teach(RunSpec("lab-01", max_duration_s=duration_s))
-            cpu = time.process_time() - c0
-            out[f"{label}_ms"].append(1000 * cpu / max(len(run.log.times_s), 1))
-            out[f"{label}_rtf"].append(float(run.result.total_time_s) / max(cpu, 1e-9))
+class _Render(Protocol):
+    def __call__(self, *args: object) -> object: ...
+
+
+def _timed_render(cls: type, into: list[float]) -> Callable[[], None]:
+    """Make ``cls.render`` add its CPU seconds to ``into[0]``; returns the undo."""
+    original: _Render = cls.__dict__["render"]
+
+    def render(self: object, *args: object) -> object:
+        c0 = time.process_time()
+        try:
+            return original(self, *args)
+        finally:
+            into[0] += time.process_time() - c0
+
+    setattr(cls, "render", render)  # noqa: B010 (a method swapped for a timed one)
+
+    def undo() -> None:
+        setattr(cls, "render", original)  # noqa: B010
+
+    return undo
+
+
+def ab_teach(
+    runs: ModuleType, old_sim: ModuleType, scenario: str, duration_s: float, pairs: int
+) -> dict[str, list[float]]:
+    """CPU ms per step (all, rendering, the rest) and the CPU real-time factor of
+    ``scenario``'s run (seed 0), old and new in turn (which goes first alternates)."""
+    teach(RunSpec(scenario, max_duration_s=1.0))
+    runs.teach(runs.RunSpec(scenario, max_duration_s=1.0))
+    keys = ("ms", "render_ms", "rest_ms", "rtf", "rest_rtf")
+    out: dict[str, list[float]] = {f"{w}_{k}": [] for w in ("old", "new") for k in keys}
+    spent = {"old": [0.0], "new": [0.0]}
+    undo = [
+        _timed_render(old_sim.RgbdRenderer, spent["old"]),
+        _timed_render(RgbdRenderer, spent["new"]),
+    ]
+    try:
+        for pair in range(pairs):
+            for label in ("old", "new") if pair % 2 == 0 else ("new", "old"):
+                spent[label][0] = 0.0
+                c0 = time.process_time()
+                if label == "old":
+                    run = runs.teach(runs.RunSpec(scenario, max_duration_s=duration_s))
+                else:
+                    run = teach(RunSpec(scenario, max_duration_s=duration_s))
+                cpu = time.process_time() - c0
+                steps = max(len(run.log.times_s), 1)
+                simulated = float(run.result.total_time_s)
+                rest = cpu - spent[label][0]
+                out[f"{label}_ms"].append(1000 * cpu / steps)
+                out[f"{label}_render_ms"].append(1000 * spent[label][0] / steps)
+                out[f"{label}_rest_ms"].append(1000 * rest / steps)
+                out[f"{label}_rtf"].append(simulated / max(cpu, 1e-9))
+                out[f"{label}_rest_rtf"].append(simulated / max(rest, 1e-9))
+    finally:
+        for u in undo:
+            u()
     return out
+
+
+def _print_teach(
+    rev: str, scenario: str, teach_s: float, t: dict[str, list[float]], figures: dict[str, float]
+) -> None:
+    def joined(key: str) -> str:
+        return " ".join(f"{v:.2f}" for v in t[key])
+
+    def ratios(key: str) -> list[float]:
+        return [o / n for o, n in zip(t[f"old_{key}"], t[f"new_{key}"], strict=True)] or [math.nan]
+
+    every, rest = ratios("ms"), ratios("rest_ms")
+    print(
+        f"teach {scenario} {teach_s:.0f} s: CPU ms/step {rev} {joined('old_ms')}, this "
+        f"{joined('new_ms')} (rendering {rev} {joined('old_render_ms')}, this "
+        f"{joined('new_render_ms')}; the rest {rev} {joined('old_rest_ms')}, this "
+        f"{joined('new_rest_ms')}); real-time factor by CPU {joined('old_rtf')} -> "
+        f"{joined('new_rtf')}, without rendering {joined('old_rest_rtf')} -> "
+        f"{joined('new_rest_rtf')}; ratio per pair "
+        + " ".join(f"{v:.3f}" for v in every)
+        + ", of the rest "
+        + " ".join(f"{v:.3f}" for v in rest)
+    )
+    tag = "teach" if scenario == "lab-01" else f"teach_{scenario}"
+    figures[f"{tag}_ratio_median"] = round(float(np.median(every)), 3)
+    figures[f"{tag}_rest_ratio_median"] = round(float(np.median(rest)), 3)
+    figures.update({f"{tag}_{k}": round(float(np.median(v)), 3) for k, v in t.items()})
 
 
 def main() -> None:
@@ -141,6 +215,10 @@ def main() -> None:
     parser.add_argument("--blocks", type=int, default=6, help="render blocks per renderer")
     parser.add_argument("--teach-s", type=float, default=30.0, help="simulated s per run")
     parser.add_argument("--teach-pairs", type=int, default=3, help="old/new teaching runs")
+    parser.add_argument(
+        "--teach-scenarios", nargs="+", default=["lab-01"], help="scenarios of the teaching runs"
+    )
+    parser.add_argument("--no-render", action="store_true", help="the teaching runs only")
     args = parser.parse_args()
     cv2.setNumThreads(1)
     numba.set_num_threads(1)
@@ -149,7 +227,7 @@ def main() -> None:
     old_frames = importlib.import_module("vb_old.frames")
     old_runs = importlib.import_module("vb_old.evaluation.runs")
     figures: dict[str, float] = {}
-    for name in ("lab-01", "carpet", "house"):
+    for name in () if args.no_render else ("lab-01", "carpet", "house"):
         r = ab_render(old_sim, old_frames, name, args.blocks)
         print(
             f"render {name:8s}: CPU ms/frame {args.rev} {r['old_ms']:.2f}, this {r['new_ms']:.2f}:"
@@ -157,22 +235,9 @@ def main() -> None:
             f" frames {'identical' if r['identical'] else 'DIFFER'}"
         )
         figures.update({f"render_{k}_{name}": round(v, 3) for k, v in r.items()})
-    t = ab_teach(old_runs, args.teach_s, args.teach_pairs)
-    ratios = [o / n for o, n in zip(t["old_ms"], t["new_ms"], strict=True)] or [math.nan]
-    print(
-        f"teach lab-01 {args.teach_s:.0f} s: CPU ms/step {args.rev} "
-        + " ".join(f"{v:.2f}" for v in t["old_ms"])
-        + ", this "
-        + " ".join(f"{v:.2f}" for v in t["new_ms"])
-        + "; real-time factor by CPU "
-        + " ".join(f"{v:.2f}" for v in t["old_rtf"])
-        + " -> "
-        + " ".join(f"{v:.2f}" for v in t["new_rtf"])
-        + "; ratio per pair "
-        + " ".join(f"{v:.3f}" for v in ratios)
-    )
-    figures["teach_ratio_median"] = round(float(np.median(ratios)), 3)
-    figures.update({f"teach_{k}": round(float(np.median(v)), 3) for k, v in t.items()})
+    for scenario in args.teach_scenarios:
+        t = ab_teach(old_runs, old_sim, scenario, args.teach_s, args.teach_pairs)
+        _print_teach(args.rev, scenario, args.teach_s, t, figures)
     print(json.dumps(figures))
 
 

@@ -111,3 +111,25 @@ def test_the_scalar_sight_line_is_the_array_one(name: str) -> None:
         outcomes.add(want)
     assert outcomes == {True, False}
     assert floor.clear_line((1.0, 1.0), (1.0, 1.0)) is _clear_line_by_arrays(floor, (1, 1), (1, 1))
+
+
+def test_the_scalar_sun_test_is_the_array_one() -> None:
+    from virtual_borders.sim.scenario import load_scenario
+
+    scenario = load_scenario("lab-10")
+    floor = Floor(scenario, sun_margin_m=0.08)
+    (patch,) = scenario.lighting.sun_patches
+    lo, hi = patch.polygon.min(axis=0) - 0.3, patch.polygon.max(axis=0) + 0.3
+    rng = np.random.default_rng(2)
+    pts = rng.uniform(lo, hi, (3000, 2))
+    # points on the patch's corners and edges, and just off them by the margin
+    corners = np.asarray(patch.polygon, dtype=np.float64)
+    mids = (corners + np.roll(corners, -1, axis=0)) / 2
+    off = np.array([0.08, 0.0])
+    pts = np.concatenate([pts, corners, mids, mids + off, mids - off[::-1]])
+    want = floor.sunlit(pts)
+    got = [floor.sunlit_at(float(x), float(y)) for x, y in pts]
+    assert got == want.tolist() and 0 < want.sum() < len(pts)
+    assert floor.sunlit_at(math.nan, 1.0) is bool(floor.sunlit([[math.nan, 1.0]])[0]) is False
+    for x, y in pts[:200]:
+        assert floor.usable_at((x, y)) is bool(floor.usable([[x, y]])[0])

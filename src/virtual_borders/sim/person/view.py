@@ -106,6 +106,14 @@ class Floor:
         self._patches = tuple(
             np.asarray(p.polygon, dtype=np.float64) for p in scenario.lighting.sun_patches
         )
+        # the same patches as Python floats: (edges (x1, y1, x2, y2), bounding box) each
+        self._patch_edges = tuple(
+            (
+                [(*a, *b) for a, b in zip(p.tolist(), np.roll(p, -1, 0).tolist(), strict=True)],
+                (*p.min(axis=0).tolist(), *p.max(axis=0).tolist()),
+            )
+            for p in self._patches
+        )
         self.sun_margin_m = sun_margin_m
         self.beliefs = beliefs
         if view is None:
@@ -170,6 +178,25 @@ class Floor:
             out |= _inside(pts, poly) | (_edge_distance(pts, poly) < self.sun_margin_m)
         return out
 
+    def sunlit_at(self, x: float, y: float) -> bool:
+        """:meth:`sunlit` of one point. Inside a patch is the even-odd test by the operations
+        of ``_inside``, in scalar arithmetic; outside, a point farther than the margin (and a
+        micrometre) from the patch's bounding box is farther than it from the patch's edges,
+        and only one nearer is measured (by ``_edge_distance``, as :meth:`sunlit`)."""
+        near = self.sun_margin_m + 1e-6
+        for (edges, (x0, y0, x1, y1)), poly in zip(self._patch_edges, self._patches, strict=True):
+            hits = 0
+            for ax, ay, bx, by in edges:
+                if (ay > y) != (by > y) and x < ax + (y - ay) * (bx - ax) / (by - ay):
+                    hits += 1
+            if hits % 2 == 1:
+                return True
+            if x0 - near < x < x1 + near and y0 - near < y < y1 + near:
+                pts = np.array([[x, y]], dtype=np.float64)
+                if _edge_distance(pts, poly)[0] < self.sun_margin_m:
+                    return True
+        return False
+
     def usable(self, xy: npt.ArrayLike, margin_m: float | None = None) -> BoolArray:
         """Map points (N, 2) on the floor, ``margin_m`` clear of obstacles, out of the sun."""
         pts = np.asarray(xy, dtype=np.float64).reshape(-1, 2)
@@ -181,7 +208,7 @@ class Floor:
         margin = self.tuning.dot_margin_m if margin_m is None else margin_m
         if not self.clearance_at(xy[0], xy[1]) >= margin:
             return False
-        return not (self._patches and bool(self.sunlit([xy])[0]))
+        return not (self._patches and self.sunlit_at(float(xy[0]), float(xy[1])))
 
     def out_of_sun(self, xy: tuple[float, float]) -> tuple[float, float]:
         """``xy``, or the nearest point just outside the sunlit patches (the person moves the
