@@ -150,6 +150,23 @@ def ground_truth_mask(scenario: Scenario) -> npt.NDArray[np.bool_]:
     return ground_truth_layer(scenario).keep_off_mask()
 
 
+#: _truth's masks: id of the scenario -> (the scenario, its read-only mask)
+_TRUTH: dict[int, tuple[Scenario, npt.NDArray[np.bool_]]] = {}
+
+
+def _truth(scenario: Scenario) -> npt.NDArray[np.bool_]:
+    """:func:`ground_truth_mask`, made once per scenario object (a scenario is immutable)."""
+    hit = _TRUTH.get(id(scenario))
+    if hit is not None and hit[0] is scenario:
+        return hit[1]
+    if len(_TRUTH) >= 16:
+        _TRUTH.clear()
+    mask = ground_truth_mask(scenario)
+    mask.flags.writeable = False
+    _TRUTH[id(scenario)] = (scenario, mask)
+    return mask
+
+
 def teach(
     spec: RunSpec,
     scenario: Scenario | None = None,
@@ -174,7 +191,7 @@ def teach(
         max_duration_s=spec.max_duration_s,
         on_frame=on_frame,
     )
-    truth = ground_truth_mask(scen)
+    truth = _truth(scen)
     taught = session.layer.keep_off_mask()
     result = RunResult(
         scenario=spec.scenario,

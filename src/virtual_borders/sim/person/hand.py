@@ -29,7 +29,7 @@ class Hand:
         self.rng = rng
         #: where the person stands (map metres), None before the first step
         self.position_xy: tuple[float, float] | None = None
-        self._tremor = np.zeros(2)
+        self._tremor = (0.0, 0.0)  # the hand's angular error (rad), x and y
 
     def walk(
         self,
@@ -63,8 +63,11 @@ class Hand:
         p = self.profile
         if p.tremor_rad > 0 and dt > 0:
             decay = math.exp(-dt / p.tremor_time_s)
-            shock = p.tremor_rad * math.sqrt(1 - decay * decay) * self.rng.standard_normal(2)
-            self._tremor = self._tremor * decay + shock
+            # per axis what the arrays' element-wise operations were, from the same draws
+            n = self.rng.standard_normal(2)
+            gain = p.tremor_rad * math.sqrt(1 - decay * decay)
+            tx, ty = self._tremor
+            self._tremor = (tx * decay + gain * float(n[0]), ty * decay + gain * float(n[1]))
         px, py = self.position_xy or aim
         reach = math.hypot(math.dist((px, py), aim), p.hand_height_m)
-        return aim[0] + float(self._tremor[0]) * reach, aim[1] + float(self._tremor[1]) * reach
+        return aim[0] + self._tremor[0] * reach, aim[1] + self._tremor[1] * reach
