@@ -217,7 +217,7 @@ class Floor:
             return float(xy[0]), float(xy[1])
         p = np.asarray(xy, dtype=np.float64)
         for _ in range(self.tuning.sun_tries):
-            if not self.sunlit([p])[0]:
+            if not self.sunlit_at(float(p[0]), float(p[1])):
                 return float(p[0]), float(p[1])
             best: FloatArray | None = None
             for poly in self._patches:
