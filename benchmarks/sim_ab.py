@@ -13,8 +13,11 @@ survives), then imported beside ``virtual_borders``:
 - ``teach``: lab-01's teaching run (seed 0, ``--teach-s`` simulated; ``--teach-scenarios``
   for others), old and new in turn (which goes first alternates), each after a 1 s run of
   the same scenario in the same process (as an experiment's runs follow one another); CPU ms
-  per 15 Hz step, of it rendering (``RgbdRenderer.render``, both timed) and the rest, the
-  real-time factor by CPU time with and without rendering, and the ratios per pair.
+  per 15 Hz step, of it rendering (``RgbdRenderer.render``, both timed) and the rest, and
+  each part (the person, the session's detector call with its fixed-point filter, its
+  locating of the spot, the rest of the session, the robot, the rest: loop, bookkeeping, a
+  run's set-up and scoring), the real-time factor by CPU time with and without rendering,
+  the ratios per pair, and the CPU ms of a run of no simulated time (set-up and scoring).
 
 Run: ``.venv/bin/python benchmarks/sim_ab.py [--rev main] [--teach-pairs 3] [--no-render]``.
 The last line is one JSON object.
@@ -41,7 +44,7 @@ import numba
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.evaluation.runs import RunSpec, teach
+from virtual_borders.evaluation.runs import RunSpec
 from virtual_borders.frames import Pose2D
 from virtual_borders.sim import CameraConfig, RgbdRenderer, load_scenario
 
@@ -121,61 +124,98 @@ def ab_render(old: ModuleType, old_frames: ModuleType, name: str, blocks: int) -
     }
 
 
-class _Render(Protocol):
-    def __call__(self, *args: object) -> object: ...
+class _Method(Protocol):
+    def __call__(self, *args: object, **kwargs: object) -> object: ...
 
 
-def _timed_render(cls: type, into: list[float]) -> Callable[[], None]:
-    """Make ``cls.render`` add its CPU seconds to ``into[0]``; returns the undo."""
-    original: _Render = cls.__dict__["render"]
+#: the parts of a step timed in ``ab_teach``: label, module (under the package), class, method
+_PARTS = (
+    ("render", "sim.render", "RgbdRenderer", "render"),
+    ("person", "sim.person", "SimulatedPerson", "update"),
+    ("session", "teaching.session", "TeachingSession", "process_frame"),
+    ("detect", "teaching.session", "TeachingSession", "_pick"),
+    ("locate", "teaching.session", "TeachingSession", "_locate"),
+    ("robot", "sim.robot", "DiffDriveRobot", "step"),
+)
 
-    def render(self: object, *args: object) -> object:
+
+def _timed(cls: type, attr: str, totals: dict[str, float], label: str) -> Callable[[], None]:
+    """Make ``cls.attr`` add its CPU seconds to ``totals[label]``; returns the undo."""
+    original: _Method = cls.__dict__[attr]
+
+    def call(*args: object, **kwargs: object) -> object:
         c0 = time.process_time()
         try:
-            return original(self, *args)
+            return original(*args, **kwargs)
         finally:
-            into[0] += time.process_time() - c0
+            totals[label] += time.process_time() - c0
 
-    setattr(cls, "render", render)  # noqa: B010 (a method swapped for a timed one)
+    setattr(cls, attr, call)
 
     def undo() -> None:
-        setattr(cls, "render", original)  # noqa: B010
+        setattr(cls, attr, original)
 
     return undo
 
 
+def _part_timers(package: str, totals: dict[str, float]) -> list[Callable[[], None]]:
+    undo = []
+    for label, module, cls, attr in _PARTS:
+        owner = getattr(importlib.import_module(f"{package}.{module}"), cls)
+        undo.append(_timed(owner, attr, totals, label))
+    return undo
+
+
+def _fixed_ms(runs: ModuleType, run_spec: type, scenario: str) -> float:
+    """CPU ms of a run of no simulated time: what a run costs before and after its steps."""
+    c0 = time.process_time()
+    runs.teach(run_spec(scenario, max_duration_s=0.0))
+    return 1000 * (time.process_time() - c0)
+
+
 def ab_teach(
-    runs: ModuleType, old_sim: ModuleType, scenario: str, duration_s: float, pairs: int
+    runs: ModuleType, scenario: str, duration_s: float, pairs: int
 ) -> dict[str, list[float]]:
-    """CPU ms per step (all, rendering, the rest) and the CPU real-time factor of
-    ``scenario``'s run (seed 0), old and new in turn (which goes first alternates)."""
-    teach(RunSpec(scenario, max_duration_s=1.0))
-    runs.teach(runs.RunSpec(scenario, max_duration_s=1.0))
-    keys = ("ms", "render_ms", "rest_ms", "rtf", "rest_rtf")
-    out: dict[str, list[float]] = {f"{w}_{k}": [] for w in ("old", "new") for k in keys}
-    spent = {"old": [0.0], "new": [0.0]}
-    undo = [
-        _timed_render(old_sim.RgbdRenderer, spent["old"]),
-        _timed_render(RgbdRenderer, spent["new"]),
-    ]
+    """Per pair, old and new in turn (which goes first alternates): CPU ms per step of
+    ``scenario``'s run (seed 0) in all, rendering and the rest, and of each part of
+    ``_PARTS`` (``session_other``: the session less detecting and locating; ``other``: the
+    loop, the simulation's bookkeeping, a run's set-up and scoring), the CPU real-time
+    factor with and without rendering, and a run of no simulated time (CPU ms)."""
+    new_runs = importlib.import_module("virtual_borders.evaluation.runs")
+    both = {"old": (runs, runs.RunSpec), "new": (new_runs, RunSpec)}
+    for module, spec in both.values():
+        module.teach(spec(scenario, max_duration_s=1.0))
+    out: dict[str, list[float]] = {}
+    totals = {w: dict.fromkeys([p[0] for p in _PARTS], 0.0) for w in both}
+    undo = _part_timers("vb_old", totals["old"]) + _part_timers("virtual_borders", totals["new"])
     try:
         for pair in range(pairs):
             for label in ("old", "new") if pair % 2 == 0 else ("new", "old"):
-                spent[label][0] = 0.0
+                module, spec = both[label]
+                parts = totals[label]
+                for key in parts:
+                    parts[key] = 0.0
                 c0 = time.process_time()
-                if label == "old":
-                    run = runs.teach(runs.RunSpec(scenario, max_duration_s=duration_s))
-                else:
-                    run = teach(RunSpec(scenario, max_duration_s=duration_s))
+                run = module.teach(spec(scenario, max_duration_s=duration_s))
                 cpu = time.process_time() - c0
                 steps = max(len(run.log.times_s), 1)
                 simulated = float(run.result.total_time_s)
-                rest = cpu - spent[label][0]
-                out[f"{label}_ms"].append(1000 * cpu / steps)
-                out[f"{label}_render_ms"].append(1000 * spent[label][0] / steps)
-                out[f"{label}_rest_ms"].append(1000 * rest / steps)
-                out[f"{label}_rtf"].append(simulated / max(cpu, 1e-9))
-                out[f"{label}_rest_rtf"].append(simulated / max(rest, 1e-9))
+                rest = cpu - parts["render"]
+                figures = {k: 1000 * v / steps for k, v in parts.items()}
+                figures["session_other"] = figures["session"] - figures["detect"]
+                figures["session_other"] -= figures["locate"]
+                figures["other"] = 1000 * cpu / steps - sum(
+                    figures[k] for k in ("render", "person", "session", "robot")
+                )
+                figures.update(
+                    ms=1000 * cpu / steps,
+                    rest_ms=1000 * rest / steps,
+                    rtf=simulated / max(cpu, 1e-9),
+                    rest_rtf=simulated / max(rest, 1e-9),
+                    fixed_ms=_fixed_ms(module, spec, scenario),
+                )
+                for key, value in figures.items():
+                    out.setdefault(f"{label}_{key}", []).append(value)
     finally:
         for u in undo:
             u()
@@ -194,14 +234,23 @@ def _print_teach(
     every, rest = ratios("ms"), ratios("rest_ms")
     print(
         f"teach {scenario} {teach_s:.0f} s: CPU ms/step {rev} {joined('old_ms')}, this "
-        f"{joined('new_ms')} (rendering {rev} {joined('old_render_ms')}, this "
-        f"{joined('new_render_ms')}; the rest {rev} {joined('old_rest_ms')}, this "
+        f"{joined('new_ms')} (rendering {rev} {joined('old_render')}, this "
+        f"{joined('new_render')}; the rest {rev} {joined('old_rest_ms')}, this "
         f"{joined('new_rest_ms')}); real-time factor by CPU {joined('old_rtf')} -> "
         f"{joined('new_rtf')}, without rendering {joined('old_rest_rtf')} -> "
         f"{joined('new_rest_rtf')}; ratio per pair "
         + " ".join(f"{v:.3f}" for v in every)
         + ", of the rest "
         + " ".join(f"{v:.3f}" for v in rest)
+    )
+    parts = ("render", "person", "detect", "locate", "session_other", "robot", "other")
+    print(
+        f"  CPU ms/step by part (medians) {rev} -> this: "
+        + ", ".join(
+            f"{k} {np.median(t[f'old_{k}']):.3f} -> {np.median(t[f'new_{k}']):.3f}" for k in parts
+        )
+        + f"; a run of 0 s: {np.median(t['old_fixed_ms']):.1f} -> "
+        f"{np.median(t['new_fixed_ms']):.1f} ms"
     )
     tag = "teach" if scenario == "lab-01" else f"teach_{scenario}"
     figures[f"{tag}_ratio_median"] = round(float(np.median(every)), 3)
@@ -236,7 +285,7 @@ def main() -> None:
         )
         figures.update({f"render_{k}_{name}": round(v, 3) for k, v in r.items()})
     for scenario in args.teach_scenarios:
-        t = ab_teach(old_runs, old_sim, scenario, args.teach_s, args.teach_pairs)
+        t = ab_teach(old_runs, scenario, args.teach_s, args.teach_pairs)
         _print_teach(args.rev, scenario, args.teach_s, t, figures)
     print(json.dumps(figures))
 
