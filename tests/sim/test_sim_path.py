@@ -116,3 +116,12 @@ def test_odd_arc_lengths_are_handled_as_the_numpy_version(s: float) -> None:
     fast, ref = Polyline(pts), _Reference(pts)
     assert _same(fast.point_at(s), ref.point_at(s))
     assert _same(fast.tangent_at(s), ref.tangent_at(s))
+
+
+def test_asking_project_the_same_question_again_gets_the_same_answer() -> None:
+    line = Polyline([[0.0, 0.0], [2.0, 0.0], [2.0, 1.0], [0.0, 1.0]])
+    first = line.project((1.9, 0.4))
+    assert line.project((1.9, 0.4)) == first and line.project((1.9, 0.4), 0.0) == first
+    window = line.project((1.9, 0.4), 2.5, 3.0)  # another window: asked anew
+    assert window == 2.5 and line.project((0.5, 0.9)) == pytest.approx(4.5)
+    assert line.project((1.9, 0.4)) == first == pytest.approx(2.4)

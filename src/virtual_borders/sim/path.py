@@ -10,6 +10,7 @@ are bit-identical to it (tests/sim/test_sim_path.py compares them).
 
 from __future__ import annotations
 
+import math
 from bisect import bisect_right
 
 import numpy as np
@@ -46,6 +47,8 @@ class Polyline:
         self._len_list: list[float] = self._seg_len.tolist()
         self._last = max(len(self._seg_list) - 1, 0)
         self._safe_len = np.where(self._seg_len > 0, self._seg_len, 1.0)
+        # project's last question and answer (the person asks the same one while holding still)
+        self._last_project: tuple[tuple[float, ...], float] | None = None
 
     def _segment(self, s: float) -> tuple[int, float]:
         s = min(max(s, 0.0), self.length_m)
@@ -84,8 +87,14 @@ class Polyline:
     def project(self, xy: tuple[float, float], s_lo: float = 0.0, s_hi: float = np.inf) -> float:
         """Arc length of the point of the polyline nearest ``xy`` with s in [s_lo, s_hi]:
         each segment's nearest point (clipped to the segment and to [s_lo, s_hi]), the
-        nearest of those (the first of equals)."""
+        nearest of those (the first of equals). The same question as the last call's (the
+        same bits, signs of zeros too) gets the last answer without asking again."""
         px, py = float(xy[0]), float(xy[1])
+        key = (px, py, s_lo, s_hi, math.copysign(1.0, px), math.copysign(1.0, py))
+        key += (math.copysign(1.0, s_lo),)
+        last = self._last_project
+        if last is not None and last[0] == key:
+            return last[1]
         hi = min(s_hi, self.length_m)
         ss: list[float] = []
         dxs: list[float] = []
@@ -101,4 +110,6 @@ class Polyline:
             dxs.append(x - px)
             dys.append(y - py)
         d = np.hypot(np.array(dxs), np.array(dys))
-        return float(ss[int(np.argmin(d))])
+        out = float(ss[int(d.argmin())])
+        self._last_project = (key, out)
+        return out

@@ -33,6 +33,10 @@ class PatienceLevel(enum.IntEnum):
     GIVING_UP = 3  # "close enough": skip ahead, make the code, take any dot that will do
 
 
+#: the levels by value (a tuple look-up, not the enum's call)
+_LEVELS = tuple(PatienceLevel)
+
+
 class RobotWatch:
     """Whether the robot has stood still (moved under ``still_move_m``, turned under
     ``still_turn_rad``) for the profile's ``settle_s``."""
@@ -78,7 +82,7 @@ class Patience:
     @property
     def level(self) -> PatienceLevel:
         """The patience level the ignored dots bring the person to."""
-        return PatienceLevel(min(self.ignored, PatienceLevel.GIVING_UP))
+        return _LEVELS[min(self.ignored, PatienceLevel.GIVING_UP)]
 
     def reset(self, now_s: float) -> None:
         """A fresh start (the LED changed): full patience from ``now_s``."""
