@@ -90,8 +90,8 @@ class Polyline:
         nearest of those (the first of equals). The same question as the last call's (the
         same bits, signs of zeros too) gets the last answer without asking again."""
         px, py = float(xy[0]), float(xy[1])
-        key = (px, py, s_lo, s_hi, math.copysign(1.0, px), math.copysign(1.0, py))
-        key += (math.copysign(1.0, s_lo),)
+        signs = (math.copysign(1.0, px), math.copysign(1.0, py), math.copysign(1.0, s_lo))
+        key = (px, py, s_lo, s_hi, *signs)
         last = self._last_project
         if last is not None and last[0] == key:
             return last[1]
