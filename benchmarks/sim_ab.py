@@ -10,11 +10,17 @@ survives), then imported beside ``virtual_borders``:
   first alternates too), the same render rng per block; the frames are compared byte for
   byte; CPU ms per frame and the old / new ratio of each pair of blocks (the first pair, a
   warm-up, left out);
-- ``teach``: lab-01's teaching run (seed 0, ``--teach-s`` simulated), old and new in turn;
-  CPU ms per 15 Hz step, the real-time factor by CPU time and the ratio per pair.
+- ``teach``: lab-01's teaching run (seed 0, ``--teach-s`` simulated; ``--teach-scenarios``
+  for others), old and new in turn (which goes first alternates), each after a 1 s run of
+  the same scenario in the same process (as an experiment's runs follow one another); CPU ms
+  per 15 Hz step, of it rendering (``RgbdRenderer.render``, both timed) and the rest, and
+  each part (the person, the session's detector call with its fixed-point filter, its
+  locating of the spot, the rest of the session, the robot, the rest: loop, bookkeeping, a
+  run's set-up and scoring), the real-time factor by CPU time with and without rendering,
+  the ratios per pair, and the CPU ms of a run of no simulated time (set-up and scoring).
 
-Run: ``.venv/bin/python benchmarks/sim_ab.py [--rev main] [--teach-pairs 3]``. The last line
-is one JSON object.
+Run: ``.venv/bin/python benchmarks/sim_ab.py [--rev main] [--teach-pairs 3] [--no-render]``.
+The last line is one JSON object.
 """
 
 from __future__ import annotations
@@ -31,13 +37,14 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 from types import ModuleType
+from typing import Protocol
 
 import cv2
 import numba
 import numpy as np
 import numpy.typing as npt
 
-from virtual_borders.evaluation.runs import RunSpec, teach
+from virtual_borders.evaluation.runs import RunSpec
 from virtual_borders.frames import Pose2D
 from virtual_borders.sim import CameraConfig, RgbdRenderer, load_scenario
 
@@ -117,22 +124,138 @@ def ab_render(old: ModuleType, old_frames: ModuleType, name: str, blocks: int) -
     }
 
 
-def ab_teach(runs: ModuleType, duration_s: float, pairs: int) -> dict[str, list[float]]:
-    """CPU ms per step and the CPU real-time factor of lab-01's run, old and new in turn."""
-    teach(RunSpec("lab-01", max_duration_s=1.0))
-    runs.teach(runs.RunSpec("lab-01", max_duration_s=1.0))
-    out: dict[str, list[float]] = {"old_ms": [], "new_ms": [], "old_rtf": [], "new_rtf": []}
-    for _ in range(pairs):
-        for label in ("old", "new"):
-            c0 = time.process_time()
-            if label == "old":
-                run = runs.teach(runs.RunSpec("lab-01", max_duration_s=duration_s))
-            else:
-                run = teach(RunSpec("lab-01", max_duration_s=duration_s))
-            cpu = time.process_time() - c0
-            out[f"{label}_ms"].append(1000 * cpu / max(len(run.log.times_s), 1))
-            out[f"{label}_rtf"].append(float(run.result.total_time_s) / max(cpu, 1e-9))
+class _Method(Protocol):
+    def __call__(self, *args: object, **kwargs: object) -> object: ...
+
+
+#: the parts of a step timed in ``ab_teach``: label, module (under the package), class, method
+_PARTS = (
+    ("render", "sim.render", "RgbdRenderer", "render"),
+    ("person", "sim.person", "SimulatedPerson", "update"),
+    ("session", "teaching.session", "TeachingSession", "process_frame"),
+    ("detect", "teaching.session", "TeachingSession", "_pick"),
+    ("locate", "teaching.session", "TeachingSession", "_locate"),
+    ("robot", "sim.robot", "DiffDriveRobot", "step"),
+)
+
+
+def _timed(cls: type, attr: str, totals: dict[str, float], label: str) -> Callable[[], None]:
+    """Make ``cls.attr`` add its CPU seconds to ``totals[label]``; returns the undo."""
+    original: _Method = cls.__dict__[attr]
+
+    def call(*args: object, **kwargs: object) -> object:
+        c0 = time.process_time()
+        try:
+            return original(*args, **kwargs)
+        finally:
+            totals[label] += time.process_time() - c0
+
+    setattr(cls, attr, call)
+
+    def undo() -> None:
+        setattr(cls, attr, original)
+
+    return undo
+
+
+def _part_timers(package: str, totals: dict[str, float]) -> list[Callable[[], None]]:
+    undo = []
+    for label, module, cls, attr in _PARTS:
+        owner = getattr(importlib.import_module(f"{package}.{module}"), cls)
+        undo.append(_timed(owner, attr, totals, label))
+    return undo
+
+
+def _fixed_ms(runs: ModuleType, run_spec: type, scenario: str) -> float:
+    """CPU ms of a run of no simulated time: what a run costs before and after its steps."""
+    c0 = time.process_time()
+    runs.teach(run_spec(scenario, max_duration_s=0.0))
+    return 1000 * (time.process_time() - c0)
+
+
+def ab_teach(
+    runs: ModuleType, scenario: str, duration_s: float, pairs: int
+) -> dict[str, list[float]]:
+    """Per pair, old and new in turn (which goes first alternates): CPU ms per step of
+    ``scenario``'s run (seed 0) in all, rendering and the rest, and of each part of
+    ``_PARTS`` (``session_other``: the session less detecting and locating; ``other``: the
+    loop, the simulation's bookkeeping, a run's set-up and scoring), the CPU real-time
+    factor with and without rendering, and a run of no simulated time (CPU ms)."""
+    new_runs = importlib.import_module("virtual_borders.evaluation.runs")
+    both = {"old": (runs, runs.RunSpec), "new": (new_runs, RunSpec)}
+    for module, spec in both.values():
+        module.teach(spec(scenario, max_duration_s=1.0))
+    out: dict[str, list[float]] = {}
+    totals = {w: dict.fromkeys([p[0] for p in _PARTS], 0.0) for w in both}
+    undo = _part_timers("vb_old", totals["old"]) + _part_timers("virtual_borders", totals["new"])
+    try:
+        for pair in range(pairs):
+            for label in ("old", "new") if pair % 2 == 0 else ("new", "old"):
+                module, spec = both[label]
+                parts = totals[label]
+                for key in parts:
+                    parts[key] = 0.0
+                c0 = time.process_time()
+                run = module.teach(spec(scenario, max_duration_s=duration_s))
+                cpu = time.process_time() - c0
+                steps = max(len(run.log.times_s), 1)
+                simulated = float(run.result.total_time_s)
+                rest = cpu - parts["render"]
+                figures = {k: 1000 * v / steps for k, v in parts.items()}
+                figures["session_other"] = figures["session"] - figures["detect"]
+                figures["session_other"] -= figures["locate"]
+                figures["other"] = 1000 * cpu / steps - sum(
+                    figures[k] for k in ("render", "person", "session", "robot")
+                )
+                figures.update(
+                    ms=1000 * cpu / steps,
+                    rest_ms=1000 * rest / steps,
+                    rtf=simulated / max(cpu, 1e-9),
+                    rest_rtf=simulated / max(rest, 1e-9),
+                    fixed_ms=_fixed_ms(module, spec, scenario),
+                )
+                for key, value in figures.items():
+                    out.setdefault(f"{label}_{key}", []).append(value)
+    finally:
+        for u in undo:
+            u()
     return out
+
+
+def _print_teach(
+    rev: str, scenario: str, teach_s: float, t: dict[str, list[float]], figures: dict[str, float]
+) -> None:
+    def joined(key: str) -> str:
+        return " ".join(f"{v:.2f}" for v in t[key])
+
+    def ratios(key: str) -> list[float]:
+        return [o / n for o, n in zip(t[f"old_{key}"], t[f"new_{key}"], strict=True)] or [math.nan]
+
+    every, rest = ratios("ms"), ratios("rest_ms")
+    print(
+        f"teach {scenario} {teach_s:.0f} s: CPU ms/step {rev} {joined('old_ms')}, this "
+        f"{joined('new_ms')} (rendering {rev} {joined('old_render')}, this "
+        f"{joined('new_render')}; the rest {rev} {joined('old_rest_ms')}, this "
+        f"{joined('new_rest_ms')}); real-time factor by CPU {joined('old_rtf')} -> "
+        f"{joined('new_rtf')}, without rendering {joined('old_rest_rtf')} -> "
+        f"{joined('new_rest_rtf')}; ratio per pair "
+        + " ".join(f"{v:.3f}" for v in every)
+        + ", of the rest "
+        + " ".join(f"{v:.3f}" for v in rest)
+    )
+    parts = ("render", "person", "detect", "locate", "session_other", "robot", "other")
+    print(
+        f"  CPU ms/step by part (medians) {rev} -> this: "
+        + ", ".join(
+            f"{k} {np.median(t[f'old_{k}']):.3f} -> {np.median(t[f'new_{k}']):.3f}" for k in parts
+        )
+        + f"; a run of 0 s: {np.median(t['old_fixed_ms']):.1f} -> "
+        f"{np.median(t['new_fixed_ms']):.1f} ms"
+    )
+    tag = "teach" if scenario == "lab-01" else f"teach_{scenario}"
+    figures[f"{tag}_ratio_median"] = round(float(np.median(every)), 3)
+    figures[f"{tag}_rest_ratio_median"] = round(float(np.median(rest)), 3)
+    figures.update({f"{tag}_{k}": round(float(np.median(v)), 3) for k, v in t.items()})
 
 
 def main() -> None:
@@ -141,6 +264,10 @@ def main() -> None:
     parser.add_argument("--blocks", type=int, default=6, help="render blocks per renderer")
     parser.add_argument("--teach-s", type=float, default=30.0, help="simulated s per run")
     parser.add_argument("--teach-pairs", type=int, default=3, help="old/new teaching runs")
+    parser.add_argument(
+        "--teach-scenarios", nargs="+", default=["lab-01"], help="scenarios of the teaching runs"
+    )
+    parser.add_argument("--no-render", action="store_true", help="the teaching runs only")
     args = parser.parse_args()
     cv2.setNumThreads(1)
     numba.set_num_threads(1)
@@ -149,7 +276,7 @@ def main() -> None:
     old_frames = importlib.import_module("vb_old.frames")
     old_runs = importlib.import_module("vb_old.evaluation.runs")
     figures: dict[str, float] = {}
-    for name in ("lab-01", "carpet", "house"):
+    for name in () if args.no_render else ("lab-01", "carpet", "house"):
         r = ab_render(old_sim, old_frames, name, args.blocks)
         print(
             f"render {name:8s}: CPU ms/frame {args.rev} {r['old_ms']:.2f}, this {r['new_ms']:.2f}:"
@@ -157,22 +284,9 @@ def main() -> None:
             f" frames {'identical' if r['identical'] else 'DIFFER'}"
         )
         figures.update({f"render_{k}_{name}": round(v, 3) for k, v in r.items()})
-    t = ab_teach(old_runs, args.teach_s, args.teach_pairs)
-    ratios = [o / n for o, n in zip(t["old_ms"], t["new_ms"], strict=True)] or [math.nan]
-    print(
-        f"teach lab-01 {args.teach_s:.0f} s: CPU ms/step {args.rev} "
-        + " ".join(f"{v:.2f}" for v in t["old_ms"])
-        + ", this "
-        + " ".join(f"{v:.2f}" for v in t["new_ms"])
-        + "; real-time factor by CPU "
-        + " ".join(f"{v:.2f}" for v in t["old_rtf"])
-        + " -> "
-        + " ".join(f"{v:.2f}" for v in t["new_rtf"])
-        + "; ratio per pair "
-        + " ".join(f"{v:.3f}" for v in ratios)
-    )
-    figures["teach_ratio_median"] = round(float(np.median(ratios)), 3)
-    figures.update({f"teach_{k}": round(float(np.median(v)), 3) for k, v in t.items()})
+    for scenario in args.teach_scenarios:
+        t = ab_teach(old_runs, scenario, args.teach_s, args.teach_pairs)
+        _print_teach(args.rev, scenario, args.teach_s, t, figures)
     print(json.dumps(figures))
 
 

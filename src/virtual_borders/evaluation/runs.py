@@ -19,8 +19,9 @@ import numpy.typing as npt
 from virtual_borders.borders import Border, BorderKind, BorderLayer
 from virtual_borders.evaluation.metrics import jaccard_index
 from virtual_borders.interaction import FeedbackLog
-from virtual_borders.sim import PersonProfile, RobotConfig, Scenario, Simulation, load_scenario
+from virtual_borders.sim import PersonProfile, RobotConfig, Scenario, Simulation
 from virtual_borders.sim.marker_sim import CardHandling
+from virtual_borders.sim.scenario import shared_scenario
 from virtual_borders.teaching import (
     CommittedBorder,
     FeedbackTee,
@@ -149,14 +150,33 @@ def ground_truth_mask(scenario: Scenario) -> npt.NDArray[np.bool_]:
     return ground_truth_layer(scenario).keep_off_mask()
 
 
+#: _truth's masks: id of the scenario -> (the scenario, its read-only mask)
+_TRUTH: dict[int, tuple[Scenario, npt.NDArray[np.bool_]]] = {}
+
+
+def _truth(scenario: Scenario) -> npt.NDArray[np.bool_]:
+    """:func:`ground_truth_mask`, made once per scenario object (a scenario is immutable)."""
+    hit = _TRUTH.get(id(scenario))
+    if hit is not None and hit[0] is scenario:
+        return hit[1]
+    if len(_TRUTH) >= 16:
+        _TRUTH.clear()
+    mask = ground_truth_mask(scenario)
+    mask.flags.writeable = False
+    _TRUTH[id(scenario)] = (scenario, mask)
+    return mask
+
+
 def teach(
     spec: RunSpec,
     scenario: Scenario | None = None,
     on_frame: Callable[[TeachingLog], None] | None = None,
 ) -> TaughtRun:
-    """Carry out one simulated teaching run and score it."""
+    """Carry out one simulated teaching run and score it. Without ``scenario``, the spec's is
+    :func:`~virtual_borders.sim.scenario.shared_scenario`'s: loaded once per process, so
+    that the runs of a scenario share its world and renderer tables."""
     started = time.perf_counter()
-    scen = scenario if scenario is not None else load_scenario(spec.scenario)
+    scen = scenario if scenario is not None else shared_scenario(spec.scenario)
     sim, session, log_feedback = _simulated_session(spec, scen)
 
     def clock() -> float:
@@ -171,7 +191,7 @@ def teach(
         max_duration_s=spec.max_duration_s,
         on_frame=on_frame,
     )
-    truth = ground_truth_mask(scen)
+    truth = _truth(scen)
     taught = session.layer.keep_off_mask()
     result = RunResult(
         scenario=spec.scenario,
