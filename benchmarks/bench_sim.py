@@ -1,8 +1,9 @@
 """Speed of the simulator on one core: both RGB-D renderers at 640 x 480, a whole simulated
 step, and a whole simulated teaching run.
 
-- ``render``: frames per second of the fast renderer (``RgbdRenderer``, the simulator's) and
-  of the reference (``ReferenceRenderer``, today's numpy/OpenCV one) on the same walk (the
+- ``render``: frames per second of the fast renderer (``RgbdRenderer``, the simulator's), with
+  its default exact floor and with ``FloorSampling.WARP`` (keys ``_warp``), and of the
+  reference (``ReferenceRenderer``, today's numpy/OpenCV one) on the same walk (the
   robot turning 0.05 rad a frame, so every frame is a new view), measured in the same run,
   blocks of frames alternating between the two; the ratio of their rates, by the wall clock
   and by this process's CPU time (on a machine shared with other work the wall clock counts
@@ -12,7 +13,17 @@ step, and a whole simulated teaching run.
   follower, session, robot) in simulated seconds per wall second (the real-time factor),
   the share of its wall time spent rendering, the milliseconds per step (rendering and the
   rest), the real-time factor by CPU time, and the share of frames that reused the last
-  frame's scene pass (the robot had not moved since).
+  frame's scene pass (the robot had not moved since); once with the exact floor, once with
+  ``FloorSampling.WARP`` (keys ``teach_warp_``).
+
+With ``--floor``, the floor drawn by one homography per frame (``floor``, issue 15's first
+idea: the floor is a plane seen through the renderer's ideal pinhole, so pixel -> texture is
+one 3x3 matrix per pose): ``cv2.warpPerspective`` (INTER_LINEAR, WARP_INVERSE_MAP, the
+reference's constant border) over the rows that show floor, against the reference's
+``cv2.remap`` of the precomputed floor points and the fast renderer's whole scene (walls,
+classes, depth and floor), CPU ms per frame on the same walk, blocks alternating; and how far
+the warped floor is from the reference's (mean and largest difference in DN, share of
+differing values).
 
 With ``--profile``, also where the CPU time goes (``profile``): per frame, each renderer
 kernel and the Python around them (lab-01, carpet, house, the same walk); per step of the
@@ -24,7 +35,8 @@ compiled (or loaded from numba's cache) before timing. Prints one line per figur
 line is one JSON object. Absolute figures vary with the machine and its load; the ratios,
 measured within one run, less so.
 
-Run: ``.venv/bin/python benchmarks/bench_sim.py [--frames N] [--teach-s S] [--profile]``.
+Run: ``.venv/bin/python benchmarks/bench_sim.py [--frames N] [--teach-s S] [--floor]
+[--profile]``.
 """
 
 from __future__ import annotations
@@ -33,13 +45,14 @@ import argparse
 import json
 import math
 import time
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from typing import Protocol
 
 import cv2
 import numba
 import numpy as np
+import numpy.typing as npt
 
 from virtual_borders.control import FollowMode, SpotFollower
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector, locate_spot
@@ -53,7 +66,10 @@ from virtual_borders.sim import (
     load_scenario,
     warm_up_renderer,
 )
-from virtual_borders.sim.render import RendererBase
+from virtual_borders.sim.render import FloorSampling, RendererBase
+from virtual_borders.sim.render.camera import floor_homography as camera_floor_homography
+from virtual_borders.sim.scenario import Scenario
+from virtual_borders.sim.world import World
 
 
 def _rate(
@@ -68,27 +84,31 @@ def _rate(
     return len(poses) / wall, len(poses) / max(cpu, 1e-9)
 
 
-def bench_render(name: str, frames: int, blocks: int = 4) -> tuple[float, float, float, float]:
-    """Frames per second of the fast and of the reference renderer on a walk through
-    ``name``, blocks of ``frames / blocks`` frames alternating (the best block of each): by
-    the wall clock, then by CPU time (less sensitive to other processes on a busy machine)."""
+def bench_render(name: str, frames: int, blocks: int = 4) -> dict[str, tuple[float, float]]:
+    """Frames per second of the fast renderer (``exact``: the default floor sampling; ``warp``:
+    ``FloorSampling.WARP``) and of the reference (``reference``) on a walk through ``name``,
+    blocks of ``frames / blocks`` frames alternating (the best block of each): by the wall
+    clock and by CPU time (less sensitive to other processes on a busy machine)."""
     scenario = load_scenario(name)
-    fast = RgbdRenderer(scenario, CameraConfig())
-    ref = ReferenceRenderer(fast.world, CameraConfig())
+    exact = RgbdRenderer(scenario, CameraConfig())
+    renderers: dict[str, RendererBase] = {
+        "reference": ReferenceRenderer(exact.world, CameraConfig()),
+        "exact": exact,
+        "warp": RgbdRenderer(exact.world, CameraConfig(floor_sampling=FloorSampling.WARP)),
+    }
     start = scenario.start_poses[0]
     poses = [Pose2D(start.x, start.y, start.yaw + 0.05 * k) for k in range(frames)]
     spot = (start.x + math.cos(start.yaw), start.y + math.sin(start.yaw))
-    for renderer in (fast, ref):
+    for renderer in renderers.values():
         _rate(renderer, poses[:3], spot)
     size = max(frames // blocks, 1)
-    fast_fps, ref_fps, fast_cpu, ref_cpu = 0.0, 0.0, 0.0, 0.0
+    best = dict.fromkeys(renderers, (0.0, 0.0))
     for b in range(blocks):
         block = poses[b * size : (b + 1) * size]
-        wall, cpu = _rate(ref, block, spot)
-        ref_fps, ref_cpu = max(ref_fps, wall), max(ref_cpu, cpu)
-        wall, cpu = _rate(fast, block, spot)
-        fast_fps, fast_cpu = max(fast_fps, wall), max(fast_cpu, cpu)
-    return fast_fps, ref_fps, fast_cpu, ref_cpu
+        for label, renderer in renderers.items():
+            wall, cpu = _rate(renderer, block, spot)
+            best[label] = (max(best[label][0], wall), max(best[label][1], cpu))
+    return best
 
 
 def bench_step(name: str, frames: int) -> tuple[float, float]:
@@ -118,14 +138,23 @@ def bench_step(name: str, frames: int) -> tuple[float, float]:
     return rate, seen / max(visible, 1)
 
 
-def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int, float, int]:
-    """A teaching run of ``name`` (at most ``duration_s`` simulated): simulated seconds, the
+def bench_teach(
+    name: str, duration_s: float, floor: FloorSampling = FloorSampling.EXACT
+) -> tuple[float, float, float, int, float, int]:
+    """A teaching run of ``name`` (at most ``duration_s`` simulated; the simulation's camera
+    with ``floor`` sampling, the rest of its defaults): simulated seconds, the
     real-time factor (simulated s per wall s), the share of wall time spent rendering, the
     number of steps (camera frames), simulated s per s of CPU time and the number of frames
     whose scene pass was the last frame's (the robot had not moved: only the sensor pass and
     the spot were redone)."""
     rendering, cpu = [0.0], [0.0]
     original = RgbdRenderer.render
+    original_init = RgbdRenderer.__init__
+
+    def init(
+        self: RgbdRenderer, world: World | Scenario, config: CameraConfig | None = None
+    ) -> None:
+        original_init(self, world, config or CameraConfig(floor_sampling=floor))
 
     def timed(
         self: RgbdRenderer,
@@ -138,6 +167,7 @@ def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int,
         rendering[0] += time.perf_counter() - t0
         return out
 
+    RgbdRenderer.__init__ = init  # type: ignore[method-assign]
     teach(RunSpec(name, max_duration_s=1.0))  # load the scenario's caches and the kernels
     RgbdRenderer.render = timed  # type: ignore[method-assign]
     try:
@@ -147,6 +177,7 @@ def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int,
         cpu[0] = time.process_time() - c0
     finally:
         RgbdRenderer.render = original  # type: ignore[method-assign]
+        RgbdRenderer.__init__ = original_init  # type: ignore[method-assign]
     simulated = run.result.total_time_s
     steps = len(run.log.times_s)
     reused = run.simulation.renderer.scene_reuses
@@ -158,6 +189,93 @@ def bench_teach(name: str, duration_s: float) -> tuple[float, float, float, int,
         simulated / max(cpu[0], 1e-9),
         reused,
     )
+
+
+def floor_homography(renderer: RendererBase, pose: Pose2D) -> npt.NDArray[np.float64]:
+    """The 3x3 map from pixel (u, v, 1) to floor texture (col, row, 1) at ``pose``: the
+    camera's pixel -> floor homography (``render.camera.floor_homography``), moved into the
+    map by the pose and into the texture by its affine."""
+    c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+    to_map = np.array([[c, -s, pose.x], [s, c, pose.y], [0.0, 0.0, 1.0]])
+    tex = np.vstack([renderer.world.map_to_texture(), [0.0, 0.0, 1.0]])
+    out: npt.NDArray[np.float64] = (
+        tex @ to_map @ camera_floor_homography(renderer.info, renderer.mount)
+    )
+    return out
+
+
+def _warped_floor(renderer: RendererBase, pose: Pose2D, first_row: int) -> npt.NDArray[np.uint8]:
+    """The floor of rows ``first_row`` on by ``cv2.warpPerspective`` (rows above: zeros)."""
+    info = renderer.info
+    shift = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, float(first_row)], [0.0, 0.0, 1.0]])
+    out = np.zeros((info.height, info.width, 3), np.uint8)
+    cv2.warpPerspective(
+        renderer.world.texture,
+        floor_homography(renderer, pose) @ shift,
+        (info.width, info.height - first_row),
+        dst=out[first_row:],
+        flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+        borderMode=cv2.BORDER_CONSTANT,
+        borderValue=(40, 40, 40),
+    )
+    return out
+
+
+def bench_floor(name: str, frames: int, blocks: int = 4) -> dict[str, float]:
+    """CPU ms per frame of the warped floor, the reference's remapped floor and the fast
+    renderer's whole scene (the best block of each), and the warped floor's difference from
+    the reference's (DN, over the rows warped) on ``name``'s walk."""
+    scenario = load_scenario(name)
+    fast = RgbdRenderer(scenario, CameraConfig())
+    ref = ReferenceRenderer(fast.world, CameraConfig())
+    start = scenario.start_poses[0]
+    poses = [Pose2D(start.x, start.y, start.yaw + 0.05 * k) for k in range(frames)]
+    rows = []  # each frame's first row with a floor pixel (the warp's best case)
+    diffs: list[tuple[float, int, float]] = []
+    for pose in poses:
+        flags = fast._scene_for(pose).flags
+        has_floor = np.flatnonzero((flags == 0).any(axis=1))
+        rows.append(int(has_floor[0]) if has_floor.size else fast.info.height)
+        warped, exact = _warped_floor(fast, pose, rows[-1]), ref._floor_image(pose)
+        d = np.abs(warped[rows[-1] :].astype(np.int16) - exact[rows[-1] :])
+        diffs.append((float(d.mean()), int(d.max(initial=0)), float((d > 0).mean())))
+    size = max(frames // blocks, 1)
+    best = {"warp": math.inf, "remap": math.inf, "scene": math.inf}
+    for b in range(blocks):
+        block = range(b * size, min((b + 1) * size, frames))
+        jobs: dict[str, Callable[[int], object]] = {
+            "warp": lambda k: _warped_floor(fast, poses[k], rows[k]),
+            "remap": lambda k: ref._floor_image(poses[k]),
+            "scene": lambda k: fast._scene_for(poses[k]),
+        }
+        for label, job in jobs.items():
+            c0 = time.process_time()
+            for k in block:
+                job(k)
+            best[label] = min(best[label], 1000 * (time.process_time() - c0) / len(block))
+    arr = np.array(diffs)
+    return {
+        "warp_ms": best["warp"],
+        "remap_ms": best["remap"],
+        "scene_ms": best["scene"],
+        "warp_rows": float(np.mean([fast.info.height - r for r in rows])),
+        "warp_mean_dn": float(arr[:, 0].mean()),
+        "warp_max_dn": float(arr[:, 1].max()),
+        "warp_differing": float(arr[:, 2].mean()),
+    }
+
+
+def _print_floor(frames: int, figures: dict[str, float]) -> None:
+    for name in ("lab-01", "carpet", "house"):
+        f = bench_floor(name, frames)
+        print(
+            f"floor {name:8s} (CPU ms/frame): warpPerspective {f['warp_ms']:.2f} over "
+            f"{f['warp_rows']:.0f} rows, the reference's remap {f['remap_ms']:.2f}, the fast "
+            f"renderer's whole scene (walls, classes, depth, floor) {f['scene_ms']:.2f}; warped "
+            f"against the reference: mean {f['warp_mean_dn']:.1e} DN, at most "
+            f"{f['warp_max_dn']:.0f} DN, {100 * f['warp_differing']:.3f} % of the values"
+        )
+        figures.update({f"floor_{k}_{name}": round(v, 6) for k, v in f.items()})
 
 
 class _Fn(Protocol):
@@ -247,6 +365,30 @@ def _print_profiles(frames: int, teach_s: float, figures: dict[str, float]) -> N
     figures.update({f"profile_teach_ms_{k}_lab-01": round(v, 3) for k, v in parts.items()})
 
 
+def _report_teach(
+    out: tuple[float, float, float, int, float, int],
+    floor: FloorSampling,
+    key: str,
+    figures: dict[str, float],
+) -> None:
+    simulated, factor, share, steps, cpu_factor, reused = out
+    step_ms = 1000 * simulated / factor / max(steps, 1)
+    figures[f"teach{key}_simulated_s_lab-01"] = round(simulated, 1)
+    figures[f"teach{key}_realtime_factor_lab-01"] = round(factor, 2)
+    figures[f"teach{key}_render_share_lab-01"] = round(share, 3)
+    figures[f"teach{key}_cpu_realtime_factor_lab-01"] = round(cpu_factor, 2)
+    figures[f"teach{key}_scene_reused_share_lab-01"] = round(reused / max(steps, 1), 3)
+    figures[f"teach{key}_step_ms_render_lab-01"] = round(step_ms * share, 2)
+    figures[f"teach{key}_step_ms_other_lab-01"] = round(step_ms * (1 - share), 2)
+    print(
+        f"teaching run lab-01 ({floor.value} floor): {simulated:.1f} s simulated at "
+        f"{factor:.2f} x real time (rendering {100 * share:.0f}% of the wall time); per step "
+        f"{step_ms:.2f} ms: rendering {step_ms * share:.2f} ms, the rest (person, detector, "
+        f"session, robot) {step_ms * (1 - share):.2f} ms; by CPU time {cpu_factor:.2f} x real "
+        f"time; {reused} of {steps} frames reused the last frame's scene (the robot stood still)"
+    )
+
+
 def _joined(parts: dict[str, float]) -> str:
     return ", ".join(f"{k} {v:.2f}" for k, v in parts.items())
 
@@ -255,6 +397,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--frames", type=int, default=200, help="frames per figure")
     parser.add_argument("--teach-s", type=float, default=120.0, help="simulated s of teaching")
+    parser.add_argument("--floor", action="store_true", help="the floor by one homography")
     parser.add_argument("--profile", action="store_true", help="where the CPU time goes")
     args = parser.parse_args()
     cv2.setNumThreads(1)
@@ -265,38 +408,29 @@ def main() -> None:
     LaserSpotDetector().warm_up()
     figures: dict[str, float] = {}
     for name in ("lab-01", "carpet", "house"):
-        fast, ref, fast_cpu, ref_cpu = bench_render(name, args.frames)
-        figures[f"render_fps_{name}"] = round(fast, 1)
+        rates = bench_render(name, args.frames)
+        ref, ref_cpu = rates["reference"]
         figures[f"reference_fps_{name}"] = round(ref, 1)
-        figures[f"render_speedup_{name}"] = round(fast / ref, 2)
-        figures[f"render_cpu_speedup_{name}"] = round(fast_cpu / ref_cpu, 2)
-        print(
-            f"render 640x480 {name:8s}: fast {fast:6.1f} frames/s ({1000 / fast:5.2f} ms), "
-            f"reference {ref:6.1f} frames/s ({1000 / ref:5.2f} ms): {fast / ref:5.2f} x; "
-            f"by CPU time {fast_cpu:6.1f} against {ref_cpu:6.1f} frames/s: "
-            f"{fast_cpu / ref_cpu:5.2f} x"
-        )
+        for label, key in (("exact", ""), ("warp", "_warp")):
+            fast, fast_cpu = rates[label]
+            figures[f"render_fps{key}_{name}"] = round(fast, 1)
+            figures[f"render_speedup{key}_{name}"] = round(fast / ref, 2)
+            figures[f"render_cpu_speedup{key}_{name}"] = round(fast_cpu / ref_cpu, 2)
+            print(
+                f"render 640x480 {name:8s}: fast ({label} floor) {fast:6.1f} frames/s "
+                f"({1000 / fast:5.2f} ms), reference {ref:6.1f} frames/s ({1000 / ref:5.2f} ms): "
+                f"{fast / ref:5.2f} x; by CPU time {fast_cpu:6.1f} against {ref_cpu:6.1f} "
+                f"frames/s: {fast_cpu / ref_cpu:5.2f} x"
+            )
     step_fps, detected = bench_step("carpet", args.frames)
     figures["step_fps_carpet"] = round(step_fps, 1)
     figures["detected_fraction_carpet"] = round(detected, 3)
     print(f"whole step (render+detect+locate+follow+drive) carpet: {step_fps:6.1f} steps/s")
     print(f"  spot detected in {100 * detected:.1f}% of the frames with the spot in view")
-    simulated, factor, share, steps, cpu_factor, reused = bench_teach("lab-01", args.teach_s)
-    step_ms = 1000 * simulated / factor / max(steps, 1)
-    figures["teach_simulated_s_lab-01"] = round(simulated, 1)
-    figures["teach_realtime_factor_lab-01"] = round(factor, 2)
-    figures["teach_render_share_lab-01"] = round(share, 3)
-    figures["teach_cpu_realtime_factor_lab-01"] = round(cpu_factor, 2)
-    figures["teach_scene_reused_share_lab-01"] = round(reused / max(steps, 1), 3)
-    figures["teach_step_ms_render_lab-01"] = round(step_ms * share, 2)
-    figures["teach_step_ms_other_lab-01"] = round(step_ms * (1 - share), 2)
-    print(
-        f"teaching run lab-01: {simulated:.1f} s simulated at {factor:.2f} x real time "
-        f"(rendering {100 * share:.0f}% of the wall time); per step {step_ms:.2f} ms: "
-        f"rendering {step_ms * share:.2f} ms, the rest (person, detector, session, robot) "
-        f"{step_ms * (1 - share):.2f} ms; by CPU time {cpu_factor:.2f} x real time; "
-        f"{reused} of {steps} frames reused the last frame's scene (the robot stood still)"
-    )
+    for floor, key in ((FloorSampling.EXACT, ""), (FloorSampling.WARP, "_warp")):
+        _report_teach(bench_teach("lab-01", args.teach_s, floor), floor, key, figures)
+    if args.floor:
+        _print_floor(args.frames, figures)
     if args.profile:
         _print_profiles(args.frames, args.teach_s, figures)
     print(json.dumps(figures))

@@ -11,6 +11,7 @@ and project the same way; see the reference module for the scene model.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from enum import Enum
 
 import numpy as np
 import numpy.typing as npt
@@ -28,9 +29,11 @@ __all__ = [
     "WALL_BGR",
     "WHITE_RED_DN",
     "CameraConfig",
+    "FloorSampling",
     "Rays",
     "RendererBase",
     "default_mount",
+    "floor_homography",
     "make_rays",
 ]
 
@@ -40,6 +43,21 @@ WALL_BGR = np.array([196.0, 204.0, 210.0])  # wall colour under nominal light
 BACKGROUND_BGR = (60, 60, 62)  # above the walls
 WHITE_RED_DN = 200.0  # red level (DN) of a white floor under nominal light
 HALO_SCALE = 2.45  # the laser halo's width over the spot's
+
+
+class FloorSampling(Enum):
+    """How the fast renderer samples the floor texture (the reference always remaps).
+
+    ``EXACT``: per pixel, the reference's arithmetic (its float32 floor points moved by the
+    pose, ``cv2.remap``'s float bilinear), equal to the reference's frames to the last bit
+    almost everywhere. ``WARP``: the floor is a plane seen through the renderer's pinhole, so
+    pixel -> texture is one homography per pose; ``cv2.warpPerspective`` samples it over the
+    rows that can show floor (coordinates in double precision rather than through the
+    float32 floor points: a value differs from the reference's in about 1e-4 of the pixels,
+    by one level)."""
+
+    EXACT = "exact"
+    WARP = "warp"
 
 
 def default_mount() -> CameraMount:
@@ -78,6 +96,7 @@ class CameraConfig:
         saturation_hole_dn / dark_hole_dn: pixels whose every channel is at or above / at or
             below this (before noise) have no depth (glare, glossy or black surfaces).
         noise_seed: seed of the noise banks (per-frame windows come from the render rng).
+        floor_sampling: how the fast renderer samples the floor (:class:`FloorSampling`).
     """
 
     info: CameraInfo = field(default_factory=kinect_camera_info)
@@ -100,6 +119,7 @@ class CameraConfig:
     saturation_hole_dn: int = 250
     dark_hole_dn: int = 6
     noise_seed: int = 12345
+    floor_sampling: FloorSampling = FloorSampling.EXACT
 
     def __post_init__(self) -> None:
         checks = {
@@ -176,6 +196,25 @@ def make_rays(info: CameraInfo, mount: CameraMount) -> Rays:
         zero_map=np.zeros(index.shape, dtype=np.float32),
         bin_azimuth=bin_az,
     )
+
+
+def floor_homography(info: CameraInfo, mount: CameraMount) -> FloatArray:
+    """The 3x3 map from pixel (u, v, 1) to its floor point in ``base_link`` (x, y, 1), up to
+    scale: the pixel's ray ``r = R K^-1 (u, v, 1)`` meets the floor at ``t - t_z / r_z r``,
+    homogeneously ``(t_x r_z - t_z r_x, t_y r_z - t_z r_y, r_z)`` (the pinhole of
+    :func:`make_rays`, no distortion, so the map is exact; rows whose ray points up have
+    ``r_z >= 0`` and no floor)."""
+    rot, t = mount.rotation_optical_to_base, mount.translation
+    k_inv = np.array(
+        [
+            [1.0 / info.fx, 0.0, -info.cx / info.fx],
+            [0.0, 1.0 / info.fy, -info.cy / info.fy],
+            [0.0, 0.0, 1.0],
+        ]
+    )
+    base = np.stack([t[0] * rot[2] - t[2] * rot[0], t[1] * rot[2] - t[2] * rot[1], rot[2]])
+    out: FloatArray = base @ k_inv
+    return out
 
 
 class RendererBase:

@@ -14,8 +14,13 @@ passes:
    the pixel's floor point moved by the pose; out come the noise-free colours, the optical
    depth and the pixel's class. A row whose farthest floor point is nearer than every wall
    of its azimuth bins is all floor and skips the per-pixel classification; in the others
-   the texture is sampled only over the span of floor pixels. Steps 1-2 depend on the pose
-   only: when the robot has not moved since the last frame they are not redone;
+   the texture is sampled only over the span of floor pixels. With
+   ``CameraConfig.floor_sampling = FloorSampling.WARP`` the floor colours come instead from
+   one ``cv2.warpPerspective`` per frame (the camera's pixel -> floor homography moved by the
+   pose) over the rows that can show floor (from the first whose nearest floor point is not
+   beyond every wall; rows with a pixel that sees no floor stay exact), and the scene pass
+   paints only the walls and background over them. Steps 1-2 depend on the pose only: when
+   the robot has not moved since the last frame they are not redone;
 3. the sensor (``finish_pass``, one pass): exposure, colour noise (int8 when it fits), and
    the depth image with its noise, disparity steps and holes (the colour loop marks the
    pixels whose colour leaves no depth, so the depth loop reads no interleaved colours);
@@ -35,6 +40,7 @@ import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
+import cv2
 import numpy as np
 import numpy.typing as npt
 
@@ -46,7 +52,9 @@ from virtual_borders.sim.render.camera import (
     WALL_BGR,
     WHITE_RED_DN,
     CameraConfig,
+    FloorSampling,
     RendererBase,
+    floor_homography,
 )
 from virtual_borders.sim.scenario import Scenario
 from virtual_borders.sim.world import World
@@ -156,6 +164,12 @@ class RgbdRenderer(RendererBase):
         )
         self._rot = [[float(x) for x in row] for row in self.mount.rotation_optical_to_base]
         self._trans = (self.mount.x_m, self.mount.y_m, self.mount.z_m)
+        self._warp = cfg.floor_sampling is FloorSampling.WARP
+        self._floor_h = floor_homography(info, self.mount)
+        self._tex3 = np.vstack([self._tex_affine, [0.0, 0.0, 1.0]])
+        self._row_near = rays.floor_dist.min(axis=1)  # each row's nearest floor point, m
+        partial = np.flatnonzero(rays.no_floor.any(axis=1))  # rows with a pixel seeing no floor
+        self._warp_rows_from = int(partial[-1]) + 1 if partial.size else 0
         self._scene: _Scene | None = None
         self.scene_reuses = 0  # frames whose scene (steps 1-2) was the last frame's
         fits = np.abs(self._color_bank).max(initial=0) <= np.iinfo(np.int8).max
@@ -258,8 +272,8 @@ class RgbdRenderer(RendererBase):
         to_map = np.array([[c, -s, pose.x], [s, c, pose.y], [0.0, 0.0, 1.0]])
         affine = (self._tex_affine @ to_map).astype(np.float32).ravel()
         scene = self._scene
+        h, w = self.info.height, self.info.width
         if scene is None:
-            h, w = self.info.height, self.info.width
             scene = _Scene(
                 key,
                 np.empty((h, w, 3), np.uint8),
@@ -267,6 +281,7 @@ class RgbdRenderer(RendererBase):
                 np.empty((h, w), np.uint8),
             )
         scene.key = key
+        warped_from = self._warp_floor(to_map, wall_dist, scene.base) if self._warp else h
         k.scene_pass(
             self._bins,
             self._floor_x,
@@ -284,12 +299,42 @@ class RgbdRenderer(RendererBase):
             self._row_reach,
             self._row_bins,
             self._row_x,
+            warped_from,
             scene.base,
             scene.z,
             scene.flags,
         )
         self._scene = scene
         return scene
+
+    def _warp_floor(
+        self, to_map: FloatArray, wall_dist: npt.NDArray[np.float32], base: npt.NDArray[np.uint8]
+    ) -> int:
+        """``FloorSampling.WARP``: the floor colours of the rows that can show floor into
+        ``base`` by ``cv2.warpPerspective``; the first such row (the image's height: none).
+
+        A row whose nearest floor point is beyond the farthest wall (``wall_dist`` is
+        ``min(dist, 1e6)``) shows no floor; rows above ``_warp_rows_from`` (some pixel sees no
+        floor) are left to the exact path."""
+        h, w = self.info.height, self.info.width
+        shows = np.flatnonzero(self._row_near[self._warp_rows_from :] <= wall_dist.max())
+        if shows.size == 0:
+            return h
+        first = self._warp_rows_from + int(shows[0])
+        shift = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, float(first)], [0.0, 0.0, 1.0]])
+        view = base[first:]
+        out = cv2.warpPerspective(
+            self.world.texture,
+            self._tex3 @ to_map @ self._floor_h @ shift,
+            (w, h - first),
+            dst=view,
+            flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
+            borderMode=cv2.BORDER_CONSTANT,
+            borderValue=(_BORDER_DN, _BORDER_DN, _BORDER_DN),
+        )
+        if out is not view:  # OpenCV made its own array: copy it in
+            view[...] = out
+        return first
 
     # -- light sources ---------------------------------------------------------------------
     def _window(self, u0: float, v0: float, half: int) -> npt.NDArray[np.int32] | None:

@@ -263,6 +263,19 @@ def _row_floor_colours(
 
 
 @compiled
+def _row_paint(consts: F32, sel: I32, level: F32, orow: U8) -> None:  # pragma: no cover - compiled
+    """One row whose floor colours are in ``orow`` already (warped): the wall's shade or the
+    background over its other pixels (``_row_colours`` without the floor sample)."""
+    for u in range(sel.shape[0]):
+        s = sel[u]
+        lv = level[u]
+        for ch in range(3):
+            shade = rint_u8(consts[6 + ch] * lv)
+            out = shade if s == WALL else consts[9 + ch]
+            orow[3 * u + ch] = orow[3 * u + ch] if s == FLOOR else np.uint8(out)
+
+
+@compiled
 def _min_table(wall_dist: F32) -> F32:  # pragma: no cover - compiled
     """A sparse table of ``wall_dist``'s minima: row ``k`` holds the least of the ``2**k``
     bins from each one on (fewer at the end), so that :func:`_range_min` answers any range
@@ -316,6 +329,7 @@ def scene_pass(
     row_reach: F32,
     row_bins: I32,
     row_x: bool,
+    warped_from: int,
     base: U8,
     z: F32,
     flags: U8,
@@ -332,7 +346,9 @@ def scene_pass(
     wall distance of its bins, from a sparse table of minima made once per frame) is all
     floor, its classes, depth and colours are set without the per-pixel tests. ``row_x``:
     every row's floor points share one x (bit for bit), whose products are then made once
-    per row (``_row_coords_x``).
+    per row (``_row_coords_x``). Rows from ``warped_from`` on hold their floor colours
+    already (``FloorSampling.WARP``: sampled by ``cv2.warpPerspective``); only their classes,
+    depth and the wall or background over the pixels that are not floor are set.
     Each row is a few short branch-free loops (classes, texture coordinates, taps, the
     three channels) over row buffers made once, so that they vectorise."""
     h, w = bins.shape
@@ -356,6 +372,8 @@ def scene_pass(
         if _range_min(nearest, row_bins[v, 0], row_bins[v, 1]) >= row_reach[v]:
             z[v] = floor_depth[v]
             flags[v] = FLOOR
+            if v >= warped_from:
+                continue
             _coords(floor_x[v], floor_y[v], row_x, affine, pairs_width, thp, ax, cy, index)
             _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
             _row_floor_colours(ax, cy, q00, q01, q10, q11, base2[v])
@@ -376,6 +394,9 @@ def scene_pass(
             wdr,
             shr,
         )
+        if v >= warped_from:
+            _row_paint(consts, sel, level, base2[v])
+            continue
         if hi > lo:  # texture taps only over the span of floor pixels
             _coords(
                 floor_x[v, lo:hi],
