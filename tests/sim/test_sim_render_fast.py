@@ -7,6 +7,9 @@ matrix inverse numpy computes by LU):
 - depth: within 1 mm wherever both frames have depth, and at most 0.01 % of the pixels a hole
   in one frame only;
 - the spot: the detector finds it in both frames or in neither, within 0.1 px.
+
+Both floor samplings of the fast renderer (``FloorSampling.EXACT``, the default, and
+``WARP``, one homography per frame) are held to the same tolerances.
 """
 
 from __future__ import annotations
@@ -21,14 +24,17 @@ import pytest
 
 from tests.sim.helpers import room
 from virtual_borders.detection import LaserSpotDetector
+from virtual_borders.detection.camera import CameraMount
 from virtual_borders.frames import Pose2D
 from virtual_borders.sim import load_scenario, scenario_names
 from virtual_borders.sim.render import (
     CameraConfig,
+    FloorSampling,
     ReferenceRenderer,
     RgbdRenderer,
     warm_up_renderer,
 )
+from virtual_borders.sim.render.camera import floor_homography
 from virtual_borders.sim.scenario import Distractor, Scenario
 from virtual_borders.sim.world import World
 
@@ -46,10 +52,16 @@ def _led_room() -> Scenario:
     return replace(room(appearance="wood"), distractors=leds)
 
 
+EXACT, WARP = FloorSampling.EXACT, FloorSampling.WARP
+
+
 @cache
-def _pair(name: str, ideal: bool = False) -> tuple[RgbdRenderer, ReferenceRenderer]:
+def _pair(
+    name: str, ideal: bool = False, floor: FloorSampling = EXACT
+) -> tuple[RgbdRenderer, ReferenceRenderer]:
     scene = _led_room() if name == "led-room" else load_scenario(name)
     config = CameraConfig.ideal() if ideal else CameraConfig()
+    config = replace(config, floor_sampling=floor)
     fast = RgbdRenderer(World(scene), config)
     return fast, ReferenceRenderer(fast.world, config)
 
@@ -95,8 +107,15 @@ def _check_spot(fast: RgbdRenderer, f: Frame, r: Frame) -> None:
         assert math.hypot(a.u - b.u, a.v - b.v) <= SPOT_PX
 
 
-def _run(name: str, n_poses: int, *, ideal: bool = False, detect: bool = True) -> int:
-    fast, ref = _pair(name, ideal)
+def _run(
+    name: str,
+    n_poses: int,
+    *,
+    ideal: bool = False,
+    detect: bool = True,
+    floor: FloorSampling = EXACT,
+) -> int:
+    fast, ref = _pair(name, ideal, floor)
     spots = 0
     for k, pose in enumerate(_poses(fast, n_poses, seed=len(name))):
         spot = _spot_ahead(pose, k)
@@ -109,19 +128,81 @@ def _run(name: str, n_poses: int, *, ideal: bool = False, detect: bool = True) -
     return spots
 
 
+@pytest.mark.parametrize("floor", [EXACT, WARP])
 @pytest.mark.parametrize("name", ["lab-01", "carpet", "led-room"])
-def test_fast_frames_equal_the_reference(name: str) -> None:
-    assert _run(name, 8) >= 5
+def test_fast_frames_equal_the_reference(name: str, floor: FloorSampling) -> None:
+    assert _run(name, 8, floor=floor) >= 5
 
 
-def test_fast_frames_equal_the_reference_without_noise() -> None:
-    _run("lab-03", 6, ideal=True, detect=False)
+@pytest.mark.parametrize("floor", [EXACT, WARP])
+def test_fast_frames_equal_the_reference_without_noise(floor: FloorSampling) -> None:
+    _run("lab-03", 6, ideal=True, detect=False, floor=floor)
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("floor", [EXACT, WARP])
 @pytest.mark.parametrize("name", scenario_names())
-def test_fast_frames_equal_the_reference_in_every_scenario(name: str) -> None:
-    _run(name, 12)
+def test_fast_frames_equal_the_reference_in_every_scenario(name: str, floor: FloorSampling) -> None:
+    _run(name, 12, floor=floor)
+
+
+def test_the_floor_homography_gives_each_pixels_floor_point() -> None:
+    fast, _ = _pair("lab-01")
+    for mount in (fast.mount, CameraMount(x_m=0.1, y_m=-0.05, z_m=0.7, pitch_rad=0.2)):
+        rays = RgbdRenderer(fast.world, CameraConfig(mount=mount))._rays
+        u, v = np.meshgrid(np.arange(fast.info.width), np.arange(fast.info.height))
+        p = np.stack([u, v, np.ones(u.shape)], -1) @ floor_homography(fast.info, mount).T
+        seen = ~rays.no_floor
+        assert seen.any() and (mount is fast.mount or not seen.all())
+        assert np.all(p[..., 2][seen] < 0) and np.all(p[..., 2][~seen] >= 0)
+        xy = p[..., :2] / p[..., 2:]
+        # the rays' floor points are float32: equal to their precision (metres)
+        assert np.allclose(xy[seen], rays.floor_xy[seen], rtol=1e-6, atol=1e-6)
+
+
+# the reference's depth of a pixel that sees no floor is inf (its noise inf - inf: NaN), a hole
+@pytest.mark.filterwarnings("ignore:invalid value encountered:RuntimeWarning")
+def test_warped_floor_leaves_rows_that_see_no_floor_to_the_exact_path() -> None:
+    # pitched 0.15 rad down: the top rows of the image see above the horizon
+    config = CameraConfig(mount=CameraMount(x_m=0.0, z_m=0.5, pitch_rad=0.15), floor_sampling=WARP)
+    fast = RgbdRenderer(load_scenario("lab-01"), config)
+    ref = ReferenceRenderer(fast.world, config)
+    assert 0 < fast._warp_rows_from < fast.info.height
+    for k, pose in enumerate(_poses(fast, 6, seed=5)):
+        spot = _spot_ahead(pose, k)
+        _compare(
+            fast.render(pose, spot, np.random.default_rng(k)),
+            ref.render(pose, spot, np.random.default_rng(k)),
+        )
+
+
+def test_warped_floor_rows_behind_the_walls_are_not_warped() -> None:
+    fast, ref = _pair("lab-01", floor=WARP)
+    free = fast.world.scenario.start_poses[0]
+    near_wall = None
+    for pose in _poses(fast, 40, seed=11):  # a pose facing a wall: its top rows show no floor
+        scene = fast._scene_for(pose)
+        if not (scene.flags[0] == 0).any():
+            near_wall = pose
+            break
+    assert near_wall is not None, free
+    calls: list[int] = []
+    original = fast._warp_floor
+
+    def spy(*args: object) -> int:
+        calls.append(original(*args))  # type: ignore[arg-type]
+        return calls[-1]
+
+    fast._scene = None
+    fast._warp_floor = spy  # type: ignore[method-assign,assignment]
+    try:
+        f = fast.render(near_wall, None, np.random.default_rng(1))
+    finally:
+        del fast._warp_floor
+    flags = fast._scene_for(near_wall).flags
+    first = int(np.flatnonzero((flags == 0).any(axis=1))[0])  # the first row with floor
+    assert calls == [first] and 0 < first < fast.info.height
+    _compare(f, ref.render(near_wall, None, np.random.default_rng(1)))
 
 
 def test_noise_too_strong_for_an_int8_bank_still_equals_the_reference() -> None:
@@ -173,9 +254,10 @@ def test_warm_up_compiles_what_a_frame_uses() -> None:
 
     warm_up_renderer()
     names = ["cast_rays", "wall_bins", "scene_pass", "finish_pass", "laser_light", "splat"]
-    names.append("redepth")
+    names += ["redepth", "first_floor_row"]
     before = {n: len(getattr(kernels, n).signatures) for n in names}
     assert all(count >= 1 for count in before.values())
-    fast, _ = _pair("led-room")
-    fast.render(Pose2D(0.5, 1.5, 0.0), (1.5, 1.5), np.random.default_rng(0))
+    for floor in FloorSampling:
+        fast, _ = _pair("led-room", floor=floor)
+        fast.render(Pose2D(0.5, 1.5, 0.0), (1.5, 1.5), np.random.default_rng(0))
     assert {n: len(getattr(kernels, n).signatures) for n in names} == before

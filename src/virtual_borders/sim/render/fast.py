@@ -17,8 +17,8 @@ passes:
    the texture is sampled only over the span of floor pixels. With
    ``CameraConfig.floor_sampling = FloorSampling.WARP`` the floor colours come instead from
    one ``cv2.warpPerspective`` per frame (the camera's pixel -> floor homography moved by the
-   pose) over the rows that can show floor (from the first whose nearest floor point is not
-   beyond every wall; rows with a pixel that sees no floor stay exact), and the scene pass
+   pose) over the rows from the first with a floor pixel (rows with a pixel that sees no
+   floor stay exact), and the scene pass
    paints only the walls and background over them. Steps 1-2 depend on the pose only: when
    the robot has not moved since the last frame they are not redone;
 3. the sensor (``finish_pass``, one pass): exposure, colour noise (int8 when it fits), and
@@ -167,7 +167,6 @@ class RgbdRenderer(RendererBase):
         self._warp = cfg.floor_sampling is FloorSampling.WARP
         self._floor_h = floor_homography(info, self.mount)
         self._tex3 = np.vstack([self._tex_affine, [0.0, 0.0, 1.0]])
-        self._row_near = rays.floor_dist.min(axis=1)  # each row's nearest floor point, m
         partial = np.flatnonzero(rays.no_floor.any(axis=1))  # rows with a pixel seeing no floor
         self._warp_rows_from = int(partial[-1]) + 1 if partial.size else 0
         self._scene: _Scene | None = None
@@ -313,14 +312,16 @@ class RgbdRenderer(RendererBase):
         """``FloorSampling.WARP``: the floor colours of the rows that can show floor into
         ``base`` by ``cv2.warpPerspective``; the first such row (the image's height: none).
 
-        A row whose nearest floor point is beyond the farthest wall (``wall_dist`` is
-        ``min(dist, 1e6)``) shows no floor; rows above ``_warp_rows_from`` (some pixel sees no
-        floor) are left to the exact path."""
+        Rows above the first with a floor pixel (``first_floor_row``) are all wall or
+        background; rows above ``_warp_rows_from`` (some pixel sees no floor) are left to the
+        exact path."""
         h, w = self.info.height, self.info.width
-        shows = np.flatnonzero(self._row_near[self._warp_rows_from :] <= wall_dist.max())
-        if shows.size == 0:
+        rays = self._rays
+        first = int(
+            self._k.first_floor_row(self._bins, rays.floor_dist, wall_dist, self._warp_rows_from)
+        )
+        if first >= h:
             return h
-        first = self._warp_rows_from + int(shows[0])
         shift = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, float(first)], [0.0, 0.0, 1.0]])
         view = base[first:]
         out = cv2.warpPerspective(
@@ -475,5 +476,7 @@ def warm_up_renderer() -> None:
         distractors=(Distractor("standby_led", (1.2, 1.0), 0.01, 0.1),),
         start_poses=(Pose2D(0.3, 1.0, 0.0),),
     )
-    renderer = RgbdRenderer(scene, CameraConfig(info=kinect_camera_info(64, 48)))
-    renderer.render(Pose2D(0.3, 1.0, 0.0), (1.3, 1.0), np.random.default_rng(0))
+    for floor in FloorSampling:
+        config = CameraConfig(info=kinect_camera_info(64, 48), floor_sampling=floor)
+        renderer = RgbdRenderer(scene, config)
+        renderer.render(Pose2D(0.3, 1.0, 0.0), (1.3, 1.0), np.random.default_rng(0))

@@ -16,6 +16,8 @@ the same order and precision, so that frames agree to the last digit almost ever
 - ``finish_pass`` applies the exposure gain, the colour noise (saturating add) and turns the
   geometric depth into the sensor's (noise, disparity steps, range, random holes, holes at
   saturated or dark pixels, millimetres), float32 as the reference;
+- ``first_floor_row`` finds the first row with a floor pixel (``FloorSampling.WARP`` warps
+  the floor from there on; ``scene_pass`` then only paints walls and background there);
 - ``laser_light`` and ``splat`` add the spot's and an LED's light to a window (float64, as the
   reference), and ``redepth`` recomputes the depth holes of a window after that.
 
@@ -24,7 +26,7 @@ Flags per pixel: ``FLOOR`` (0), ``WALL`` (1), ``NOTHING`` (2: above the walls or
 
 from virtual_borders.sim.render.kernels.common import FLOOR, NOTHING, WALL, compiled
 from virtual_borders.sim.render.kernels.depth import finish_pass, redepth
-from virtual_borders.sim.render.kernels.floor import scene_pass
+from virtual_borders.sim.render.kernels.floor import first_floor_row, scene_pass
 from virtual_borders.sim.render.kernels.lights import laser_light, splat
 from virtual_borders.sim.render.kernels.walls import cast_rays, wall_bins
 
@@ -35,6 +37,7 @@ __all__ = [
     "cast_rays",
     "compiled",
     "finish_pass",
+    "first_floor_row",
     "laser_light",
     "redepth",
     "scene_pass",

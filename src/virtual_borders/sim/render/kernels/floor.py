@@ -18,7 +18,7 @@ from virtual_borders.sim.render.kernels.common import (
     rint_u8,
 )
 
-__all__ = ["scene_pass"]
+__all__ = ["first_floor_row", "scene_pass"]
 
 
 @compiled
@@ -260,6 +260,21 @@ def _row_floor_colours(
             top = p00 + a * (p01 - p00)
             bot = p10 + a * (p11 - p10)
             orow[3 * u + ch] = np.uint8(rint_u8(top + c * (bot - top)))
+
+
+@compiled
+def first_floor_row(
+    bins: I32, floor_dist: F32, wall_dist: F32, start: int
+) -> int:  # pragma: no cover - compiled
+    """The first row from ``start`` on with a floor pixel (no wall of its bin nearer than its
+    floor point, ``scene_pass``'s test), or the number of rows: the rows the warped floor
+    can skip. Stops at that row's first floor pixel."""
+    h, w = bins.shape
+    for v in range(start, h):
+        for u in range(w):
+            if wall_dist[bins[v, u]] >= floor_dist[v, u]:
+                return v
+    return int(h)
 
 
 @compiled
