@@ -310,18 +310,27 @@ def _cpu_timers(targets: list[tuple[object, str, str]]) -> Iterator[dict[str, fl
             setattr(owner, attr, fn)
 
 
-def profile_render(name: str, frames: int) -> dict[str, float]:
-    """CPU ms per frame of each fast-renderer kernel and of the Python around them."""
+def profile_render(
+    name: str, frames: int, floor: FloorSampling = FloorSampling.EXACT
+) -> dict[str, float]:
+    """CPU ms per frame of each fast-renderer kernel and of the Python around them (with
+    ``FloorSampling.WARP``: ``warp``, the warped floor)."""
     from virtual_borders.sim.render import kernels
 
     scenario = load_scenario(name)
-    fast = RgbdRenderer(scenario, CameraConfig())
+    fast = RgbdRenderer(scenario, CameraConfig(floor_sampling=floor))
     start = scenario.start_poses[0]
     poses = [Pose2D(start.x, start.y, start.yaw + 0.05 * k) for k in range(frames)]
     spot = (start.x + math.cos(start.yaw), start.y + math.sin(start.yaw))
     _rate(fast, poses[:3], spot)
     names = [n for n in kernels.__all__ if n not in ("FLOOR", "NOTHING", "WALL", "compiled")]
-    with _cpu_timers([(kernels, n, n) for n in names]) as totals:
+    # first_floor_row is timed within "warp" (the warped floor: it and cv2.warpPerspective)
+    targets: list[tuple[object, str, str]] = [
+        (kernels, n, n) for n in names if n != "first_floor_row"
+    ]
+    if floor is FloorSampling.WARP:
+        targets.append((RgbdRenderer, "_warp_floor", "warp"))
+    with _cpu_timers(targets) as totals:
         c0 = time.process_time()
         _rate(fast, poses, spot)
         total = time.process_time() - c0
@@ -357,9 +366,12 @@ def profile_teach(name: str, duration_s: float) -> dict[str, float]:
 
 def _print_profiles(frames: int, teach_s: float, figures: dict[str, float]) -> None:
     for name in ("lab-01", "carpet", "house"):
-        parts = profile_render(name, frames)
-        print(f"profile render {name:8s} (CPU ms/frame): " + _joined(parts))
-        figures.update({f"profile_render_ms_{k}_{name}": round(v, 3) for k, v in parts.items()})
+        for floor, key in ((FloorSampling.EXACT, ""), (FloorSampling.WARP, "_warp")):
+            parts = profile_render(name, frames, floor)
+            print(f"profile render {name:8s} {floor.value} (CPU ms/frame): " + _joined(parts))
+            figures.update(
+                {f"profile_render{key}_ms_{k}_{name}": round(v, 3) for k, v in parts.items()}
+            )
     parts = profile_teach("lab-01", teach_s)
     print("profile teach lab-01 (CPU ms/step): " + _joined(parts))
     figures.update({f"profile_teach_ms_{k}_lab-01": round(v, 3) for k, v in parts.items()})

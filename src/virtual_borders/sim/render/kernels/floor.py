@@ -278,16 +278,53 @@ def first_floor_row(
 
 
 @compiled
-def _row_paint(consts: F32, sel: I32, level: F32, orow: U8) -> None:  # pragma: no cover - compiled
-    """One row whose floor colours are in ``orow`` already (warped): the wall's shade or the
-    background over its other pixels (``_row_colours`` without the floor sample)."""
-    for u in range(sel.shape[0]):
-        s = sel[u]
-        lv = level[u]
-        for ch in range(3):
-            shade = rint_u8(consts[6 + ch] * lv)
-            out = shade if s == WALL else consts[9 + ch]
-            orow[3 * u + ch] = orow[3 * u + ch] if s == FLOOR else np.uint8(out)
+def _row_floor_only(fdepth: F32, zrow: F32, frow: U8) -> None:  # pragma: no cover - compiled
+    """One all-floor row whose colours are in place (warped): its depth and classes."""
+    for u in range(fdepth.shape[0]):
+        zrow[u] = fdepth[u]
+        frow[u] = np.uint8(FLOOR)
+
+
+@compiled
+def _row_warped(
+    brow: I32,
+    fdist: F32,
+    fdepth: F32,
+    ihor: F32,
+    srow: F32,
+    wall_dist: F32,
+    wall_shade: F32,
+    consts: F32,
+    zrow: F32,
+    frow: U8,
+    orow: U8,
+) -> None:  # pragma: no cover - compiled
+    """One row whose floor colours are in ``orow`` already (warped): each pixel's class and
+    depth, and the wall's shade or the background over the pixels that are not floor; the
+    arithmetic of ``_row_classify`` and ``_row_colours`` (the same float32 expressions), in
+    one scalar pass that leaves the floor pixels' colours alone."""
+    cam_z, wall_h, coef, bright = consts[0], consts[1], consts[2], consts[3]
+    low_h, low_level = consts[4], consts[5]
+    for u in range(brow.shape[0]):
+        b = brow[u]
+        wd = wall_dist[b]
+        if not wd < fdist[u]:  # no wall in front: floor
+            zrow[u] = fdepth[u]
+            frow[u] = np.uint8(FLOOR)
+            continue
+        height = cam_z + wd * srow[u]
+        if height <= wall_h:
+            zrow[u] = wd * ihor[u]
+            frow[u] = np.uint8(WALL)
+            lv = wall_shade[b] * (bright + coef * height)
+            lv = low_level if height < low_h else lv
+            for ch in range(3):
+                orow[3 * u + ch] = np.uint8(rint_u8(consts[6 + ch] * lv))
+        else:
+            zrow[u] = fdepth[u]
+            frow[u] = np.uint8(NOTHING)
+            for ch in range(3):
+                orow[3 * u + ch] = np.uint8(consts[9 + ch])
 
 
 @compiled
@@ -385,13 +422,29 @@ def scene_pass(
         # no wall bin of the row nearer than its farthest floor point: every pixel is floor
         # (``_row_class``: floor unless the wall's distance is below the pixel's)
         if _range_min(nearest, row_bins[v, 0], row_bins[v, 1]) >= row_reach[v]:
+            if v >= warped_from:
+                _row_floor_only(floor_depth[v], z[v], flags[v])
+                continue
             z[v] = floor_depth[v]
             flags[v] = FLOOR
-            if v >= warped_from:
-                continue
             _coords(floor_x[v], floor_y[v], row_x, affine, pairs_width, thp, ax, cy, index)
             _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
             _row_floor_colours(ax, cy, q00, q01, q10, q11, base2[v])
+            continue
+        if v >= warped_from:
+            _row_warped(
+                bins[v],
+                floor_dist[v],
+                floor_depth[v],
+                inv_horiz[v],
+                slope[v],
+                wall_dist,
+                wall_shade,
+                consts,
+                z[v],
+                flags[v],
+                base2[v],
+            )
             continue
         lo, hi = _row_classify(
             bins[v],
@@ -409,9 +462,6 @@ def scene_pass(
             wdr,
             shr,
         )
-        if v >= warped_from:
-            _row_paint(consts, sel, level, base2[v])
-            continue
         if hi > lo:  # texture taps only over the span of floor pixels
             _coords(
                 floor_x[v, lo:hi],
