@@ -461,7 +461,7 @@ class RgbdRenderer(RendererBase):
 def warm_up_renderer() -> None:
     """Compile the fast renderer's kernels now rather than on the first frame (numba compiles
     them on first use, then loads them from its disk cache): one small frame of a 2 m room
-    with a standby LED and the laser spot in view."""
+    with a standby LED and the laser spot in view, once per floor sampling."""
     from virtual_borders.detection.camera import kinect_camera_info
     from virtual_borders.maps.grid import OccupancyGrid
     from virtual_borders.sim.scenario import Distractor
