@@ -18,7 +18,7 @@ from virtual_borders.sim.render.kernels.common import (
     rint_u8,
 )
 
-__all__ = ["scene_pass"]
+__all__ = ["first_floor_row", "scene_pass"]
 
 
 @compiled
@@ -263,6 +263,71 @@ def _row_floor_colours(
 
 
 @compiled
+def first_floor_row(
+    bins: I32, floor_dist: F32, wall_dist: F32, start: int
+) -> int:  # pragma: no cover - compiled
+    """The first row from ``start`` on with a floor pixel (no wall of its bin nearer than its
+    floor point, ``scene_pass``'s test), or the number of rows: the rows the warped floor
+    can skip. Stops at that row's first floor pixel."""
+    h, w = bins.shape
+    for v in range(start, h):
+        for u in range(w):
+            if wall_dist[bins[v, u]] >= floor_dist[v, u]:
+                return v
+    return int(h)
+
+
+@compiled
+def _row_floor_only(fdepth: F32, zrow: F32, frow: U8) -> None:  # pragma: no cover - compiled
+    """One all-floor row whose colours are in place (warped): its depth and classes."""
+    for u in range(fdepth.shape[0]):
+        zrow[u] = fdepth[u]
+        frow[u] = np.uint8(FLOOR)
+
+
+@compiled
+def _row_warped(
+    brow: I32,
+    fdist: F32,
+    fdepth: F32,
+    ihor: F32,
+    srow: F32,
+    wall_dist: F32,
+    wall_shade: F32,
+    consts: F32,
+    zrow: F32,
+    frow: U8,
+    orow: U8,
+) -> None:  # pragma: no cover - compiled
+    """One row whose floor colours are in ``orow`` already (warped): each pixel's class and
+    depth, and the wall's shade or the background over the pixels that are not floor; the
+    arithmetic of ``_row_classify`` and ``_row_colours`` (the same float32 expressions), in
+    one scalar pass that leaves the floor pixels' colours alone."""
+    cam_z, wall_h, coef, bright = consts[0], consts[1], consts[2], consts[3]
+    low_h, low_level = consts[4], consts[5]
+    for u in range(brow.shape[0]):
+        b = brow[u]
+        wd = wall_dist[b]
+        if not wd < fdist[u]:  # no wall in front: floor
+            zrow[u] = fdepth[u]
+            frow[u] = np.uint8(FLOOR)
+            continue
+        height = cam_z + wd * srow[u]
+        if height <= wall_h:
+            zrow[u] = wd * ihor[u]
+            frow[u] = np.uint8(WALL)
+            lv = wall_shade[b] * (bright + coef * height)
+            lv = low_level if height < low_h else lv
+            for ch in range(3):
+                orow[3 * u + ch] = np.uint8(rint_u8(consts[6 + ch] * lv))
+        else:
+            zrow[u] = fdepth[u]
+            frow[u] = np.uint8(NOTHING)
+            for ch in range(3):
+                orow[3 * u + ch] = np.uint8(consts[9 + ch])
+
+
+@compiled
 def _min_table(wall_dist: F32) -> F32:  # pragma: no cover - compiled
     """A sparse table of ``wall_dist``'s minima: row ``k`` holds the least of the ``2**k``
     bins from each one on (fewer at the end), so that :func:`_range_min` answers any range
@@ -316,6 +381,7 @@ def scene_pass(
     row_reach: F32,
     row_bins: I32,
     row_x: bool,
+    warped_from: int,
     base: U8,
     z: F32,
     flags: U8,
@@ -332,7 +398,9 @@ def scene_pass(
     wall distance of its bins, from a sparse table of minima made once per frame) is all
     floor, its classes, depth and colours are set without the per-pixel tests. ``row_x``:
     every row's floor points share one x (bit for bit), whose products are then made once
-    per row (``_row_coords_x``).
+    per row (``_row_coords_x``). Rows from ``warped_from`` on hold their floor colours
+    already (``FloorSampling.WARP``: sampled by ``cv2.warpPerspective``); only their classes,
+    depth and the wall or background over the pixels that are not floor are set.
     Each row is a few short branch-free loops (classes, texture coordinates, taps, the
     three channels) over row buffers made once, so that they vectorise."""
     h, w = bins.shape
@@ -354,11 +422,29 @@ def scene_pass(
         # no wall bin of the row nearer than its farthest floor point: every pixel is floor
         # (``_row_class``: floor unless the wall's distance is below the pixel's)
         if _range_min(nearest, row_bins[v, 0], row_bins[v, 1]) >= row_reach[v]:
+            if v >= warped_from:
+                _row_floor_only(floor_depth[v], z[v], flags[v])
+                continue
             z[v] = floor_depth[v]
             flags[v] = FLOOR
             _coords(floor_x[v], floor_y[v], row_x, affine, pairs_width, thp, ax, cy, index)
             _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
             _row_floor_colours(ax, cy, q00, q01, q10, q11, base2[v])
+            continue
+        if v >= warped_from:
+            _row_warped(
+                bins[v],
+                floor_dist[v],
+                floor_depth[v],
+                inv_horiz[v],
+                slope[v],
+                wall_dist,
+                wall_shade,
+                consts,
+                z[v],
+                flags[v],
+                base2[v],
+            )
             continue
         lo, hi = _row_classify(
             bins[v],
