@@ -324,3 +324,25 @@ def test_context_cues_tell_a_device_face_from_the_floor() -> None:
     assert ratio[0] < ratio[1] - 0.5  # the face is smoother than the floor far off
     step = feats[:, FEATURES.index("far_colour_step")]
     assert step[0] > 0.3 > step[1]
+
+
+def test_frames_with_depth_are_judged_by_the_depth_model() -> None:
+    colour = _stump(RED, 0.3, -2.0, 3.0)
+    depth_model = _stump(RED, 0.3, 4.0, -4.0)  # the opposite decision
+    model = Verifier(colour.trees, 0.0, 0.5, None, depth_model)
+    img, depth = _floor(4)
+    found = [_candidate(320.0, 300.0, depth_m=float(depth[300, 320]))]
+    x = candidate_features(img, found)
+    expected_colour = colour.scores(x)[0] >= 0.5
+    assert bool(verify(img, found, model)) == expected_colour
+    assert bool(verify(img, found, model, Geometry(None, lf.CAMERA, lf.MOUNT))) == expected_colour
+    with_depth = Geometry(depth, lf.CAMERA, lf.MOUNT)
+    assert model.for_geometry(with_depth) is depth_model
+    assert bool(verify(img, found, model, with_depth)) == (not expected_colour)
+    again = Verifier.from_dict(json.loads(json.dumps(model.to_dict())))
+    assert again.depth_model is not None
+    assert again.depth_model.to_dict() == depth_model.to_dict()
+    nested = model.to_dict()
+    nested["depth_model"] = model.to_dict()
+    with pytest.raises(ConfigError, match="cannot have a depth model"):
+        Verifier.from_dict(nested)

@@ -39,7 +39,9 @@ the candidate's pixel: core <= 1.5, rings 1.5-3, 3-5, 5-8, the surround 8-12, th
 The model (:data:`DEFAULT_VERIFIER_PATH`, plain arrays in ``verifier.json`` next to this
 module, no pickle, no scikit-learn at run time) is an ensemble of shallow gradient-boosted
 decision trees trained by ``tests/detection/corpus/train_verifier.py``; its score (0..1) ranks
-the candidates and a candidate below ``threshold`` is refused. Both detectors call
+the candidates and a candidate below ``threshold`` is refused. Frames with depth are judged by
+a second ensemble fitted on such frames alone (:attr:`Verifier.depth_model`, session 8), with
+thresholds of its own; frames without depth by the first. Both detectors call
 :func:`verify` on the same candidates, so they stay equal.
 """
 
@@ -173,6 +175,8 @@ class Verifier:
         paper_threshold: the default pipeline's own detection (source :data:`.peaks.PAPER`)
             is refused only below this (0..1; None: ``threshold``, as every other): the
             paper's pipeline is rarely wrong on the floors it was made for.
+        depth_model: the trees (and thresholds) for frames with depth, fitted on those alone
+            (None: these trees for every frame); these are then the colour-only model.
     """
 
     trees: tuple[
@@ -184,6 +188,7 @@ class Verifier:
     bias: float
     threshold: float = 0.5
     paper_threshold: float | None = None
+    depth_model: Verifier | None = None
     _arrays: tuple[Ints, Floats, Ints, Ints, Floats] = field(init=False, repr=False)
     _depth: int = field(init=False, repr=False)
 
@@ -227,6 +232,13 @@ class Verifier:
         out: Floats = 1.0 / (1.0 + np.exp(-np.clip(logit, -50, 50)))
         return out
 
+    def for_geometry(self, geometry: Geometry | None) -> Verifier:
+        """The model for a frame of ``geometry``: :attr:`depth_model` when the frame has
+        depth and there is one, else these trees."""
+        if self.depth_model is not None and geometry is not None and geometry.depth is not None:
+            return self.depth_model
+        return self
+
     def limits(self, n: int, sources: Sequence[int] | None) -> list[float]:
         """The score each of ``n`` candidates (of ``sources``, None: all blobs) must reach."""
         if sources is None or self.paper_threshold is None:
@@ -241,6 +253,7 @@ class Verifier:
             "bias": self.bias,
             "threshold": self.threshold,
             **({} if self.paper_threshold is None else {"paper_threshold": self.paper_threshold}),
+            **({} if self.depth_model is None else {"depth_model": self.depth_model.to_dict()}),
             "trees": [
                 {
                     "feature": list(f),
@@ -273,11 +286,15 @@ class Verifier:
                 for t in data["trees"]
             )
             paper = data.get("paper_threshold")
+            depth = data.get("depth_model")
+            if isinstance(depth, dict) and "depth_model" in depth:
+                raise ConfigError("a verifier's depth model cannot have a depth model")
             return cls(
                 trees,
                 float(data["bias"]),
                 float(data.get("threshold", 0.5)),
                 None if paper is None else float(paper),
+                None if depth is None else cls.from_dict(depth),
             )
         except (KeyError, TypeError, ValueError) as exc:
             raise ConfigError(f"bad verifier: {exc}") from None
@@ -529,8 +546,9 @@ def verify(
     :func:`candidate_features`."""
     if verifier is None or not found:
         return found
-    scores = verifier.scores(candidate_features(bgr, found, geometry, sources))
-    limits = verifier.limits(len(found), sources)
+    model = verifier.for_geometry(geometry)
+    scores = model.scores(candidate_features(bgr, found, geometry, sources))
+    limits = model.limits(len(found), sources)
     kept = [
         replace(d, score=float(s))
         for d, s, limit in zip(found, scores.tolist(), limits, strict=True)

@@ -199,7 +199,9 @@ def fit_patchnet(
     net = PatchNet(convs, dense, POOL_AFTER, check, *(scaling or (None, None)))
     expected = np.asarray(forward(params, x.rows(0, 512), c_in[:512]))
     raw = None if cues is None else cues[:512]
-    if not np.allclose(net.logits(x.rows(0, 512), raw), expected, atol=1e-3 * (1 + np.abs(expected))):
+    if not np.allclose(
+        net.logits(x.rows(0, 512), raw), expected, atol=1e-3 * (1 + np.abs(expected))
+    ):
         raise RuntimeError("the numpy network does not reproduce JAX's logits")
     return net
 

@@ -23,9 +23,12 @@ it so (:attr:`Verifier.paper_threshold`). The trees are written as plain JSON ar
 scikit-learn. ``--cache DIR`` keeps frames (:mod:`.frame_cache`) and features under a folder
 outside the repository so that a second run takes seconds.
 
-The shipped ``verifier.json`` (session 7) is what
-``python -m tests.detection.corpus.train_verifier --cache DIR`` writes with the defaults,
-byte for byte the same on every run from the same frames (sha256 3d0a1874...).
+The shipped ``verifier.json`` is session 7's trees (for frames without depth, as
+``python -m tests.detection.corpus.train_verifier --cache DIR`` wrote them then, sha256
+3d0a1874...) with session 8's ``depth_model`` added by ``python -m
+tests.detection.corpus.train_verifier --cache DIR --depth-model --base SESSION7.json``
+(trees fitted on the frames with depth alone, from samples collected with session 8's
+candidate stage, e.g. by :mod:`.patch_cache`; sha256 20b6dcc7...).
 """
 
 from __future__ import annotations
@@ -48,9 +51,14 @@ from tests.detection.corpus.generate import TUNING_SEEDS, CorpusFrame
 from tests.detection.corpus.plain import NO_MOUNT, PLAIN_SEEDS, plain_frames
 from virtual_borders.atomic import write_text_atomic
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector
-from virtual_borders.detection.verify import FEATURES, Verifier, candidate_features
+from virtual_borders.detection.verify import (
+    FEATURES,
+    Verifier,
+    candidate_features,
+    load_verifier,
+)
 
-__all__ = ["EXTRA_SEEDS", "Samples", "fit", "main", "samples", "train"]
+__all__ = ["EXTRA_SEEDS", "Samples", "fit", "main", "samples", "train", "train_depth"]
 
 OUT = Path(__file__).resolve().parents[3] / "src/virtual_borders/detection/verifier.json"
 EXTRA_SEEDS = range(1_000_000, 1_100_000)
@@ -224,6 +232,49 @@ def _frame_best(
 GRID = np.round(np.linspace(0.01, 0.99, 99), 2)
 
 
+def _thresholds(scores: Floats, data: Samples, pick: Bools) -> tuple[float, float | None]:
+    """The lowest threshold with frame-level precision >= TARGET_PRECISION on the (frame,
+    mode)s ``pick``, and the lowest paper threshold below it that keeps it so (or None)."""
+
+    def precision(threshold: float, paper: float | None) -> float:
+        best, right = _frame_best(scores, data, threshold, paper)
+        return pr_at(best[pick], right[pick], data.has_spot[pick], threshold)[0]
+
+    chosen = next((float(t) for t in GRID if precision(float(t), None) >= TARGET_PRECISION), 0.99)
+    paper = next(
+        (float(t) for t in GRID if t < chosen and precision(chosen, float(t)) >= TARGET_PRECISION),
+        None,
+    )
+    return chosen, paper
+
+
+def train_depth(
+    data: Samples, base: Verifier, trees: int = TREES, fragment_weight: float = FRAGMENT_WEIGHT
+) -> tuple[Verifier, dict[str, float]]:
+    """``base`` (kept as it is, for frames without depth) with a :attr:`Verifier.depth_model`
+    fitted on the training frames with depth alone, its thresholds chosen as :func:`train`
+    chooses them (validation fifth, both generators, with depth)."""
+    frame_val = data.seed % 5 == 0
+    y, weight = training_labels(data, fragment_weight)
+    rows = ~frame_val[data.index] & data.depth[data.index]
+    model = fit(data.x[rows], y[rows], trees, weight[rows])
+    scores = model.scores(data.x)
+    plain = data.seed >= PLAIN_SEEDS.start
+    chosen, paper = _thresholds(scores, data, frame_val & data.depth & ~plain)
+    best, right = _frame_best(scores, data, chosen, paper)
+    figures: dict[str, float] = {"threshold": chosen, "paper_threshold": paper or -1.0}
+    for name, sel in (
+        ("val_depth", frame_val & (data.seed >= 0) & ~plain & data.depth),
+        ("val_first_generator_depth", frame_val & (data.seed < 0) & data.depth),
+        ("val_plain_depth", frame_val & plain & data.depth),
+        ("train_depth", ~frame_val & data.depth),
+    ):
+        p, r = pr_at(best[sel], right[sel], data.has_spot[sel], chosen)
+        figures[f"{name}_precision"], figures[f"{name}_recall"] = round(p, 4), round(r, 4)
+    depth = dataclasses.replace(model, threshold=chosen, paper_threshold=paper)
+    return dataclasses.replace(base, depth_model=depth), figures
+
+
 def train(
     data: Samples, trees: int = TREES, fragment_weight: float = FRAGMENT_WEIGHT
 ) -> tuple[Verifier, dict[str, float]]:
@@ -240,15 +291,7 @@ def train(
     plain = data.seed >= PLAIN_SEEDS.start
     pick = val & data.depth & ~plain  # the two generators' frames; plain ones add breadth only
 
-    def precision(threshold: float, paper: float | None) -> float:
-        best, right = _frame_best(scores, data, threshold, paper)
-        return pr_at(best[pick], right[pick], data.has_spot[pick], threshold)[0]
-
-    chosen = next((float(t) for t in GRID if precision(float(t), None) >= TARGET_PRECISION), 0.99)
-    paper = next(
-        (float(t) for t in GRID if t < chosen and precision(chosen, float(t)) >= TARGET_PRECISION),
-        None,
-    )
+    chosen, paper = _thresholds(scores, data, pick)
     figures: dict[str, float] = {
         "threshold": chosen,
         "paper_threshold": -1.0 if paper is None else paper,
@@ -364,13 +407,23 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--cache", type=Path, default=None, help="a folder outside the repo")
     parser.add_argument("--out", type=Path, default=OUT)
     parser.add_argument("--collect-only", action="store_true", help="only fill the cache")
+    parser.add_argument(
+        "--depth-model",
+        action="store_true",
+        help="keep --base as it is and add trees fitted on the frames with depth alone",
+    )
+    parser.add_argument("--base", type=Path, default=OUT, help="the verifier --depth-model adds to")
     args = parser.parse_args(argv)
     start = time.perf_counter()
     data = collect(args.extra, args.first_generator, args.cache, args.plain)
     collected = time.perf_counter()
     if args.collect_only:
         return 0
-    model, figures = train(data, args.trees, args.fragment_weight)
+    if args.depth_model:
+        base = dataclasses.replace(load_verifier(args.base), depth_model=None)
+        model, figures = train_depth(data, base, args.trees, args.fragment_weight)
+    else:
+        model, figures = train(data, args.trees, args.fragment_weight)
     write_text_atomic(args.out, json.dumps(model.to_dict(), separators=(",", ":")) + "\n")
     figures["collect_s"] = round(collected - start, 1)
     figures["fit_s"] = round(time.perf_counter() - collected, 1)
