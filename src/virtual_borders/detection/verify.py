@@ -39,9 +39,9 @@ the candidate's pixel: core <= 1.5, rings 1.5-3, 3-5, 5-8, the surround 8-12, th
 The model (:data:`DEFAULT_VERIFIER_PATH`, plain arrays in ``verifier.json`` next to this
 module, no pickle, no scikit-learn at run time) is an ensemble of shallow gradient-boosted
 decision trees trained by ``tests/detection/corpus/train_verifier.py``; its score (0..1) ranks
-the candidates and a candidate below ``threshold`` is refused. Frames with depth are judged by
-a second ensemble fitted on such frames alone (:attr:`Verifier.depth_model`, session 8), with
-thresholds of its own; frames without depth by the first. Both detectors call
+the candidates and a candidate below ``threshold`` is refused. A model file may carry a second
+ensemble for frames with depth (:attr:`Verifier.depth_model`, with thresholds of its own;
+frames without depth are then judged by the first); the shipped one has none. Both detectors call
 :func:`verify` on the same candidates, so they stay equal.
 """
 

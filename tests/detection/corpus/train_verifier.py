@@ -23,12 +23,12 @@ it so (:attr:`Verifier.paper_threshold`). The trees are written as plain JSON ar
 scikit-learn. ``--cache DIR`` keeps frames (:mod:`.frame_cache`) and features under a folder
 outside the repository so that a second run takes seconds.
 
-The shipped ``verifier.json`` is session 7's trees (for frames without depth, as
-``python -m tests.detection.corpus.train_verifier --cache DIR`` wrote them then, sha256
-3d0a1874...) with session 8's ``depth_model`` added by ``python -m
-tests.detection.corpus.train_verifier --cache DIR --depth-model --base SESSION7.json``
-(trees fitted on the frames with depth alone, from samples collected with session 8's
-candidate stage, e.g. by :mod:`.patch_cache`; sha256 20b6dcc7...).
+The shipped ``verifier.json`` (session 7) is what
+``python -m tests.detection.corpus.train_verifier --cache DIR`` wrote from session 7's
+candidates, byte for byte the same on every run from the same frames (sha256 3d0a1874...).
+``--depth-model --base FILE`` keeps FILE's trees for frames without depth and adds trees
+fitted on the frames with depth alone (:func:`train_depth`; session 8, not shipped: from the
+shipped file and candidates collected with session 8's code, sha256 20b6dcc7...).
 """
 
 from __future__ import annotations
@@ -70,6 +70,8 @@ TREES, MAX_DEPTH, MAX_LEAVES, LEARNING_RATE, L2 = 200, 4, 12, 0.1, 1.0
 #: the training weight of a flank fragment: a candidate within the hit radius of the spot that
 #: is not the one nearest its true centre (0: left out of training, 1: a full negative)
 FRAGMENT_WEIGHT = 0.0
+#: the training weight of a candidate of a frame without depth in the depth model's fit
+COLOUR_WEIGHT = 0.0
 
 Floats = npt.NDArray[np.float64]
 Bools = npt.NDArray[np.bool_]
@@ -249,14 +251,22 @@ def _thresholds(scores: Floats, data: Samples, pick: Bools) -> tuple[float, floa
 
 
 def train_depth(
-    data: Samples, base: Verifier, trees: int = TREES, fragment_weight: float = FRAGMENT_WEIGHT
+    data: Samples,
+    base: Verifier,
+    trees: int = TREES,
+    fragment_weight: float = FRAGMENT_WEIGHT,
+    colour_weight: float = 0.0,
 ) -> tuple[Verifier, dict[str, float]]:
     """``base`` (kept as it is, for frames without depth) with a :attr:`Verifier.depth_model`
     fitted on the training frames with depth alone, its thresholds chosen as :func:`train`
     chooses them (validation fifth, both generators, with depth)."""
     frame_val = data.seed % 5 == 0
     y, weight = training_labels(data, fragment_weight)
-    rows = ~frame_val[data.index] & data.depth[data.index]
+    if colour_weight > 0:  # the frames without depth too, weighed less
+        weight = np.where(data.depth[data.index], weight, colour_weight * weight)
+        rows = ~frame_val[data.index]
+    else:
+        rows = ~frame_val[data.index] & data.depth[data.index]
     model = fit(data.x[rows], y[rows], trees, weight[rows])
     scores = model.scores(data.x)
     plain = data.seed >= PLAIN_SEEDS.start
@@ -413,6 +423,12 @@ def main(argv: list[str] | None = None) -> int:
         help="keep --base as it is and add trees fitted on the frames with depth alone",
     )
     parser.add_argument("--base", type=Path, default=OUT, help="the verifier --depth-model adds to")
+    parser.add_argument(
+        "--colour-weight",
+        type=float,
+        default=COLOUR_WEIGHT,
+        help="--depth-model: the weight of the frames without depth (0: left out)",
+    )
     args = parser.parse_args(argv)
     start = time.perf_counter()
     data = collect(args.extra, args.first_generator, args.cache, args.plain)
@@ -421,7 +437,9 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     if args.depth_model:
         base = dataclasses.replace(load_verifier(args.base), depth_model=None)
-        model, figures = train_depth(data, base, args.trees, args.fragment_weight)
+        model, figures = train_depth(
+            data, base, args.trees, args.fragment_weight, args.colour_weight
+        )
     else:
         model, figures = train(data, args.trees, args.fragment_weight)
     write_text_atomic(args.out, json.dumps(model.to_dict(), separators=(",", ":")) + "\n")
