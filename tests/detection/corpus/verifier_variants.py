@@ -3,8 +3,9 @@
 ``python -m tests.detection.corpus.verifier_variants --cache DIR [--variants a,b] [--fold K]``
 fits the trees as :mod:`.train_verifier` does (same hyper-parameters, labels and weights) on
 the frames whose seed is not K mod 5 (default 0: the trainer's validation fifth) and prints,
-at the lowest threshold with precision >= 0.975 on that fold's corpus frames with depth,
-P / R there with depth, colour only and on the first generator. Variants: ``base`` (as
+at the lowest threshold with precision >= 0.975 on that fold's frames with depth (both
+generators, as the trainer chooses it), P / R on its corpus frames with depth and colour only
+and on its first-generator frames. Variants: ``base`` (as
 shipped), ``competition`` (each of a few key cues minus the best of the frame's other
 candidates, and its rank in the frame, plus the log of the frame's candidate count),
 ``spotless_negatives_x2`` (the false candidates of frames without a spot weigh 2),
@@ -87,8 +88,9 @@ def run(data: tv.Samples, variant: str, fold: int) -> dict[str, float]:
         train &= data.depth[data.index]
     scores = _fit_scores(x, y, weight, train)
     best, right = tv.frame_scores(scores, data.y, data.index, len(data.has_spot))
-    corpus = (data.seed >= 0) & (data.seed < PLAIN_SEEDS.start)
-    pick = frame_val & corpus & data.depth
+    plain = data.seed >= PLAIN_SEEDS.start
+    corpus = (data.seed >= 0) & ~plain
+    pick = frame_val & data.depth & ~plain  # as the trainer: both generators, with depth
     chosen = next(
         (
             float(t)
@@ -100,7 +102,7 @@ def run(data: tv.Samples, variant: str, fold: int) -> dict[str, float]:
     )
     out = {"threshold": chosen}
     for name, sel in (
-        ("depth", pick),
+        ("depth", frame_val & corpus & data.depth),
         ("colour", frame_val & corpus & ~data.depth),
         ("first_generator", frame_val & (data.seed < 0)),
     ):
