@@ -141,7 +141,7 @@ def fit_patchnet(
     ``cues``: the candidates' cues when the network takes them (scaled on the training rows)."""
     import jax
     import jax.numpy as jnp
-    import optax  # type: ignore[import-untyped]
+    import optax
 
     rng = np.random.default_rng(0)
     keep = np.flatnonzero(weight > 0)
