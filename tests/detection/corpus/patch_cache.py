@@ -19,12 +19,11 @@ import numpy as np
 import numpy.typing as npt
 
 from tests.detection.corpus import train_verifier as tv
-from tests.detection.corpus.evaluate import is_hit
 from tests.detection.corpus.generate import CorpusFrame
 from tests.detection.corpus.patchnet import SIDE, raw_patches
-from tests.detection.corpus.plain import NO_MOUNT, plain_frames
-from virtual_borders.detection import DetectorConfig, LaserSpotDetector
-from virtual_borders.detection.verify import FEATURES, candidate_features
+from tests.detection.corpus.plain import plain_frames
+from virtual_borders.detection import DetectorConfig, SpotDetection
+from virtual_borders.detection.stages import Geometry
 
 __all__ = ["Patches", "collect_patches", "patches"]
 
@@ -51,52 +50,19 @@ class Patches:
 def patches(frames: Iterable[CorpusFrame], config: DetectorConfig) -> tuple[tv.Samples, Patches]:
     """:func:`~tests.detection.corpus.train_verifier.samples` and the same candidates'
     patches, in one pass."""
-    detector = LaserSpotDetector(dataclasses.replace(config, verify=False))
-    feats: list[npt.NDArray[np.float64]] = []
-    labels: list[bool] = []
-    errors: list[float] = []
-    has_spot: list[bool] = []
-    seeds: list[int] = []
-    modes: list[bool] = []
     pix: list[npt.NDArray[np.uint8]] = []
     hts: list[npt.NDArray[np.float16]] = []
-    index: list[int] = []
-    k = 0
-    for frame in frames:
-        for use_depth in (True, False):
-            if use_depth:
-                mount = None if frame.kind.endswith(NO_MOUNT) else frame.mount
-                found, sources, geometry = detector.proposed(
-                    frame.bgr, frame.depth, frame.camera, mount=mount
-                )
-            else:
-                found, sources, geometry = detector.proposed(frame.bgr)
-            if found:
-                feats.append(candidate_features(frame.bgr, found, geometry, sources))
-                hits = [is_hit(frame, d) for d in found]
-                labels += [h for h, _ in hits]
-                errors += [e for _, e in hits]
-                p, h = raw_patches(frame.bgr, found, geometry)
-                pix.append(p)
-                hts.append(h.astype(np.float16))
-                index += [k] * len(found)
-            k += 1
-            has_spot.append(frame.spot is not None)
-            seeds.append(frame.seed)
-            modes.append(use_depth)
-    samples = tv.Samples(
-        np.concatenate(feats) if feats else np.zeros((0, len(FEATURES))),
-        np.array(labels, bool),
-        np.array(errors, np.float64),
-        np.array(index, np.int64),
-        np.array(has_spot, bool),
-        np.array(seeds, np.int64),
-        np.array(modes, bool),
-    )
+
+    def keep(frame: CorpusFrame, found: list[SpotDetection], geometry: Geometry) -> None:
+        p, h = raw_patches(frame.bgr, found, geometry)
+        pix.append(p)
+        hts.append(h.astype(np.float16))
+
+    samples = tv.samples(frames, config, keep)
     return samples, Patches(
         np.concatenate(pix) if pix else np.zeros((0, SIDE, SIDE, 3), np.uint8),
         np.concatenate(hts) if hts else np.zeros((0, SIDE, SIDE), np.float16),
-        np.array(index, np.int64),
+        samples.index.copy(),
     )
 
 

@@ -50,7 +50,8 @@ from tests.detection.corpus.frame_cache import cached_frames
 from tests.detection.corpus.generate import TUNING_SEEDS, CorpusFrame
 from tests.detection.corpus.plain import NO_MOUNT, PLAIN_SEEDS, plain_frames
 from virtual_borders.atomic import write_text_atomic
-from virtual_borders.detection import DetectorConfig, LaserSpotDetector
+from virtual_borders.detection import DetectorConfig, LaserSpotDetector, SpotDetection
+from virtual_borders.detection.stages import Geometry
 from virtual_borders.detection.verify import (
     FEATURES,
     Verifier,
@@ -102,8 +103,18 @@ class Samples:
             return cls(*(data[f.name] for f in dataclasses.fields(cls)))
 
 
-def samples(frames: Iterable[CorpusFrame], config: DetectorConfig) -> Samples:
-    """The candidates of every frame, once with depth and the mount and once without."""
+#: what :func:`samples` hands each frame's non-empty candidate list to (patch_cache's patches)
+CandidateHook = Callable[[CorpusFrame, list[SpotDetection], Geometry], object]
+
+
+def samples(
+    frames: Iterable[CorpusFrame],
+    config: DetectorConfig,
+    on_candidates: CandidateHook | None = None,
+) -> Samples:
+    """The candidates of every frame, once with depth and the mount and once without;
+    ``on_candidates(frame, found, geometry)`` is called with each non-empty list, in the
+    order of the samples' rows."""
     detector = LaserSpotDetector(dataclasses.replace(config, verify=False))
     feats: list[Floats] = []
     labels: list[bool] = []
@@ -127,6 +138,8 @@ def samples(frames: Iterable[CorpusFrame], config: DetectorConfig) -> Samples:
                 labels += [h for h, _ in hits]
                 errors += [e for _, e in hits]
                 index += [len(has_spot)] * len(found)
+                if on_candidates is not None:
+                    on_candidates(frame, found, geometry)
             has_spot.append(frame.spot is not None)
             seeds.append(frame.seed)
             modes.append(use_depth)
