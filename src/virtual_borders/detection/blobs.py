@@ -184,12 +184,12 @@ def _spots(
         SpotDetection(uk, vk, int(row[0]), row[1], row[2])
         for uk, vk, row in zip(u.tolist(), v.tolist(), rest.tolist(), strict=True)
     ]
-    return _depth_filter(found, u, v, rest[:, 3], config=config, geometry=geometry)
+    return depth_filter_all(found, u, v, rest[:, 3], config=config, geometry=geometry)
 
 
 def _with_depths(u: Floats, v: Floats, rest: Floats, rows: Floats) -> list[SpotDetection]:
     """The detections of :func:`_spots` whose :func:`~.kernels.depth_rows` row keeps them
-    (the same as :func:`_depth_filter` on them: no depth keeps the pixel verdict, else the
+    (the same as :func:`depth_filter_all` on them: no depth keeps the pixel verdict, else the
     row's verdict with its diameter and depth)."""
     out = []
     for uk, vk, row, (d_m, keep, diameter) in zip(
@@ -225,7 +225,7 @@ def _metric_limits(config: DetectorConfig) -> tuple[float, float, float, float]:
     )
 
 
-def _depth_filter(
+def depth_filter_all(
     found: list[SpotDetection],
     u: Floats,
     v: Floats,
@@ -265,20 +265,6 @@ def _depth_filter(
                 SpotDetection(det.u, det.v, det.value, det.area_px, det.circularity, diameter, d_m)
             )
     return out
-
-
-def depth_filter_all(
-    found: list[SpotDetection],
-    u: Floats,
-    v: Floats,
-    axis_px: Floats,
-    *,
-    config: DetectorConfig,
-    geometry: Geometry,
-) -> list[SpotDetection]:
-    """:func:`_depth_filter` for other callers (the peak proposal): each detection at (``u``,
-    ``v``) with its major axis ``axis_px``, through the depth filters in one call."""
-    return _depth_filter(found, u, v, axis_px, config=config, geometry=geometry)
 
 
 RANGE_M = (MIN_DEPTH_M, MAX_DEPTH_M)
