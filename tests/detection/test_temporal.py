@@ -128,3 +128,25 @@ def test_disabled_keeps_everything_and_bad_configs_are_refused() -> None:
         TemporalConfig(max_step_m=0.01)
     with pytest.raises(ConfigError, match="still_radius_m"):
         TemporalConfig(still_radius_m=-1.0)
+
+
+def test_location_is_the_last_filter_calls_locate_spot_and_only_its() -> None:
+    """What the teaching session reuses instead of locating its chosen spot again."""
+    from virtual_borders.detection.depth import locate_spot
+
+    filt = FixedPointFilter()
+    pose = Pose2D(0.2, 0.1, 0.05)
+    found = DETECTOR.candidates(_frame(pose, [(1.9, -0.3)]), DEPTH, INFO, mount=MOUNT)
+    assert found
+    filt.filter(found, 0.0, depth=DEPTH, camera_info=INFO, mount=MOUNT, pose=pose)
+    for det in found:
+        expected = locate_spot(det, DEPTH, INFO, MOUNT, pose)
+        got = filt.location(det)
+        assert expected is not None and got is not None
+        assert np.array_equal(got.map, expected.map) and np.array_equal(got.base, expected.base)
+    lost = Pose2D(float("nan"), 0.0, 0.0)  # a frame whose pose is lost locates nothing
+    filt.filter(found, 0.1, depth=DEPTH, camera_info=INFO, mount=MOUNT, pose=lost)
+    assert all(filt.location(det) is None for det in found)
+    off = FixedPointFilter(TemporalConfig(enabled=False))
+    off.filter(found, 0.0, depth=DEPTH, camera_info=INFO, mount=MOUNT, pose=pose)
+    assert all(off.location(det) is None for det in found)

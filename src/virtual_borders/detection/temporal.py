@@ -22,7 +22,7 @@ import numpy.typing as npt
 
 from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.detection.config import SpotDetection
-from virtual_borders.detection.depth import locate_spot
+from virtual_borders.detection.depth import SpotLocation, locate_spot
 from virtual_borders.errors import ConfigError
 from virtual_borders.frames import Pose2D
 
@@ -88,10 +88,19 @@ class FixedPointFilter:
     def __init__(self, config: TemporalConfig | None = None) -> None:
         self.config = config or TemporalConfig()
         self._tracks: list[_Track] = []
+        self._located: dict[SpotDetection, SpotLocation] = {}
 
     def reset(self) -> None:
         """Forget every track."""
         self._tracks = []
+        self._located = {}
+
+    def location(self, det: SpotDetection) -> SpotLocation | None:
+        """The map position the last :meth:`filter` call computed for ``det`` (one of the
+        candidates it was given), None when it computed none (no depth at the spot, the
+        rule disabled, the pose lost). Saves the caller a second ``locate_spot`` of the same
+        frame's detection: the same function of the same arguments."""
+        return self._located.get(det)
 
     def choose(
         self,
@@ -121,6 +130,7 @@ class FixedPointFilter:
     ) -> list[SpotDetection]:
         """``found`` without the candidates fixed to the world, order kept."""
         cfg = self.config
+        self._located = {}
         if not cfg.enabled:
             return found
         self._tracks = [t for t in self._tracks if stamp_s - t.last_s <= cfg.forget_s]
@@ -133,6 +143,7 @@ class FixedPointFilter:
             if location is None:
                 kept.append(det)
                 continue
+            self._located[det] = location
             track = self._update(np.asarray(location.map, np.float64), stamp_s, pose, used)
             if not self._fixed(track):
                 kept.append(det)

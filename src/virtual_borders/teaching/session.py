@@ -331,7 +331,12 @@ class TeachingSession:
     def _locate(self, frame: SensorFrame, detection: SpotDetection) -> SpotObservation | None:
         if frame.depth is None:
             return None
-        location = locate_spot(detection, frame.depth, frame.camera_info, frame.mount, frame.pose)
+        # the fixed-point filter has just located the detection it chose, with these arguments
+        location = self._fixed_points.location(detection)
+        if location is None:
+            location = locate_spot(
+                detection, frame.depth, frame.camera_info, frame.mount, frame.pose
+            )
         if location is None:
             return None
         m, b = location.map, location.base
