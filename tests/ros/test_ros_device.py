@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
 from rclpy.parameter import Parameter
 
@@ -57,9 +55,9 @@ def test_a_marker_node_processes_frames_through_its_device(graph: Graph) -> None
     node = _teach(graph, device="marker")
     probe.map.publish(conv.grid_to_msg(_room()))
     assert graph.spin_until(lambda: node.session is not None)
-    start = time.time()  # the stream's frames are stamped from now on
-    probe.stream(1.0, until=lambda: node.last_frame_stamp_s >= start)
-    assert node.last_frame_stamp_s >= start  # frames went through the session
+    before = node.last_frame_stamp_s  # -1: no frame processed yet
+    probe.stream(1.0, until=lambda: node.last_frame_stamp_s > before)
+    assert node.last_frame_stamp_s > before  # a frame of the stream went through the session
     assert probe.states[-1] == "start"  # no card: nothing happened, nothing failed
 
 
