@@ -21,6 +21,7 @@ from virtual_borders.evaluation.metrics import jaccard_index
 from virtual_borders.interaction import FeedbackLog
 from virtual_borders.sim import PersonProfile, RobotConfig, Scenario, Simulation
 from virtual_borders.sim.marker_sim import CardHandling
+from virtual_borders.sim.memo import IdentityMemo
 from virtual_borders.sim.scenario import shared_scenario
 from virtual_borders.teaching import (
     CommittedBorder,
@@ -150,21 +151,18 @@ def ground_truth_mask(scenario: Scenario) -> npt.NDArray[np.bool_]:
     return ground_truth_layer(scenario).keep_off_mask()
 
 
-#: _truth's masks: id of the scenario -> (the scenario, its read-only mask)
-_TRUTH: dict[int, tuple[Scenario, npt.NDArray[np.bool_]]] = {}
+_TRUTH: IdentityMemo[npt.NDArray[np.bool_]] = IdentityMemo(16)
 
 
 def _truth(scenario: Scenario) -> npt.NDArray[np.bool_]:
     """:func:`ground_truth_mask`, made once per scenario object (a scenario is immutable)."""
-    hit = _TRUTH.get(id(scenario))
-    if hit is not None and hit[0] is scenario:
-        return hit[1]
-    if len(_TRUTH) >= 16:
-        _TRUTH.clear()
-    mask = ground_truth_mask(scenario)
-    mask.flags.writeable = False
-    _TRUTH[id(scenario)] = (scenario, mask)
-    return mask
+
+    def make() -> npt.NDArray[np.bool_]:
+        mask = ground_truth_mask(scenario)
+        mask.flags.writeable = False
+        return mask
+
+    return _TRUTH.get((scenario,), make)
 
 
 def teach(

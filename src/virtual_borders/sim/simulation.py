@@ -28,6 +28,7 @@ from virtual_borders.errors import ConfigError
 from virtual_borders.frames import Pose2D
 from virtual_borders.interaction.events import Event
 from virtual_borders.interaction.feedback import Beep, LedColor, TeachingState
+from virtual_borders.sim.memo import IdentityMemo
 from virtual_borders.sim.person import PersonProfile, SimulatedPerson
 from virtual_borders.sim.render import CameraConfig, RgbdRenderer
 from virtual_borders.sim.robot import DiffDriveRobot, RobotConfig
@@ -37,24 +38,14 @@ from virtual_borders.teaching.protocols import SensorFrame
 
 __all__ = ["Simulation"]
 
-_WORLDS: dict[int, tuple[Scenario, World]] = {}
-#: renderer_for's templates: (id of the world, id of the camera config or None) -> (the
-#: world, the config, a renderer that has never rendered)
-_RENDERERS: dict[tuple[int, int | None], tuple[World, CameraConfig | None, RgbdRenderer]] = {}
-_RENDERERS_MAX = 4
+_WORLDS: IdentityMemo[World] = IdentityMemo(9)
+#: renderer_for's templates (renderers that never render), by world and camera config
+_RENDERERS: IdentityMemo[RgbdRenderer] = IdentityMemo(4)
 
 
 def world_for(scenario: Scenario) -> World:
     """The :class:`World` of ``scenario``, built once per scenario object (textures cost)."""
-    key = id(scenario)
-    hit = _WORLDS.get(key)
-    if hit is not None and hit[0] is scenario:
-        return hit[1]
-    if len(_WORLDS) > 8:
-        _WORLDS.clear()
-    world = World(scenario)
-    _WORLDS[key] = (scenario, world)
-    return world
+    return _WORLDS.get((scenario,), lambda: World(scenario))
 
 
 def renderer_for(world: World, camera: CameraConfig | None = None) -> RgbdRenderer:
@@ -68,14 +59,7 @@ def renderer_for(world: World, camera: CameraConfig | None = None) -> RgbdRender
     still, and ``scene_reuses``) it sets on itself, so copies are as independent as new
     renderers (``tests/sim/test_sim_simulation.py`` renders with two at once).
     """
-    key = (id(world), None if camera is None else id(camera))
-    hit = _RENDERERS.get(key)
-    if hit is None or hit[0] is not world or hit[1] is not camera:
-        if len(_RENDERERS) >= _RENDERERS_MAX:
-            _RENDERERS.clear()
-        hit = (world, camera, RgbdRenderer(world, camera))
-        _RENDERERS[key] = hit
-    return copy.copy(hit[2])
+    return copy.copy(_RENDERERS.get((world, camera), lambda: RgbdRenderer(world, camera)))
 
 
 class Simulation:
