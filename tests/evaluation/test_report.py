@@ -95,9 +95,11 @@ def test_abandoned_runs_count_for_accuracy_but_not_for_time() -> None:
 def test_polygons_not_closed_are_a_column_and_summed(tmp_path: Path) -> None:
     open_one = RunResult(**{**run(0.5, 4.0, 20.0).__dict__, "polygons_not_closed": 2})
     warned = RunResult(**{**run(0.7, 4.0, 20.0).__dict__, "not_closed_warnings": 1})
-    write_runs_csv(tmp_path / "runs.csv", [open_one, warned, run(0.9, 4.0, 20.0)])
+    large = RunResult(**{**run(0.9, 4.0, 20.0).__dict__, "area_warnings": 2})
+    write_runs_csv(tmp_path / "runs.csv", [open_one, warned, large])
     with (tmp_path / "runs.csv").open() as handle:
         rows = list(csv.DictReader(handle))
     assert [r["polygons_not_closed"] for r in rows] == ["2", "0", "0"]
     assert [r["not_closed_warnings"] for r in rows] == ["0", "1", "0"]
+    assert [r["area_warnings"] for r in rows] == ["0", "0", "2"]
     assert summarize([open_one, warned, run(0.9, 4.0, 20.0)]).polygons_not_closed == 2

@@ -100,3 +100,27 @@ def test_keeping_off_the_inside_of_a_small_polygon_is_not() -> None:
     _teach_rectangle(session, camera, (2.9, 1.7))
     assert len(session.committed) == 1
     assert heard == []
+
+
+def test_a_session_that_does_not_log_still_records_the_area_warning(
+    caplog: pytest.LogCaptureFixture,
+) -> None:
+    camera = ScriptedCamera()
+    session = TeachingSession(camera.scenario.prior, Recorder(), log_warnings=False)
+    heard: list[str] = []
+    session.add_warning_listener(heard.append)
+    with caplog.at_level(logging.WARNING, logger="virtual_borders.teaching.session"):
+        _teach_rectangle(session, camera, (1.6, 1.7))  # the rest of the room kept off
+    (committed,) = session.committed
+    assert committed.area_warning is not None
+    assert committed.area_warning.free_share > 0.25
+    assert heard == [f"border {committed.border.id}: {committed.area_warning.message}"]
+    assert caplog.records == []  # batch runs count it in runs.csv instead
+
+
+def test_a_small_keep_off_area_has_no_area_warning() -> None:
+    camera = ScriptedCamera()
+    session = TeachingSession(camera.scenario.prior, Recorder())
+    _teach_rectangle(session, camera, (2.9, 1.7))
+    (committed,) = session.committed
+    assert committed.area_warning is None

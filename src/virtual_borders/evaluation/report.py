@@ -64,6 +64,7 @@ RUN_COLUMNS = (
     "borders_taught",
     "polygons_not_closed",
     "not_closed_warnings",
+    "area_warnings",
     "completed",
     "wall_time_s",
     "error",

@@ -95,7 +95,9 @@ class RunResult:
     was extended to the walls; committed borders are paired with the ground truth in
     teaching order); ``not_closed_warnings`` counts the committed borders that got the
     session's not-closed warning (a separating curve whose recording nearly closed, see
-    :func:`virtual_borders.borders.not_closed_warning`), which the run otherwise only logs.
+    :func:`virtual_borders.borders.not_closed_warning`); ``area_warnings`` those that got the
+    large-area warning (:func:`virtual_borders.borders.area_warning`). A run records both
+    here and prints neither (its session does not log them).
     """
 
     scenario: str
@@ -116,6 +118,7 @@ class RunResult:
     device: str = DeviceKind.POINTER.value
     polygons_not_closed: int = 0
     not_closed_warnings: int = 0
+    area_warnings: int = 0
 
 
 @dataclass(frozen=True, eq=False)
@@ -209,6 +212,7 @@ def teach(
         device=spec.device.value,
         polygons_not_closed=polygons_not_closed(session.committed, scen),
         not_closed_warnings=sum(c.warning is not None for c in session.committed),
+        area_warnings=sum(c.area_warning is not None for c in session.committed),
     )
     return TaughtRun(spec, scen, session, sim, log_feedback, log, result)
 
@@ -241,11 +245,14 @@ def _simulated_session(
         )
         device = MarkerDevice(MarkerDeviceConfig(markers=cards.handling.markers))
         feedback = FeedbackTee(cards, log_feedback)
-        session = TeachingSession(scen.prior, feedback, spec.teaching, device=device)
+        session = TeachingSession(
+            scen.prior, feedback, spec.teaching, device=device, log_warnings=False
+        )
         return cards, session, log_feedback
     sim = Simulation(scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot)
     feedback = FeedbackTee(sim, log_feedback)
-    return sim, TeachingSession(scen.prior, feedback, spec.teaching), log_feedback
+    session = TeachingSession(scen.prior, feedback, spec.teaching, log_warnings=False)
+    return sim, session, log_feedback
 
 
 def run_once(spec: RunSpec) -> RunResult:

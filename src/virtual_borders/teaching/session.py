@@ -26,7 +26,12 @@ from virtual_borders.borders import (
     make_border,
     polygonal_chain,
 )
-from virtual_borders.borders.warning import AreaWarningConfig, area_warning, not_closed_warning
+from virtual_borders.borders.warning import (
+    AreaWarning,
+    AreaWarningConfig,
+    area_warning,
+    not_closed_warning,
+)
 from virtual_borders.control import STOP, FollowerConfig, SpotFollower, VelocityCommand
 from virtual_borders.detection import (
     DetectorConfig,
@@ -115,13 +120,16 @@ class SpotObservation:
 
 @dataclass(frozen=True, slots=True)
 class CommittedBorder:
-    """A border this session committed, with the time spent teaching it in Record (s), and
-    a warning when it did not come out as the person most likely meant (else None)."""
+    """A border this session committed, with the time spent teaching it in Record (s), a
+    warning when it did not come out as the person most likely meant (else None), and the
+    large-area warning when it keeps off more of the map than ``config.area_warning`` allows
+    (else None)."""
 
     border: Border
     record_time_s: float
     committed_at_s: float
     warning: str | None = None
+    area_warning: AreaWarning | None = None
 
 
 class TeachingSession:
@@ -130,7 +138,9 @@ class TeachingSession:
     ``device`` replaces the laser pointer (detector and blink codes) by another
     :class:`~virtual_borders.teaching.devices.GuidanceDevice`, e.g. marker cards.
     ``verifier`` replaces the shipped verification model when ``config.detector.verify`` is
-    on (e.g. one from a detector config file).
+    on (e.g. one from a detector config file). ``log_warnings`` false: the warnings about
+    committed borders go to the warning listeners and :attr:`committed` only, not to the
+    Python log (a batch of simulated runs records them per run instead of printing them).
     """
 
     def __init__(
@@ -142,8 +152,10 @@ class TeachingSession:
         *,
         device: GuidanceDevice | None = None,
         verifier: Verifier | None = None,
+        log_warnings: bool = True,
     ) -> None:
         self.config = config or TeachingConfig()
+        self._log_warnings = log_warnings
         self._device = device
         self._feedback = feedback
         self._layer = BorderLayer(prior, borders, self.config.borders)
@@ -199,8 +211,10 @@ class TeachingSession:
         self._warning_listeners.append(callback)
 
     def warn(self, text: str) -> None:
-        """Log the warning ``text`` and give it to every warning listener."""
-        _LOG.warning(text)
+        """Log the warning ``text`` (unless the session was made with ``log_warnings``
+        false) and give it to every warning listener."""
+        if self._log_warnings:
+            _LOG.warning(text)
         for callback in self._warning_listeners:
             callback(text)
 
@@ -425,7 +439,7 @@ class TeachingSession:
         large = area_warning(self._layer.results[-1], self.config.area_warning)
         if large is not None:
             self.warn(f"border {border.id}: {large.message}")
-        self.committed.append(CommittedBorder(border, self._record_time_s, now_s, warning))
+        self.committed.append(CommittedBorder(border, self._record_time_s, now_s, warning, large))
         self._recording.clear()
         self._keep_off_spot = None
         self._notify()
