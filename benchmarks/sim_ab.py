@@ -19,7 +19,12 @@ survives), then imported beside ``virtual_borders``:
   run's set-up and scoring), the real-time factor by CPU time with and without rendering,
   the ratios per pair, and the CPU ms of a run of no simulated time (set-up and scoring).
 
-Run: ``.venv/bin/python benchmarks/sim_ab.py [--rev main] [--teach-pairs 3] [--no-render]``.
+With ``--floor warp`` this side's renderer samples the floor that way (its
+``CameraConfig.floor_sampling``, in the render blocks and the teaching runs), the other keeps
+its default: the speed of a floor mode against ``--rev``'s default renderer, in one process.
+
+Run: ``.venv/bin/python benchmarks/sim_ab.py [--rev main] [--teach-pairs 3] [--no-render]
+[--floor exact|warp]``.
 The last line is one JSON object.
 """
 
@@ -34,7 +39,8 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from types import ModuleType
 from typing import Protocol
@@ -47,6 +53,9 @@ import numpy.typing as npt
 from virtual_borders.evaluation.runs import RunSpec
 from virtual_borders.frames import Pose2D
 from virtual_borders.sim import CameraConfig, RgbdRenderer, load_scenario
+from virtual_borders.sim.render import FloorSampling
+from virtual_borders.sim.scenario import Scenario
+from virtual_borders.sim.world import World
 
 _ROOT = Path(__file__).resolve().parents[1]
 
@@ -84,10 +93,17 @@ def _walk(name: str) -> tuple[list[tuple[float, float, float]], tuple[float, flo
     return walk, (st.x + c, st.y + s)
 
 
-def ab_render(old: ModuleType, old_frames: ModuleType, name: str, blocks: int) -> dict[str, float]:
-    """CPU ms per frame of both renderers on ``name``'s walk, the median old / new ratio of
-    the block pairs and whether every frame was byte for byte the same."""
-    new_r = RgbdRenderer(load_scenario(name), CameraConfig())
+def ab_render(
+    old: ModuleType,
+    old_frames: ModuleType,
+    name: str,
+    blocks: int,
+    floor: FloorSampling = FloorSampling.EXACT,
+) -> dict[str, float]:
+    """CPU ms per frame of both renderers on ``name``'s walk (this side's floor sampled as
+    ``floor``), the median old / new ratio of the block pairs and whether every frame was
+    byte for byte the same."""
+    new_r = RgbdRenderer(load_scenario(name), CameraConfig(floor_sampling=floor))
     old_r = old.RgbdRenderer(old.load_scenario(name), old.CameraConfig())
     walk, spot = _walk(name)
     times: dict[str, list[float]] = {"old": [], "new": []}
@@ -173,14 +189,44 @@ def _fixed_ms(runs: ModuleType, run_spec: type, scenario: str) -> float:
     return 1000 * (time.process_time() - c0)
 
 
+@contextmanager
+def _floor_sampling(floor: FloorSampling) -> Iterator[None]:
+    """While inside, this side's renderers made without a camera config sample the floor as
+    ``floor`` (the simulation makes its renderer with the default config)."""
+    original = RgbdRenderer.__init__
+
+    def init(
+        self: RgbdRenderer, world: World | Scenario, config: CameraConfig | None = None
+    ) -> None:
+        original(self, world, config or CameraConfig(floor_sampling=floor))
+
+    RgbdRenderer.__init__ = init  # type: ignore[method-assign]
+    try:
+        yield
+    finally:
+        RgbdRenderer.__init__ = original  # type: ignore[method-assign]
+
+
 def ab_teach(
-    runs: ModuleType, scenario: str, duration_s: float, pairs: int
+    runs: ModuleType,
+    scenario: str,
+    duration_s: float,
+    pairs: int,
+    floor: FloorSampling = FloorSampling.EXACT,
 ) -> dict[str, list[float]]:
     """Per pair, old and new in turn (which goes first alternates): CPU ms per step of
     ``scenario``'s run (seed 0) in all, rendering and the rest, and of each part of
     ``_PARTS`` (``session_other``: the session less detecting and locating; ``other``: the
     loop, the simulation's bookkeeping, a run's set-up and scoring), the CPU real-time
-    factor with and without rendering, and a run of no simulated time (CPU ms)."""
+    factor with and without rendering, and a run of no simulated time (CPU ms); this side's
+    floor sampled as ``floor``."""
+    with _floor_sampling(floor):
+        return _ab_teach(runs, scenario, duration_s, pairs)
+
+
+def _ab_teach(
+    runs: ModuleType, scenario: str, duration_s: float, pairs: int
+) -> dict[str, list[float]]:
     new_runs = importlib.import_module("virtual_borders.evaluation.runs")
     both = {"old": (runs, runs.RunSpec), "new": (new_runs, RunSpec)}
     for module, spec in both.values():
@@ -268,7 +314,14 @@ def main() -> None:
         "--teach-scenarios", nargs="+", default=["lab-01"], help="scenarios of the teaching runs"
     )
     parser.add_argument("--no-render", action="store_true", help="the teaching runs only")
+    parser.add_argument(
+        "--floor",
+        choices=[f.value for f in FloorSampling],
+        default=FloorSampling.EXACT.value,
+        help="this side's floor sampling",
+    )
     args = parser.parse_args()
+    floor = FloorSampling(args.floor)
     cv2.setNumThreads(1)
     numba.set_num_threads(1)
     sys.path.insert(0, str(old_package(args.rev)))
@@ -277,7 +330,7 @@ def main() -> None:
     old_runs = importlib.import_module("vb_old.evaluation.runs")
     figures: dict[str, float] = {}
     for name in () if args.no_render else ("lab-01", "carpet", "house"):
-        r = ab_render(old_sim, old_frames, name, args.blocks)
+        r = ab_render(old_sim, old_frames, name, args.blocks, floor)
         print(
             f"render {name:8s}: CPU ms/frame {args.rev} {r['old_ms']:.2f}, this {r['new_ms']:.2f}:"
             f" {r['ratio']:.3f} x (block pairs {r['ratio_min']:.3f}-{r['ratio_max']:.3f}),"
@@ -285,7 +338,7 @@ def main() -> None:
         )
         figures.update({f"render_{k}_{name}": round(v, 3) for k, v in r.items()})
     for scenario in args.teach_scenarios:
-        t = ab_teach(old_runs, scenario, args.teach_s, args.teach_pairs)
+        t = ab_teach(old_runs, scenario, args.teach_s, args.teach_pairs, floor)
         _print_teach(args.rev, scenario, args.teach_s, t, figures)
     print(json.dumps(figures))
 
