@@ -16,6 +16,7 @@ import pytest
 
 from tests.detection import laser_frames as lf
 from tests.detection.corpus.generate import make_frame
+from tests.detection.corpus.scripted import FLAT_GLINTS, glint_report
 from virtual_borders.detection import (
     DetectorConfig,
     LaserSpotDetector,
@@ -196,15 +197,10 @@ def test_the_verified_detector_accepts_the_first_generators_spots() -> None:
 
 
 def test_a_glint_on_a_red_object_is_refused() -> None:
-    detector = LaserSpotDetector(DetectorConfig.verified())
-    refused = 0
-    for k, (u, v) in enumerate(((200, 300), (420, 260), (330, 380))):
-        img, depth = _floor(3 + k)
-        cv2.ellipse(img, (u, v), (30, 22), 0, 0, 360, (40, 35, 200), -1, cv2.LINE_AA)
-        lf.render_spot(img, u + 3, v - 2, 2.5, white_core=True, rim_bgr=(255, 255, 255))
-        found = detector.candidates(img, depth, lf.CAMERA, mount=lf.MOUNT)
-        refused += not _near(found, u + 3, v - 2)
-    assert refused == 3
+    """Session 8's scripted glints on a flat red object lying on the floor (its depth the
+    floor's): refused by the shipped model, by its depth model when it has one."""
+    rows = glint_report(default_verifier())
+    assert [row["refused"] for row in rows] == [True] * len(FLAT_GLINTS)
 
 
 def test_an_led_on_a_device_with_depth_is_refused_but_its_twin_on_the_floor_is_not() -> None:

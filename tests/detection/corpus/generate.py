@@ -44,6 +44,7 @@ W, H = 640, 480
 CAMERA = kinect_camera_info(W, H)
 _UU, _VV = np.meshgrid(np.linspace(-1, 1, W), np.linspace(-0.75, 0.75, H))
 _R2 = (_UU * _UU + _VV * _VV).astype(np.float32)
+_U, _V = np.meshgrid(np.arange(W, dtype=np.float32), np.arange(H, dtype=np.float32))
 
 SPOT_CLASSES = (
     "core_rim",  # white core, red rim
@@ -104,6 +105,9 @@ class _Scene:
     extra: F32  # (H, W, 3) emitted / specular radiance (relative units)
     ray_down: F32  # (H, W) downward (base_link -z) component of each pixel's ray at optical z 1
     geo_rng: np.random.Generator  # the depth-only draws (object heights, sensor noise, holes)
+    #: neg_glint frames only: the draws of their glint (dome or flat object; session 9), a
+    #: stream of its own, so that no other class's frame changes
+    glint_rng: np.random.Generator | None = None
     edge_point: tuple[float, float] | None = None  # floor (x, y) on a material edge
     sun_point: tuple[float, float] | None = None  # centre of the sun patch
     vignette: F32 | None = None  # the camera's vignetting, once rendered
@@ -152,6 +156,8 @@ def _attempt(
     already clipped there and no channel rising by a tenth of its range: no red-channel
     detector, nor a person, can see it)."""
     scene = _scene(rng, rng.spawn(1)[0])
+    if kind == "neg_glint":  # a second child: spawning leaves ``rng``'s own draws as they were
+        scene.glint_rng = rng.spawn(1)[0]
     floor = _pick_floor(kind, rng)
     scene.albedo = _floor_albedo(floor, scene)
     if kind == "edge_half" or rng.random() < 0.1:
@@ -210,8 +216,10 @@ def _pixel_of(scene: _Scene, x: float, y: float, z: float = 0.0) -> tuple[float,
     )
 
 
-def _random_floor_pixel(scene: _Scene, margin: int = 12) -> tuple[int, int]:
-    rng = scene.rng
+def _random_floor_pixel(
+    scene: _Scene, margin: int = 12, rng: np.random.Generator | None = None
+) -> tuple[int, int]:
+    rng = scene.rng if rng is None else rng
     for _ in range(200):
         u, v = int(rng.integers(margin, W - margin)), int(rng.integers(margin, H - margin))
         if scene.floor_mask[v, u] and scene.depth[v, u] < 5.0 and _bare(scene, u, v):
@@ -352,7 +360,7 @@ def _distractors(kind: str, s: _Scene) -> None:
     rng = s.rng
     plan: list[str] = []
     mapping = {
-        "neg_glint": ["glint"],
+        "neg_glint": ["neg_glint"],
         "neg_led": ["led", "led"],
         "neg_red_objects": ["red_object"] * int(rng.integers(2, 6)),
         "neg_robot": ["robot"],
@@ -365,7 +373,7 @@ def _distractors(kind: str, s: _Scene) -> None:
         if item == "red_object":
             _red_object(s)
         else:
-            {"glint": _glint, "led": _led, "robot": _robot}[item](s)
+            {"glint": _glint, "neg_glint": _neg_glint, "led": _led, "robot": _robot}[item](s)
 
 
 def _red_albedo(rng: np.random.Generator) -> F32:
@@ -427,6 +435,124 @@ def _glint(s: _Scene) -> None:
     gu, gv = u + rng.uniform(-0.4, 0.4) * r_px, v + rng.uniform(-0.4, 0.4) * r_px
     sigma = float(rng.uniform(0.6, 2.5))
     _add_peak(s, gu, gv, sigma, float(rng.uniform(1.5, 20.0)), np.array([1.0, 1.0, 1.0]))
+
+
+def _neg_glint(s: _Scene) -> None:
+    """The glint of a neg_glint frame: on a dome as before (:func:`_glint`, the same frame as
+    before session 9) or on a flat glossy red thing lying on the floor, half and half; the
+    choice and every draw of a flat one come from the frame's own glint stream."""
+    g = s.glint_rng
+    assert g is not None
+    if g.random() < 0.5:
+        _glint(s)
+        return
+    _flat_glint(s, g)
+    if g.random() < 0.3:
+        _flat_glint(s, g)
+
+
+#: flat glossy red things: half length (m), width / length, corner radius (m; None: round)
+#: and thickness above the floor (m)
+FLAT_THINGS: dict[
+    str, tuple[tuple[float, float], tuple[float, float], float | None, tuple[float, float]]
+] = {
+    "tray": ((0.15, 0.25), (0.6, 0.9), 0.02, (0.003, 0.02)),
+    "book": ((0.08, 0.16), (0.65, 0.8), 0.002, (0.005, 0.03)),
+    "plate": ((0.09, 0.14), (1.0, 1.0), None, (0.008, 0.02)),
+    "lid": ((0.025, 0.08), (1.0, 1.0), None, (0.002, 0.012)),
+    "mat": ((0.1, 0.22), (0.6, 1.0), 0.005, (0.0, 0.0)),
+}
+GLINT_LOOKS = ("white", "pink", "small", "elongated")
+
+
+def _flat_glint(s: _Scene, g: np.random.Generator) -> None:
+    """A glossy red tray, book cover, plate, lid or mat lying flat on the floor (drawn on the
+    floor plane, so seen in perspective; its top 0-3 cm above the floor, a third of them at
+    the floor itself), with one or two specular highlights where a light or a window would
+    reflect: a white clipped core, a pinkish one, a tiny one or a streak."""
+    u, v = _random_floor_pixel(s, 30, g)
+    x0, y0 = float(s.xb[v, u]), float(s.yb[v, u])
+    thing = str(g.choice(list(FLAT_THINGS)))
+    length, aspect, corner, thick = FLAT_THINGS[thing]
+    a = float(g.uniform(*length))
+    b = a * float(g.uniform(*aspect))
+    ang = float(g.uniform(0, math.pi))
+    c, si = math.cos(ang), math.sin(ang)
+    dx, dy = s.xb - x0, s.yb - y0
+    p, q = dx * c + dy * si, -dx * si + dy * c
+    if corner is None:
+        sdf = (np.sqrt((p / a) ** 2 + (q / b) ** 2) - 1.0) * b  # metres outside the outline
+    else:
+        qx, qy = np.abs(p) - (a - corner), np.abs(q) - (b - corner)
+        out = np.hypot(np.maximum(qx, 0), np.maximum(qy, 0))
+        sdf = out + np.minimum(np.maximum(qx, qy), 0) - corner
+    px_per_m = CAMERA.fx / np.maximum(s.depth, 0.05)
+    mask = (np.clip(0.5 - sdf * px_per_m, 0.0, 1.0) * s.floor_mask).astype(np.float32)
+    albedo = np.broadcast_to(_red_albedo(g), (H, W, 3)).copy()
+    if thing in ("tray", "plate"):  # a rim of another shade
+        rim = (sdf > -float(g.uniform(0.1, 0.2)) * b)[..., None]
+        albedo = np.where(rim, albedo * np.float32(g.uniform(0.6, 1.3)), albedo)
+    elif thing == "book" and g.random() < 0.4:  # a pale title band across the cover
+        band = (np.abs(p - float(g.uniform(-0.5, 0.5)) * a) < 0.12 * a)[..., None]
+        albedo = np.where(band, _colour(g, (0.8, 0.82, 0.85), 0.1), albedo)
+    albedo = np.clip(albedo, 0.01, 0.95).astype(np.float32)
+    s.albedo = s.albedo * (1 - mask[..., None]) + albedo * mask[..., None]
+    top_m = 0.0 if g.random() < 1 / 3 else float(g.uniform(*thick))
+    if top_m > 0:
+        top = np.minimum(s.depth, _depth_at_height(s, top_m))
+        s.depth = np.where(mask > 0.5, top, s.depth).astype(np.float32)
+    if g.random() < 0.5:  # the broad, soft sheen of a lamp or window on the glossy surface
+        su, sv, _ = _pixel_of(s, x0, y0, top_m)
+        sigma = float(g.uniform(5.0, 25.0))
+        sheen = np.exp(-((_U - su) ** 2 + (_V - sv) ** 2) / (2 * sigma * sigma)) * mask
+        s.extra = s.extra + (np.float32(g.uniform(0.05, 0.4)) * sheen)[..., None]
+    for _ in range(1 + int(g.random() < 0.25)):
+        if corner is None:  # anywhere within 0.7 of the radius
+            r, t = 0.7 * math.sqrt(float(g.random())), float(g.uniform(0, 2 * math.pi))
+            gp, gq = r * math.cos(t) * a, r * math.sin(t) * b
+        else:
+            gp, gq = float(g.uniform(-0.75, 0.75)) * a, float(g.uniform(-0.75, 0.75)) * b
+        gu, gv, _ = _pixel_of(s, x0 + gp * c - gq * si, y0 + gp * si + gq * c, top_m)
+        _flat_highlight(s, g, gu, gv)
+
+
+def _flat_highlight(s: _Scene, g: np.random.Generator, u: float, v: float) -> None:
+    """One specular highlight of :data:`GLINT_LOOKS`, drawn from ``g``."""
+    look = str(g.choice(GLINT_LOOKS))
+    white = np.ones(3)
+    if look == "white":
+        _add_peak(s, u, v, float(g.uniform(0.6, 2.5)), float(g.uniform(1.5, 20.0)), white)
+    elif look == "pink":  # the highlight tinted by the red lacquer under it
+        w = float(g.uniform(0.45, 0.85))
+        colour = np.array([w, w * float(g.uniform(0.9, 1.1)), 1.0])
+        _add_peak(s, u, v, float(g.uniform(0.8, 2.5)), float(g.uniform(0.8, 8.0)), colour)
+    elif look == "small":
+        colour = np.array([float(g.uniform(0.7, 1.0))] * 2 + [1.0])
+        _add_peak(s, u, v, float(g.uniform(0.4, 0.8)), float(g.uniform(1.0, 10.0)), colour)
+    else:  # a streak: a window's or a tube lamp's reflection
+        major, minor = float(g.uniform(2.0, 6.0)), float(g.uniform(0.5, 1.5))
+        _add_streak(
+            s, u, v, (major, minor, float(g.uniform(0, math.pi))), float(g.uniform(1.5, 15.0))
+        )
+
+
+def _add_streak(
+    s: _Scene, u: float, v: float, shape: tuple[float, float, float], peak: float
+) -> None:
+    """Add an elongated white Gaussian (sigma along, sigma across in px, angle) at (u, v)."""
+    major, minor, ang = shape
+    r = int(4 * major + 3)
+    x0, x1 = max(0, int(u) - r), min(W, int(u) + r + 1)
+    y0, y1 = max(0, int(v) - r), min(H, int(v) + r + 1)
+    if x1 <= x0 or y1 <= y0:
+        return
+    uu, vv = np.meshgrid(np.arange(x0, x1) - u, np.arange(y0, y1) - v)
+    c, si = math.cos(ang), math.sin(ang)
+    a, b = (uu * c + vv * si) / major, (-uu * si + vv * c) / minor
+    gauss = (peak * np.exp(-0.5 * (a * a + b * b))).astype(np.float32)
+    extra = s.extra.copy()
+    extra[y0:y1, x0:x1] += gauss[..., None]
+    s.extra = extra
 
 
 def _led(s: _Scene) -> None:
