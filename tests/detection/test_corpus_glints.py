@@ -8,20 +8,16 @@ import numpy as np
 import pytest
 
 from tests.detection.corpus import generate as gen
+from tests.detection.corpus import train_verifier as tv
 from tests.detection.corpus.generate import CLASSES, make_frame
+from tests.detection.corpus.refresh_cache import frame_rows, same_samples
+from tests.detection.corpus.validate import flat_glint_seed
 
 GLINT = CLASSES.index("neg_glint")
 
 
-def _stream(seed: int) -> np.random.Generator:
-    """The glint stream of ``seed``'s first attempt, as ``_attempt`` spawns it."""
-    rng = np.random.default_rng([seed, 19, 0])
-    rng.spawn(1)  # the depth stream
-    return rng.spawn(1)[0]
-
-
 def _flat(seed: int) -> bool:
-    return bool(_stream(seed).random() >= 0.5)
+    return flat_glint_seed(seed)
 
 
 def _same(a: gen.CorpusFrame, b: gen.CorpusFrame) -> bool:
@@ -96,3 +92,24 @@ def test_flat_glint_frames_are_half_the_glint_class() -> None:
     seeds = range(GLINT, 200 * len(CLASSES), len(CLASSES))
     share = np.mean([_flat(s) for s in seeds])
     assert 0.4 <= share <= 0.6
+
+
+def test_a_cached_chunk_splits_into_frames_and_joins_back() -> None:
+    rng = np.random.default_rng(3)
+    counts = [2, 0, 3, 1, 0, 0]  # candidates per (frame, mode): 3 frames, two modes each
+    index = np.repeat(np.arange(len(counts)), counts)
+    n = len(index)
+    data = tv.Samples(
+        rng.random((n, 4)),
+        rng.random(n) < 0.3,
+        np.where(rng.random(n) < 0.5, np.inf, rng.random(n)),
+        index,
+        np.array([True, True, False, False, True, True]),
+        np.array([7, 7, 27, 27, 41, 41]),
+        np.array([True, False] * 3),
+    )
+    parts = [frame_rows(data, f) for f in range(3)]
+    assert [len(p.y) for p in parts] == [2, 4, 0]
+    assert parts[1].index.tolist() == [0, 0, 0, 1] and parts[1].seed.tolist() == [27, 27]
+    assert same_samples(tv._join(parts), data)
+    assert not same_samples(tv._join([parts[0], parts[2], parts[1]]), data)
