@@ -30,9 +30,11 @@ import cv2
 import numpy as np
 import numpy.typing as npt
 
+from virtual_borders.detection import kernels
 from virtual_borders.detection.base import WindowedDetector, check_frame
 from virtual_borders.detection.blobs import (
     FastParams,
+    _depth_params,
     blob_spots,
     fast_params,
     frame_spots,
@@ -54,6 +56,10 @@ from virtual_borders.detection.verify import FEATURES, default_verifier
 
 __all__ = ["LaserSpotDetector"]
 
+Floats = npt.NDArray[np.float64]
+_ROWS = 256  # the direct path's room for detections (more: a second call with room for all)
+_NO_DEPTH = np.zeros((1, 1), np.uint16)  # frame_detections' depth argument without depth
+
 
 class LaserSpotDetector(WindowedDetector):
     """Finds the laser spot in BGR uint8 frames (see the module docstring for how, fast).
@@ -66,6 +72,12 @@ class LaserSpotDetector(WindowedDetector):
     """
 
     _cached_params: tuple[DetectorConfig, FastParams] | None = None
+    # the direct path's float parameters for the last (config, camera info, mount), found by
+    # identity (a robot's frames share their camera info and mount objects), and whether the
+    # camera needs the per-spot depth path (a mount and a distorted camera)
+    _cached_floats: (
+        tuple[DetectorConfig, CameraInfo | None, CameraMount | None, Floats, bool] | None
+    ) = None
 
     def candidates(
         self,
@@ -77,11 +89,12 @@ class LaserSpotDetector(WindowedDetector):
         mount: CameraMount | None = None,
     ) -> list[SpotDetection]:
         """See :meth:`WindowedDetector.candidates`. The common case (the whole frame at its
-        own size, blobs only: no verifier, no peak proposal, no paper detection) goes straight
-        to :meth:`_find`: the general path would give the same list (the window is the frame,
+        own size, blobs only: no verifier, no peak proposal, no paper detection, no red path)
+        is one compiled call that returns the detections ranked, through the depth filters
+        (:meth:`_direct`): the general path would give the same list (the window is the frame,
         the working copy is the frame itself and maps back unchanged, the merge of blobs alone
         is their ranked list cut at ``max_candidates``, and no verifier keeps them all) at
-        about 30 us more a frame, a twentieth of the detector's time."""
+        about 80 us more a frame, a sixth of the detector's time."""
         cfg = self.config
         if (
             near is not None
@@ -93,6 +106,8 @@ class LaserSpotDetector(WindowedDetector):
         image = check_frame(bgr, depth, camera_info)
         if cfg.working_width_px is not None and image.shape[1] > cfg.working_width_px:
             return super().candidates(bgr, depth, camera_info, near=near, mount=mount)
+        if not cfg.red_path:
+            return self._direct(image, depth, camera_info, mount)[: cfg.max_candidates]
         found = self._find(image, 0, 0, Geometry(depth, camera_info, mount))
         return rank(list(dict.fromkeys(found)))[: cfg.max_candidates]
 
@@ -195,6 +210,82 @@ class LaserSpotDetector(WindowedDetector):
             for det in self._region(image, value, rect, (ox, oy), geometry):
                 found[det] = None  # a blob two regions (or both paths) saw counts once
         return list(found)
+
+    def _direct(
+        self,
+        image: npt.NDArray[np.uint8],
+        depth: npt.NDArray[np.generic[object]] | None,
+        info: CameraInfo | None,
+        mount: CameraMount | None,
+    ) -> list[SpotDetection]:
+        """The default path's ranked detections of a checked frame at its own size, through
+        the depth filters: :func:`~.kernels.frame_detections` (seed cells, regions, blobs,
+        depths, metric filters, each detection once, ranked), then only the rare regions whose
+        blob continues beyond them (:meth:`_box_region`) from Python; the reference's
+        per-spot depth path for a distorted camera with a mount (:meth:`_find`)."""
+        h, w = image.shape[:2]
+        flat = image.reshape(h, w * 3)
+        params = self._params()
+        floats, distorted = self._floats(info, mount)
+        depth_image: npt.NDArray[np.generic[object]]
+        if depth is None or info is None:
+            mode, depth_image = kernels.NO_DEPTH, _NO_DEPTH
+        elif distorted:  # rare: the per-spot depth path of blobs.depth_filter_all
+            return rank(list(dict.fromkeys(self._find(image, 0, 0, Geometry(depth, info, mount)))))
+        else:
+            mode = kernels.DEPTH_MM if depth.dtype == np.uint16 else kernels.DEPTH_M
+            depth_image = depth
+        size = _ROWS
+        while True:
+            out = np.empty((size, len(kernels.DETECTION_FIELDS)), np.float64)
+            n, n_open = kernels.frame_detections(
+                flat,
+                depth_image,
+                mode,
+                params.frame_ints,
+                floats,
+                params.frame_tables,
+                params.frame_divisors,
+                out,
+            )
+            if n >= 0:
+                break
+            size = n_open  # too many: the rows it needs
+        rows = out[: n + n_open].tolist()
+        found = [
+            SpotDetection(u, v, int(value), area, circularity)
+            if math.isnan(depth_m)  # no depth: the pixel verdict stands
+            else SpotDetection(u, v, int(value), area, circularity, diameter, depth_m)
+            for u, v, value, area, circularity, diameter, depth_m in rows[:n]
+        ]
+        if not n_open:
+            return found
+        geometry = Geometry(depth, info, mount)
+        for x0, y0, x1, y1, *_ in rows[n:]:  # a blob continues beyond it: grow it
+            rect = grown((int(x0), int(y0), int(x1), int(y1)), w, h)
+            found += self._box_region(flat, (w, h), rect, (0, 0), geometry=geometry, params=params)
+        return rank(list(dict.fromkeys(found)))
+
+    def _floats(self, info: CameraInfo | None, mount: CameraMount | None) -> tuple[Floats, bool]:
+        """:func:`~.kernels.frame_detections`' float parameters (:data:`~.kernels.FRAME_FLOATS`
+        and :data:`~.kernels.DEPTH_PARAMS`) for the current ``config``, this camera and mount,
+        and whether a distorted camera with a mount needs the per-spot depth path instead."""
+        cached = self._cached_floats
+        if (
+            cached is not None
+            and cached[0] is self.config
+            and cached[1] is info
+            and cached[2] is mount
+        ):
+            return cached[3], cached[4]
+        frame_floats = self._params().frame_floats
+        if info is None:
+            depth_params, distorted = np.zeros(len(kernels.DEPTH_PARAMS)), False
+        else:
+            depth_params, distorted = _depth_params(info, mount, self.config)
+        floats = np.ascontiguousarray(np.concatenate([frame_floats, depth_params]))
+        self._cached_floats = (self.config, info, mount, floats, distorted)
+        return floats, distorted
 
     def _params(self) -> FastParams:
         """The kernels' arguments for the current ``config`` (made once per configuration)."""

@@ -28,7 +28,16 @@ from virtual_borders.detection.kernels.depth import (
     spot_depths,
 )
 from virtual_borders.detection.kernels.forest import leaf_values
-from virtual_borders.detection.kernels.frame import FRAME_FLOATS, FRAME_INTS, frame_spots
+from virtual_borders.detection.kernels.frame import (
+    DEPTH_M,
+    DEPTH_MM,
+    DETECTION_FIELDS,
+    FRAME_FLOATS,
+    FRAME_INTS,
+    NO_DEPTH,
+    frame_detections,
+    frame_spots,
+)
 from virtual_borders.detection.kernels.pixels import (
     HDIV,
     HSV_SHIFT,
@@ -46,11 +55,15 @@ from virtual_borders.detection.kernels.pixels import (
 
 __all__ = [
     "BLOB_FIELDS",
+    "DEPTH_M",
+    "DEPTH_MM",
     "DEPTH_PARAMS",
+    "DETECTION_FIELDS",
     "FRAME_FLOATS",
     "FRAME_INTS",
     "HDIV",
     "HSV_SHIFT",
+    "NO_DEPTH",
     "SDIV",
     "SPOT_FIELDS",
     "bgr_to_hsv",
@@ -58,6 +71,7 @@ __all__ = [
     "cell_groups",
     "components",
     "depth_rows",
+    "frame_detections",
     "frame_spots",
     "leaf_values",
     "metric_filter",
