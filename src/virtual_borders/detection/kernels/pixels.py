@@ -130,7 +130,10 @@ def seed_cells(
     n = 3 * w
     top = np.empty(n, np.uint8)  # the largest byte of each column within the band of cells
     hot = np.zeros(gw, np.bool_)  # cells of the band whose largest byte reaches min_value
-    buffers = (np.empty(3 * w, np.uint8), np.empty(w, np.int64))
+    cell_of = np.empty(w, np.int64)  # each column's cell
+    for x in range(w):
+        cell_of[x] = x // cell
+    buffers = (np.empty(3 * w, np.uint8), np.empty(w, np.int64), cell_of)
     count = 0
     for cy in range(gh):
         ya, yb = cy * cell, min(h, cy * cell + cell)
@@ -178,21 +181,67 @@ def _seed_band(
     cell: int,
     hot: Any,
     out: Any,
-    buffers: tuple[Any, Any],
+    buffers: tuple[Any, Any, Any],
     limits: tuple[int, int, int],
     tables: tuple[Any, Any, Any, Any],
 ) -> None:
     """Decide the ``hot`` cells of one band (rows ``rows``) of :func:`seed_cells`: ``out[cx]``
     becomes True where the cell holds a seed. ``buffers`` (uint8 room for a row's bytes,
-    int64 room for a row's pixels) are scratch space.
+    int64 room for a row's pixels, each column's cell) are scratch space.
 
     The necessary test at every byte from the first to the last hot cell, OR-ed over the
     band (contiguous and in bytes, the difference truncated to 8 bits, as it fits:
-    vectorised; only each pixel's first byte counts), gives the cells where it holds
-    somewhere (:func:`_necessary`); in each of those, row by row until a seed turns up, the
-    columns of the pixels that pass it, found without a branch, and the HSV verdict only at
-    those (:func:`_row_seed`)."""
-    flags, picked = buffers
+    vectorised; only each pixel's first byte counts, :func:`_necessary`), gives the cells
+    where it holds somewhere; then row by row over the columns from the first to the last of
+    those, until each holds a seed: the test again, the columns of the pixels that pass it,
+    found without a branch, and the HSV verdict only at those whose cell holds no seed yet.
+    One loop per row over the span rather than one per cell and row: a fraction of the loop
+    overhead on bright floors, where most cells of a band are hot and hold no seed."""
+    flags, picked, cell_of = buffers
+    bits, verdicts, sdiv, hdiv = tables
+    w = flat.shape[1] // 3
+    first, last, left = _tested_cells(flat, rows, cell, hot, flags, limits)
+    if left == 0:
+        return
+    xa, xb = first * cell, min(w, (last + 1) * cell)
+    n = xb - xa
+    for y in range(rows[0], rows[1]):
+        # two bytes beyond the span where the row has them: the last pixel's test
+        seg = flat[y, 3 * xa : min(3 * w, 3 * xb + 2)]
+        row = flags[: len(seg)]
+        _necessary(seg, row, limits, False)
+        k = 0
+        for x in range(n):  # without a branch: on a bright texture it would be mispredicted
+            picked[k] = x
+            k += row[3 * x]
+        for j in range(k):
+            x = picked[j]
+            c = cell_of[xa + x]
+            if out[c]:
+                continue
+            i = 3 * x
+            hue, sat, val = _hsv(
+                np.int32(seg[i]), np.int32(seg[i + 1]), np.int32(seg[i + 2]), sdiv, hdiv
+            )
+            if verdicts[0, bits[0, hue] + bits[1, sat] + bits[2, val]] != 0:
+                out[c] = True
+                left -= 1
+        if left == 0:
+            return
+
+
+@compiled
+def _tested_cells(
+    flat: Any,
+    rows: tuple[int, int],
+    cell: int,
+    hot: Any,
+    flags: Any,
+    limits: tuple[int, int, int],
+) -> tuple[int, int, int]:
+    """The first and the last of the ``hot`` cells of a band of :func:`_seed_band` where the
+    necessary test holds at some pixel, and how many they are: the test at every byte from
+    the first to the last hot cell, OR-ed over the band's rows into ``flags`` (scratch)."""
     gw, w = len(hot), flat.shape[1] // 3
     first, last = gw, -1  # the hot cells of the band lie within these
     for cx in range(gw):
@@ -203,23 +252,18 @@ def _seed_band(
     acc[:] = 0
     for y in range(rows[0], rows[1]):
         _necessary(flat[y, 3 * xa : 3 * xb], acc, limits, True)
-    for c in range(first, last + 1):
-        if not hot[c]:
-            continue
-        x0, x1 = c * cell, min(w, c * cell + cell)
+    hot_first, hot_last = first, last
+    count = 0
+    first, last = gw, -1
+    for c in range(hot_first, hot_last + 1):
         some = np.uint8(0)
-        for x in range(x0 - xa, x1 - xa):
-            some |= acc[3 * x]
-        if not some:
-            continue
-        for y in range(rows[0], rows[1]):
-            # two bytes beyond the cell where the row has them: the last pixel's test
-            seg = flat[y, 3 * x0 : min(3 * w, 3 * x1 + 2)]
-            row = flags[: len(seg)]
-            _necessary(seg, row, limits, False)
-            if _row_seed(seg, row, x1 - x0, picked, tables):
-                out[c] = True
-                break
+        if hot[c]:
+            for x in range(c * cell - xa, min(w, c * cell + cell) - xa):
+                some |= acc[3 * x]
+        if some:
+            count += 1
+            first, last = min(first, c), c
+    return first, last, count
 
 
 @compiled
@@ -233,25 +277,6 @@ def _necessary(seg: Any, acc: Any, limits: tuple[int, int, int], accumulate: boo
         v = max(seg[i], seg[i + 1], seg[i + 2])
         d = np.uint8(v - min(seg[i], seg[i + 1], seg[i + 2]))
         acc[i] = (acc[i] & keep) | (np.uint8(v >= mv) & (np.uint8(v >= cm) | np.uint8(d >= dmin)))
-
-
-@compiled
-def _row_seed(seg: Any, acc: Any, n: int, picked: Any, tables: tuple[Any, Any, Any, Any]) -> bool:
-    """Whether one of the first ``n`` pixels of ``seg`` (a row's interleaved bytes) whose
-    necessary test ``acc`` holds is a seed by its HSV verdict."""
-    bits, verdicts, sdiv, hdiv = tables
-    k = 0
-    for x in range(n):  # without a branch: on a bright texture it would be mispredicted
-        picked[k] = x
-        k += acc[3 * x]
-    for j in range(k):
-        i = 3 * picked[j]
-        hue, sat, val = _hsv(
-            np.int32(seg[i]), np.int32(seg[i + 1]), np.int32(seg[i + 2]), sdiv, hdiv
-        )
-        if verdicts[0, bits[0, hue] + bits[1, sat] + bits[2, val]] != 0:
-            return True
-    return False
 
 
 @compiled
