@@ -441,7 +441,8 @@ def _frame_spots_by_regions(
     frame: npt.NDArray[np.uint8], config: DetectorConfig
 ) -> tuple[list[tuple[float, ...]], list[Rect]]:
     """What kernels.frame_spots does, step by step from Python: seed cells, seed_regions,
-    the whole-frame rule (area_px), region_spots per region; each row once."""
+    the whole-frame rule (area_px of the regions without the box margins), region_spots
+    per region; each row once."""
     h, w = frame.shape[:2]
     flat = frame.reshape(h, w * 3)
     params = fast_params(config)
@@ -449,7 +450,7 @@ def _frame_spots_by_regions(
     if count == 0:
         return [], []
     rects = seed_regions(cells, h, w)
-    if area_px(rects, config.local_window_px // 2, w, h) > config.full_frame_fraction * h * w:
+    if area_px(rects, 0, w, h) > config.full_frame_fraction * h * w:
         rects = [(0, 0, w, h)]
     rows: list[tuple[float, ...]] = []
     open_ended: list[Rect] = []

@@ -11,7 +11,8 @@ cells, padded, become rectangles (:mod:`.regions`), and each goes through
 :func:`~.kernels.region_spots`: V over the rectangle plus half the box window, its exact box
 mean (integer running sums, rounded as ``cv2.blur`` rounds), the contrast and colour tests
 converting only the locally bright pixels to HSV, and the blobs labelled and filtered from
-the AND mask's pixels (:mod:`.blobs`). When the rectangles would cover more than
+the AND mask's pixels (:mod:`.blobs`). When the rectangles (without the box window's
+margins; the red path's below with them, its box means being OpenCV's) would cover more than
 ``full_frame_fraction`` of the frame, the whole frame is one rectangle. All of that is one
 compiled call per frame (:func:`~.kernels.frame_spots`); a rectangle whose blob may continue
 beyond its edge comes back, and is grown and run again from here. With the red path on

@@ -4,8 +4,10 @@ region's stages and blobs.
 Each step is the kernel it was when Python called them one by one (:func:`.seed_cells`,
 :func:`.cell_groups`, :func:`.region_spots`), with the same arguments; only the Python glue
 between them (the regions of :func:`~virtual_borders.detection.regions.seed_regions`, the
-whole-frame rule, the loop over the regions) moved in here, so a frame costs one dispatch
-from Python instead of one per region, plus one per tuple of arrays it unpacks. A region
+whole-frame rule: the whole frame is one region when the regions, without the box window's
+margins, cover more than ``full_frame_fraction`` of it; the loop over the regions) moved
+in here, so a frame costs one dispatch from Python instead of one per region, plus one per
+tuple of arrays it unpacks. A region
 whose blob may continue beyond its edge is handed back (its own rectangle, not grown): the
 detector grows it (:func:`~virtual_borders.detection.regions.grown`) and runs it alone.
 """
@@ -103,8 +105,10 @@ def _frame_rows(
     if count == 0:
         return np.empty((0, 6), np.float64), none
     rects = _regions(cell_groups(cells), cell, pad, w, h)
-    if _area(rects, ints[5] // 2, w, h) > floats[4] * h * w:
-        rects = np.array([[0, 0, w, h]], np.int64)  # the box mean once over the frame
+    # the rectangles themselves, not their box margins: a bright rug's 21 scattered regions
+    # whose margins add up to 56 % of the frame cost 0.6 of the whole frame's stages
+    if _area(rects, 0, w, h) > floats[4] * h * w:
+        rects = np.array([[0, 0, w, h]], np.int64)  # the stages once over the frame
     found = np.empty((0, 6), np.float64)
     open_ended = np.zeros(len(rects), np.bool_)
     for k in range(len(rects)):
