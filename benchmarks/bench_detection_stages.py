@@ -7,10 +7,11 @@ turn, ``--passes`` times (the median per stage; CPU time of this process, one co
 - ``frame_max``: one plain ``frame.max()`` read (the unit);
 - ``seed``: the seed pass alone (``kernels.seed_cells``: the band maxima, the bytes test and
   the HSV verdict in hot cells);
-- ``kernel``: the whole compiled call of a frame (``kernels.frame_spots``: seed pass, regions,
-  their stages and blobs);
+- ``kernel``: the whole compiled call of a frame (``kernels.frame_detections``: seed pass,
+  regions, their stages and blobs, the depth filters, the ranking), with the detector's own
+  parameters;
 - ``detect``: ``LaserSpotDetector.detect`` with depth, intrinsics and mount (the kernel plus
-  the Python around it: input checks, the depth filters, ranking).
+  the Python around it: input checks, the output array, the detections made).
 
 The same split for the bright frames (V above the detector's threshold over much of the
 floor) and the others. Run: ``PYTHONPATH=src python benchmarks/bench_detection_stages.py``;
@@ -29,6 +30,7 @@ from pathlib import Path
 
 import cv2
 import numpy as np
+import numpy.typing as npt
 
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector, kernels
 
@@ -50,6 +52,7 @@ def _stages(frames: Sequence[Frame], passes: int) -> dict[str, float]:
     camera, mount = gen.CAMERA, gen.MOUNT
     p = det._params()
     ints, tables, divisors = p.frame_ints, p.frame_tables, p.frame_divisors
+    floats, _ = det._floats(camera, mount)
     limits = (int(ints[2]), int(ints[3]), int(ints[4]))
     seed_tables = (tables[0:3], tables[3:5], divisors[0], divisors[1])
 
@@ -57,13 +60,21 @@ def _stages(frames: Sequence[Frame], passes: int) -> dict[str, float]:
         h, w = f.bgr.shape[:2]
         return f.bgr.reshape(h, w * 3)
 
+    out = np.empty((256, len(kernels.DETECTION_FIELDS)))
+    no_depth = np.zeros((1, 1), np.uint16)
+
+    def depth_mode(f: Frame) -> tuple[npt.NDArray[np.generic[object]], int]:
+        if f.depth is None:
+            return no_depth, kernels.NO_DEPTH
+        return f.depth, kernels.DEPTH_MM if f.depth.dtype == np.uint16 else kernels.DEPTH_M
+
     runs: dict[str, Callable[[Frame], object]] = {
         "frame_max": lambda f: f.bgr.max(),
         "seed": lambda f: kernels.seed_cells(
             flat(f), f.bgr.shape[1], int(ints[0]), limits, seed_tables
         ),
-        "kernel": lambda f: kernels.frame_spots(
-            flat(f), f.bgr.shape[1], ints, p.frame_floats, tables, divisors, 0, 0
+        "kernel": lambda f: kernels.frame_detections(
+            flat(f), *depth_mode(f), ints, floats, tables, divisors, out
         ),
         "detect": lambda f: det.detect(f.bgr, f.depth, camera, mount=mount),
     }
