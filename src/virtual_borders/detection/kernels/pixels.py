@@ -354,23 +354,35 @@ def rect_stages_box(
 @compiled
 def _value_crop(flat: Any, rect: tuple[int, int, int, int], big_w: int, big_h: int) -> Any:
     """V of ``rect`` (x0, y0, x1, y1; may reach beyond the frame, whose pixels are then
-    mirrored as BORDER_REFLECT_101 mirrors them) of the frame (its interleaved bytes)."""
+    mirrored as BORDER_REFLECT_101 mirrors them) of the frame (its interleaved bytes,
+    C-contiguous).
+
+    The columns inside the frame are read through flat views with unsigned indices: a
+    row's slices would cost more than its pixels in a small crop (each view is made and
+    reference-counted), and the compiler then knows no index is negative."""
     x0, y0, x1, y1 = rect
     ch, cw = y1 - y0, x1 - x0
     crop = np.empty((ch, cw), np.uint8)
     xa, xb = max(0, x0), min(big_w, x1)  # the columns inside the frame
+    n = max(0, xb - xa)
+    flat1, crop1 = flat.reshape(flat.size), crop.reshape(crop.size)
+    one, three, stride = np.uint64(1), np.uint64(3), np.uint64(flat.shape[1])
+    mirrored = x0 < 0 or x1 > big_w
     for i in range(ch):
-        src, dst = flat[reflect_101(y0 + i, big_h)], crop[i]
-        if xa < xb:
-            inner, out = src[3 * xa : 3 * xb], dst[xa - x0 : xb - x0]
-            for j in range(xb - xa):
-                out[j] = max(inner[3 * j], inner[3 * j + 1], inner[3 * j + 2])
-        for j in range(xa - x0):  # the mirrored columns on the left
-            k = 3 * reflect_101(x0 + j, big_w)
-            dst[j] = max(src[k], src[k + 1], src[k + 2])
-        for j in range(xb - x0, cw):  # and on the right
-            k = 3 * reflect_101(x0 + j, big_w)
-            dst[j] = max(src[k], src[k + 1], src[k + 2])
+        y = reflect_101(y0 + i, big_h)
+        src = np.uint64(y) * stride + three * np.uint64(xa)
+        dst = np.uint64(i * cw + xa - x0)
+        for j in range(n):
+            k = src + three * np.uint64(j)
+            crop1[dst + np.uint64(j)] = max(flat1[k], flat1[k + one], flat1[k + one + one])
+        if mirrored:
+            row, out = flat[y], crop[i]
+            for j in range(xa - x0):  # the mirrored columns on the left
+                k = 3 * reflect_101(x0 + j, big_w)
+                out[j] = max(row[k], row[k + 1], row[k + 2])
+            for j in range(xb - x0, cw):  # and on the right
+                k = 3 * reflect_101(x0 + j, big_w)
+                out[j] = max(row[k], row[k + 1], row[k + 2])
     return crop
 
 
