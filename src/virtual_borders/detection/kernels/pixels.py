@@ -315,32 +315,41 @@ def rect_stages_box(
         for j in range(cw):
             column[j] += row[j]
     inv = 1.0 / (win * win)
-    span = 2 * m + 1
+    # rows read through flat views with unsigned indices, not row slices (see _value_crop)
+    crop1, flat1 = crop.reshape(crop.size), flat.reshape(flat.size)
+    one, span = np.uint64(1), np.uint64(2 * m + 1)
     n = 0
     for y in range(h):
         if y > 0:
-            enter, leave = crop[y + 2 * m], crop[y - 1]
+            enter, leave = np.uint64((y + 2 * m) * cw), np.uint64((y - 1) * cw)
             for j in range(cw):
-                column[j] += np.int32(enter[j]) - np.int32(leave[j])
+                uj = np.uint64(j)
+                column[j] += np.int32(crop1[enter + uj]) - np.int32(crop1[leave + uj])
         total = np.int32(0)
         for j in range(cw):
             total += column[j]
             prefix[j + 1] = total
-        vrow, ahead = crop[y + m, m : m + w], prefix[span : span + w]
+        vrow = np.uint64((y + m) * cw + m)
         for x in range(w):
-            above[x] = np.int32(vrow[x]) - np.int32((ahead[x] - prefix[x]) * inv + 0.5)
+            ux = np.uint64(x)
+            mean = np.int32((prefix[span + ux] - prefix[ux]) * inv + 0.5)
+            above[x] = np.int32(crop1[vrow + ux]) - mean
         if n + w > len(contrast):  # room for a whole row (not inside the loops: it slows them)
             points, contrast, colour = _grow(points, contrast, colour, n + w)
-        src = flat[y0 + y, 3 * x0 : 3 * x1]
+        src = np.uint64((y0 + y) * flat.shape[1] + 3 * x0)
         k = 0
         for x in range(w):  # without a branch (see rect_stages)
             bright[k] = x
             k += int(above[x] > offset)
         for j in range(k):
             x = bright[j]
-            i = 3 * x
+            i = src + np.uint64(3 * x)
             hue, sat, val = _hsv(
-                np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2]), sdiv, hdiv
+                np.int32(flat1[i]),
+                np.int32(flat1[i + one]),
+                np.int32(flat1[i + one + one]),
+                sdiv,
+                hdiv,
             )
             code = bits[0, hue] + bits[1, sat] + bits[2, val]
             if verdicts[0, code] == 0:
