@@ -343,11 +343,11 @@ def rect_stages_box(
             k += int(above[x] > offset)
         for j in range(k):
             x = bright[j]
-            i = src + np.uint64(3 * x)
+            at = src + np.uint64(3 * x)
             hue, sat, val = _hsv(
-                np.int32(flat1[i]),
-                np.int32(flat1[i + one]),
-                np.int32(flat1[i + one + one]),
+                np.int32(flat1[at]),
+                np.int32(flat1[at + one]),
+                np.int32(flat1[at + one + one]),
                 sdiv,
                 hdiv,
             )
@@ -382,8 +382,8 @@ def _value_crop(flat: Any, rect: tuple[int, int, int, int], big_w: int, big_h: i
         src = np.uint64(y) * stride + three * np.uint64(xa)
         dst = np.uint64(i * cw + xa - x0)
         for j in range(n):
-            k = src + three * np.uint64(j)
-            crop1[dst + np.uint64(j)] = max(flat1[k], flat1[k + one], flat1[k + one + one])
+            at = src + three * np.uint64(j)
+            crop1[dst + np.uint64(j)] = max(flat1[at], flat1[at + one], flat1[at + one + one])
         if mirrored:
             row, out = flat[y], crop[i]
             for j in range(xa - x0):  # the mirrored columns on the left
