@@ -130,7 +130,10 @@ def seed_cells(
     n = 3 * w
     top = np.empty(n, np.uint8)  # the largest byte of each column within the band of cells
     hot = np.zeros(gw, np.bool_)  # cells of the band whose largest byte reaches min_value
-    buffers = (np.empty(3 * w, np.uint8), np.empty(w, np.int64))
+    cell_of = np.empty(w, np.int64)  # each column's cell
+    for x in range(w):
+        cell_of[x] = x // cell
+    buffers = (np.empty(3 * w, np.uint8), np.empty(w, np.int64), cell_of)
     count = 0
     for cy in range(gh):
         ya, yb = cy * cell, min(h, cy * cell + cell)
@@ -178,21 +181,67 @@ def _seed_band(
     cell: int,
     hot: Any,
     out: Any,
-    buffers: tuple[Any, Any],
+    buffers: tuple[Any, Any, Any],
     limits: tuple[int, int, int],
     tables: tuple[Any, Any, Any, Any],
 ) -> None:
     """Decide the ``hot`` cells of one band (rows ``rows``) of :func:`seed_cells`: ``out[cx]``
     becomes True where the cell holds a seed. ``buffers`` (uint8 room for a row's bytes,
-    int64 room for a row's pixels) are scratch space.
+    int64 room for a row's pixels, each column's cell) are scratch space.
 
     The necessary test at every byte from the first to the last hot cell, OR-ed over the
     band (contiguous and in bytes, the difference truncated to 8 bits, as it fits:
-    vectorised; only each pixel's first byte counts), gives the cells where it holds
-    somewhere (:func:`_necessary`); in each of those, row by row until a seed turns up, the
-    columns of the pixels that pass it, found without a branch, and the HSV verdict only at
-    those (:func:`_row_seed`)."""
-    flags, picked = buffers
+    vectorised; only each pixel's first byte counts, :func:`_necessary`), gives the cells
+    where it holds somewhere; then row by row over the columns from the first to the last of
+    those, until each holds a seed: the test again, the columns of the pixels that pass it,
+    found without a branch, and the HSV verdict only at those whose cell holds no seed yet.
+    One loop per row over the span rather than one per cell and row: a fraction of the loop
+    overhead on bright floors, where most cells of a band are hot and hold no seed."""
+    flags, picked, cell_of = buffers
+    bits, verdicts, sdiv, hdiv = tables
+    w = flat.shape[1] // 3
+    first, last, left = _tested_cells(flat, rows, cell, hot, flags, limits)
+    if left == 0:
+        return
+    xa, xb = first * cell, min(w, (last + 1) * cell)
+    n = xb - xa
+    for y in range(rows[0], rows[1]):
+        # two bytes beyond the span where the row has them: the last pixel's test
+        seg = flat[y, 3 * xa : min(3 * w, 3 * xb + 2)]
+        row = flags[: len(seg)]
+        _necessary(seg, row, limits, False)
+        k = 0
+        for x in range(n):  # without a branch: on a bright texture it would be mispredicted
+            picked[k] = x
+            k += row[3 * x]
+        for j in range(k):
+            x = picked[j]
+            c = cell_of[xa + x]
+            if out[c]:
+                continue
+            i = 3 * x
+            hue, sat, val = _hsv(
+                np.int32(seg[i]), np.int32(seg[i + 1]), np.int32(seg[i + 2]), sdiv, hdiv
+            )
+            if verdicts[0, bits[0, hue] + bits[1, sat] + bits[2, val]] != 0:
+                out[c] = True
+                left -= 1
+        if left == 0:
+            return
+
+
+@compiled
+def _tested_cells(
+    flat: Any,
+    rows: tuple[int, int],
+    cell: int,
+    hot: Any,
+    flags: Any,
+    limits: tuple[int, int, int],
+) -> tuple[int, int, int]:
+    """The first and the last of the ``hot`` cells of a band of :func:`_seed_band` where the
+    necessary test holds at some pixel, and how many they are: the test at every byte from
+    the first to the last hot cell, OR-ed over the band's rows into ``flags`` (scratch)."""
     gw, w = len(hot), flat.shape[1] // 3
     first, last = gw, -1  # the hot cells of the band lie within these
     for cx in range(gw):
@@ -203,23 +252,18 @@ def _seed_band(
     acc[:] = 0
     for y in range(rows[0], rows[1]):
         _necessary(flat[y, 3 * xa : 3 * xb], acc, limits, True)
-    for c in range(first, last + 1):
-        if not hot[c]:
-            continue
-        x0, x1 = c * cell, min(w, c * cell + cell)
+    hot_first, hot_last = first, last
+    count = 0
+    first, last = gw, -1
+    for c in range(hot_first, hot_last + 1):
         some = np.uint8(0)
-        for x in range(x0 - xa, x1 - xa):
-            some |= acc[3 * x]
-        if not some:
-            continue
-        for y in range(rows[0], rows[1]):
-            # two bytes beyond the cell where the row has them: the last pixel's test
-            seg = flat[y, 3 * x0 : min(3 * w, 3 * x1 + 2)]
-            row = flags[: len(seg)]
-            _necessary(seg, row, limits, False)
-            if _row_seed(seg, row, x1 - x0, picked, tables):
-                out[c] = True
-                break
+        if hot[c]:
+            for x in range(c * cell - xa, min(w, c * cell + cell) - xa):
+                some |= acc[3 * x]
+        if some:
+            count += 1
+            first, last = min(first, c), c
+    return first, last, count
 
 
 @compiled
@@ -233,25 +277,6 @@ def _necessary(seg: Any, acc: Any, limits: tuple[int, int, int], accumulate: boo
         v = max(seg[i], seg[i + 1], seg[i + 2])
         d = np.uint8(v - min(seg[i], seg[i + 1], seg[i + 2]))
         acc[i] = (acc[i] & keep) | (np.uint8(v >= mv) & (np.uint8(v >= cm) | np.uint8(d >= dmin)))
-
-
-@compiled
-def _row_seed(seg: Any, acc: Any, n: int, picked: Any, tables: tuple[Any, Any, Any, Any]) -> bool:
-    """Whether one of the first ``n`` pixels of ``seg`` (a row's interleaved bytes) whose
-    necessary test ``acc`` holds is a seed by its HSV verdict."""
-    bits, verdicts, sdiv, hdiv = tables
-    k = 0
-    for x in range(n):  # without a branch: on a bright texture it would be mispredicted
-        picked[k] = x
-        k += acc[3 * x]
-    for j in range(k):
-        i = 3 * picked[j]
-        hue, sat, val = _hsv(
-            np.int32(seg[i]), np.int32(seg[i + 1]), np.int32(seg[i + 2]), sdiv, hdiv
-        )
-        if verdicts[0, bits[0, hue] + bits[1, sat] + bits[2, val]] != 0:
-            return True
-    return False
 
 
 @compiled
@@ -290,32 +315,41 @@ def rect_stages_box(
         for j in range(cw):
             column[j] += row[j]
     inv = 1.0 / (win * win)
-    span = 2 * m + 1
+    # rows read through flat views with unsigned indices, not row slices (see _value_crop)
+    crop1, flat1 = crop.reshape(crop.size), flat.reshape(flat.size)
+    one, span = np.uint64(1), np.uint64(2 * m + 1)
     n = 0
     for y in range(h):
         if y > 0:
-            enter, leave = crop[y + 2 * m], crop[y - 1]
+            enter, leave = np.uint64((y + 2 * m) * cw), np.uint64((y - 1) * cw)
             for j in range(cw):
-                column[j] += np.int32(enter[j]) - np.int32(leave[j])
+                uj = np.uint64(j)
+                column[j] += np.int32(crop1[enter + uj]) - np.int32(crop1[leave + uj])
         total = np.int32(0)
         for j in range(cw):
             total += column[j]
             prefix[j + 1] = total
-        vrow, ahead = crop[y + m, m : m + w], prefix[span : span + w]
+        vrow = np.uint64((y + m) * cw + m)
         for x in range(w):
-            above[x] = np.int32(vrow[x]) - np.int32((ahead[x] - prefix[x]) * inv + 0.5)
+            ux = np.uint64(x)
+            mean = np.int32((prefix[span + ux] - prefix[ux]) * inv + 0.5)
+            above[x] = np.int32(crop1[vrow + ux]) - mean
         if n + w > len(contrast):  # room for a whole row (not inside the loops: it slows them)
             points, contrast, colour = _grow(points, contrast, colour, n + w)
-        src = flat[y0 + y, 3 * x0 : 3 * x1]
+        src = np.uint64((y0 + y) * flat.shape[1] + 3 * x0)
         k = 0
         for x in range(w):  # without a branch (see rect_stages)
             bright[k] = x
             k += int(above[x] > offset)
         for j in range(k):
             x = bright[j]
-            i = 3 * x
+            at = src + np.uint64(3 * x)
             hue, sat, val = _hsv(
-                np.int32(src[i]), np.int32(src[i + 1]), np.int32(src[i + 2]), sdiv, hdiv
+                np.int32(flat1[at]),
+                np.int32(flat1[at + one]),
+                np.int32(flat1[at + one + one]),
+                sdiv,
+                hdiv,
             )
             code = bits[0, hue] + bits[1, sat] + bits[2, val]
             if verdicts[0, code] == 0:
@@ -329,23 +363,35 @@ def rect_stages_box(
 @compiled
 def _value_crop(flat: Any, rect: tuple[int, int, int, int], big_w: int, big_h: int) -> Any:
     """V of ``rect`` (x0, y0, x1, y1; may reach beyond the frame, whose pixels are then
-    mirrored as BORDER_REFLECT_101 mirrors them) of the frame (its interleaved bytes)."""
+    mirrored as BORDER_REFLECT_101 mirrors them) of the frame (its interleaved bytes,
+    C-contiguous).
+
+    The columns inside the frame are read through flat views with unsigned indices: a
+    row's slices would cost more than its pixels in a small crop (each view is made and
+    reference-counted), and the compiler then knows no index is negative."""
     x0, y0, x1, y1 = rect
     ch, cw = y1 - y0, x1 - x0
     crop = np.empty((ch, cw), np.uint8)
     xa, xb = max(0, x0), min(big_w, x1)  # the columns inside the frame
+    n = max(0, xb - xa)
+    flat1, crop1 = flat.reshape(flat.size), crop.reshape(crop.size)
+    one, three, stride = np.uint64(1), np.uint64(3), np.uint64(flat.shape[1])
+    mirrored = x0 < 0 or x1 > big_w
     for i in range(ch):
-        src, dst = flat[reflect_101(y0 + i, big_h)], crop[i]
-        if xa < xb:
-            inner, out = src[3 * xa : 3 * xb], dst[xa - x0 : xb - x0]
-            for j in range(xb - xa):
-                out[j] = max(inner[3 * j], inner[3 * j + 1], inner[3 * j + 2])
-        for j in range(xa - x0):  # the mirrored columns on the left
-            k = 3 * reflect_101(x0 + j, big_w)
-            dst[j] = max(src[k], src[k + 1], src[k + 2])
-        for j in range(xb - x0, cw):  # and on the right
-            k = 3 * reflect_101(x0 + j, big_w)
-            dst[j] = max(src[k], src[k + 1], src[k + 2])
+        y = reflect_101(y0 + i, big_h)
+        src = np.uint64(y) * stride + three * np.uint64(xa)
+        dst = np.uint64(i * cw + xa - x0)
+        for j in range(n):
+            at = src + three * np.uint64(j)
+            crop1[dst + np.uint64(j)] = max(flat1[at], flat1[at + one], flat1[at + one + one])
+        if mirrored:
+            row, out = flat[y], crop[i]
+            for j in range(xa - x0):  # the mirrored columns on the left
+                k = 3 * reflect_101(x0 + j, big_w)
+                out[j] = max(row[k], row[k + 1], row[k + 2])
+            for j in range(xb - x0, cw):  # and on the right
+                k = 3 * reflect_101(x0 + j, big_w)
+                out[j] = max(row[k], row[k + 1], row[k + 2])
     return crop
 
 
