@@ -67,6 +67,7 @@ WARM_UPS: tuple[WarmUp, ...] = (
             "virtual_borders.detection.kernels.depth.depth_rows",
             "virtual_borders.detection.kernels.depth.spot_depths",
             "virtual_borders.detection.kernels.forest.leaf_values",
+            "virtual_borders.detection.kernels.frame.frame_detections",
             "virtual_borders.detection.kernels.frame.frame_spots",
             "virtual_borders.detection.kernels.pixels.rect_stages_red",
             "virtual_borders.detection.kernels.pixels.red_and_grey",
