@@ -85,6 +85,20 @@ def test_a_faint_spot_below_the_offset_and_the_limit_on_peaks() -> None:
     assert [round(d.v) for d in strongest] == [10, 22]
 
 
+def test_ranked_by_texture_a_faint_spot_on_a_plain_floor_beats_a_carpets_grains() -> None:
+    img = _floor(size=(60, 120))
+    rng = np.random.default_rng(4)
+    carpet = img[:, :60].astype(np.int16) + rng.integers(-25, 26, (60, 60, 1))
+    img[:, :60] = np.clip(carpet, 0, 255).astype(np.uint8)  # grey grains: V and R rise
+    img[30, 90] = (90, 90, 200)  # a 1 px spot on the plain half: 110 / 9 = 12.2 in R and V
+    by_rise = peak_candidates(img, (0, 0), DetectorConfig(peak_offset=8.0, max_peaks=1), Geometry())
+    assert by_rise and by_rise[0].u < 60  # the carpet's strongest grain
+    config = DetectorConfig(peak_offset=8.0, max_peaks=1, peak_texture_px=10)
+    (spot,) = peak_candidates(img, (0, 0), config, Geometry())
+    assert (spot.u, spot.v) == pytest.approx((90.0, 30.0))
+    assert reference_peak_candidates(img, (0, 0), config, Geometry()) == [spot]
+
+
 def test_a_peak_off_the_floor_plane_is_refused_with_depth() -> None:
     depth = lf.floor_depth_m().copy()
     img = np.full((lf.H, lf.W, 3), 90, np.uint8)
@@ -118,6 +132,8 @@ def test_peak_knobs_are_checked() -> None:
         DetectorConfig(peak_inner_px=5, peak_outer_px=5)
     with pytest.raises(ConfigError, match="max_peaks"):
         DetectorConfig(max_peaks=0)
+    with pytest.raises(ConfigError, match="peak_texture_px"):
+        DetectorConfig(peak_texture_px=0)
 
 
 def test_both_detectors_propose_the_same_candidates_with_peaks() -> None:
@@ -198,11 +214,16 @@ def test_compiled_peaks_are_the_reference_on_simulator_frames() -> None:
     st.integers(0, 2**32 - 1),
     st.sampled_from([0.0, 3.0, 8.0, 8.5, 40.0, 254.0, 255.0]),
     st.sampled_from([(1, 2), (2, 5), (1, 6)]),
-    st.booleans(),
+    st.tuples(st.booleans(), st.sampled_from([None, 1, 10])),
 )
 def test_compiled_peaks_are_the_reference_on_small_random_images(
-    size: tuple[int, int], seed: int, offset: float, boxes: tuple[int, int], levels: bool
+    size: tuple[int, int],
+    seed: int,
+    offset: float,
+    boxes: tuple[int, int],
+    levels_texture: tuple[bool, int | None],
 ) -> None:
+    levels, texture = levels_texture  # texture: the peaks ranked by how they stand out
     # few grey levels make plateaus: ties of contrast and of value in a 5 x 5 box, the
     # maxima's hardest case; images smaller than the boxes mirror more than once
     h, w = size
@@ -211,13 +232,19 @@ def test_compiled_peaks_are_the_reference_on_small_random_images(
     if levels:
         img = (img // 128 * 120).astype(np.uint8)
     config = DetectorConfig(
-        peak_offset=offset, peak_inner_px=boxes[0], peak_outer_px=boxes[1], max_peaks=3
+        peak_offset=offset,
+        peak_inner_px=boxes[0],
+        peak_outer_px=boxes[1],
+        max_peaks=3,
+        peak_texture_px=texture,
     )
     _same_peaks(img, config, Geometry(), origin=(7, 11))
 
 
-def test_compiled_peaks_are_the_reference_in_search_windows() -> None:
-    config = DetectorConfig.verified(max_peaks=40)  # the limit on each channel's peaks binds
+@pytest.mark.parametrize("texture", [None, 10])
+def test_compiled_peaks_are_the_reference_in_search_windows(texture: int | None) -> None:
+    # the limit on each channel's peaks binds
+    config = DetectorConfig.verified(max_peaks=40, peak_texture_px=texture)
     frame = lf.make_frame(10_004)
     geometry = Geometry(frame.depth, lf.CAMERA, lf.MOUNT)
     for x0, y0, x1, y1 in ((0, 0, 97, 61), (301, 203, 640, 480), (100, 50, 103, 53)):

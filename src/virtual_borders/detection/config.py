@@ -99,6 +99,11 @@ class DetectorConfig:
         peak_inner_px, peak_outer_px: half-sides (pixels) of the boxes whose difference is
             the ring the peak's 3 x 3 mean is compared with.
         max_peaks: at most this many peak proposals a frame (the strongest rises).
+        peak_texture_px: None: the peaks are ranked by their rise; a half-side (pixels):
+            by how far the rise stands out of the rises around it, (rise - their mean) /
+            (their standard deviation + 1 DN) over the (2 peak_texture_px + 1) square box in
+            the same channel (a faint spot on a plain floor ranks above the grains of a
+            textured one; session 9).
         keep_default_detection: the default pipeline's own detection (:data:`DEFAULT_CONFIG`
             with this pointer colour, on the same frame) is always among the candidates, first,
             and the verifier is told which one it is; so the verified path sees every spot the
@@ -137,6 +142,7 @@ class DetectorConfig:
     peak_inner_px: int = 2
     peak_outer_px: int = 5
     max_peaks: int = 16
+    peak_texture_px: int | None = None
     keep_default_detection: bool = False
     verify: bool = False
 
@@ -189,6 +195,10 @@ class DetectorConfig:
             raise ConfigError("need 1 <= peak_inner_px < peak_outer_px <= 32")
         if not (isinstance(self.max_peaks, int) and self.max_peaks >= 1):
             raise ConfigError("max_peaks must be an integer >= 1")
+        if self.peak_texture_px is not None and not (
+            isinstance(self.peak_texture_px, int) and 1 <= self.peak_texture_px <= 64
+        ):
+            raise ConfigError("peak_texture_px must be an integer in [1, 64] or None")
         if not (isinstance(self.clipped_hue_margin, int) and 0 <= self.clipped_hue_margin <= 30):
             raise ConfigError("clipped_hue_margin must be an integer in [0, 30]")
         if not (self.blur_allowance_px >= 0.0 and math.isfinite(self.blur_allowance_px)):
@@ -218,10 +228,11 @@ class DetectorConfig:
         """Loose pixel and blob thresholds that propose more candidates, and the verification
         stage on: the red path (red excess and grey level above their surround, 20 each)
         proposes spots the AND mask misses, elongated spots pass (``max_diameter_m`` 6 cm),
-        the peak proposal (:mod:`.peaks`, rises of 8 DN over a 2-5 px ring, the 16 strongest)
-        adds small and off-hue spots, the default pipeline's own detection is always a
-        candidate, and the first 32 candidates (the default's detection, then blobs,
-        brightest first, and peaks, strongest first, alternately) are verified."""
+        the peak proposal (:mod:`.peaks`, rises of 8 DN over a 2-5 px ring, the 16 that stand
+        out most from the rises within 10 px) adds small and off-hue spots, the default
+        pipeline's own detection is always a candidate, and the first 32 candidates (the
+        default's detection, then blobs, brightest first, and peaks, strongest first,
+        alternately) are verified."""
         loose: dict[str, object] = {
             "min_saturation": 25,
             "clipped_hue_margin": 10,
@@ -236,6 +247,7 @@ class DetectorConfig:
             "grey_offset": 20,
             "peak_offset": 8.0,
             "max_peaks": 16,
+            "peak_texture_px": 10,
             "keep_default_detection": True,
             "max_candidates": 32,
             "verify": True,

@@ -13,7 +13,13 @@ proposal measures exactly that at the 1-2 px scale, for every pixel of the searc
 
 for each of the three channels, and proposes every pixel whose contrast in one channel is a
 local maximum (over the 5 x 5 box) above ``peak_offset``, the strongest ``max_peaks`` of them
-(by that contrast, after suppressing a weaker peak within 3 px of a stronger one). Each
+(by that contrast, after suppressing a weaker peak within 3 px of a stronger one). With
+``peak_texture_px`` set (the verified path, session 9) a peak's strength is instead how far its
+contrast stands out of the contrasts around it: (contrast - their mean) / (their standard
+deviation + 1 DN) over the (2 ``peak_texture_px`` + 1) box, in its channel (:func:`standing`):
+on a textured floor thousands of grains rise by as much as a faint spot, which then ranked in
+the hundreds; on the validation fifth the share of spot frames with a candidate at the spot
+rose from 0.798 to 0.825 at about the same number of candidates. Each
 proposal's centre is the centroid of the channel's rise above the ring over the 5 x 5 box
 around it, its area the pixels of that box above half the peak's rise, and with depth it
 passes the same metric filters as a blob (diameter, height above the floor plane). It is
@@ -49,6 +55,7 @@ __all__ = [
     "peak_candidates",
     "peak_contrast",
     "reference_peak_candidates",
+    "standing",
 ]
 
 #: a peak within this many pixels (Chebyshev) of a stronger one is the same spot
@@ -132,8 +139,63 @@ def _channels(bgr: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
     return cast(npt.NDArray[np.uint8], cv2.merge([cv2.subtract(r, gb), r, cv2.max(gb, r)]))
 
 
+#: (mean, standard deviation) of the contrast around each pixel, per channel (float32)
+Texture = tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]
+_Index = npt.NDArray[np.int32] | npt.NDArray[np.int64]
+_TEXTURE_FLOOR_DN = 1.0  # added to the standard deviation: a flat floor has none
+
+
+def standing(contrast: npt.NDArray[np.uint8], half_px: int | None) -> Texture | None:
+    """The mean and standard deviation (float32, the shape of ``contrast``: (H, W, C)) of
+    the contrast over the (2 ``half_px`` + 1) box around each pixel, per channel, mirrored at
+    the edges; None when ``half_px`` is None (peaks ranked by their contrast alone)."""
+    if half_px is None:
+        return None
+    side = 2 * half_px + 1
+    c = contrast.astype(np.float32)
+    mean = np.asarray(cv2.blur(c, (side, side), borderType=cv2.BORDER_REFLECT_101), np.float32)
+    square = np.asarray(
+        cv2.blur(c * c, (side, side), borderType=cv2.BORDER_REFLECT_101), np.float32
+    )
+    sd = np.sqrt(np.maximum(square - mean * mean, np.float32(0.0)))
+    return mean.reshape(contrast.shape), sd.reshape(contrast.shape)
+
+
+def _top(
+    rows: _Index,
+    cols: _Index,
+    strength: _Index,
+    k: int,
+    *,
+    limit: int,
+    texture: Texture | None,
+) -> list[tuple[float, int, int, int]]:
+    """(strength, row, column, channel) of channel ``k``'s peaks (``strength``: the integer
+    keys contrast << 8 | value, in row-major order), the ``limit`` strongest; with
+    ``texture`` the strength is how far the contrast stands out of its surround's
+    (:func:`standing`). What both detectors do with the same arrays."""
+    if texture is None:
+        if len(strength) > limit:
+            top = np.argpartition(-strength, limit - 1)[:limit]
+            rows, cols, strength = rows[top], cols[top], strength[top]
+        score = strength / 256.0
+    else:
+        mean, sd = texture
+        score = (strength / 256.0 - mean[rows, cols, k].astype(np.float64)) / (
+            sd[rows, cols, k].astype(np.float64) + _TEXTURE_FLOOR_DN
+        )
+        if len(score) > limit:
+            top = np.argpartition(-score, limit - 1)[:limit]
+            rows, cols, score = rows[top], cols[top], score[top]
+    return list(zip(score.tolist(), rows.tolist(), cols.tolist(), [k] * len(rows), strict=True))
+
+
 def _maxima(
-    contrast: npt.NDArray[np.uint8], channels: npt.NDArray[np.uint8], offset: float, limit: int
+    contrast: npt.NDArray[np.uint8],
+    channels: npt.NDArray[np.uint8],
+    offset: float,
+    limit: int,
+    texture: Texture | None = None,
 ) -> list[tuple[float, int, int, int]]:
     """(contrast, row, column, channel) of the 5 x 5 local maxima above ``offset`` in each
     channel of the (H, W, C) ``contrast``, at most the ``limit`` strongest of each channel.
@@ -146,13 +208,7 @@ def _maxima(
     for k in range(key.shape[2]):
         c = key[:, :, k]
         rows, cols = np.nonzero((c >= dilated[:, :, k]) & ((c >> np.uint16(8)) > offset))
-        strength = c[rows, cols].astype(np.int32)
-        if len(strength) > limit:
-            top = np.argpartition(-strength, limit - 1)[:limit]
-            rows, cols, strength = rows[top], cols[top], strength[top]
-        out += zip(
-            (strength / 256.0).tolist(), rows.tolist(), cols.tolist(), [k] * len(rows), strict=True
-        )
+        out += _top(rows, cols, c[rows, cols].astype(np.int32), k, limit=limit, texture=texture)
     return out
 
 
@@ -228,15 +284,12 @@ def peak_candidates(
         channels.shape, *_peak_hits(contrast, channels, config.peak_offset)
     )
     limit = 4 * config.max_peaks
+    texture = standing(contrast, config.peak_texture_px)
     peaks: list[tuple[float, int, int, int]] = []
     for k in range(channels.shape[2]):
         rows, cols, strength = found_rows[starts[k] : starts[k + 1]].T
-        if len(strength) > limit:  # the same array as _maxima's: the same picks among ties
-            top = np.argpartition(-strength, limit - 1)[:limit]
-            rows, cols, strength = rows[top], cols[top], strength[top]
-        peaks += zip(
-            (strength / 256.0).tolist(), rows.tolist(), cols.tolist(), [k] * len(rows), strict=True
-        )
+        # the same arrays as _maxima's: the same picks among ties
+        peaks += _top(rows, cols, strength, k, limit=limit, texture=texture)
     value = channels[:, :, 2]
     found: list[SpotDetection] = []
     axes: list[float] = []
@@ -288,7 +341,8 @@ def reference_peak_candidates(
     channels = _channels(bgr)
     contrast, rings = peak_contrast(channels, config.peak_inner_px, config.peak_outer_px)
     rings = rings.reshape(channels.shape)
-    peaks = _maxima(contrast, channels, config.peak_offset, 4 * config.max_peaks)
+    texture = standing(contrast, config.peak_texture_px)
+    peaks = _maxima(contrast, channels, config.peak_offset, 4 * config.max_peaks, texture)
     value = channels[:, :, 2]
     found: list[SpotDetection] = []
     for _, row, col, k in _strongest(peaks, config.max_peaks):

@@ -6,10 +6,17 @@ verifier off (the candidate list it would hand the verifier, capped at ``max_can
 the verified path caps it) and counts a frame as recalled when one candidate is a hit by
 :func:`~tests.detection.corpus.evaluate.is_hit`; it also reports how many candidates a frame
 gets (all frames, negatives included), and, with ``--why``, the first stage that refuses each
-missed spot (:func:`~tests.detection.corpus.diagnose.stage_that_kills`).
+missed spot (:func:`~tests.detection.corpus.diagnose.stage_that_kills`), and with ``--lost``
+the first limit of the verified path's candidate stage whose relaxation brings it back
+(:func:`where_lost`: the cap on candidates, the cap on peaks, the metric depth filter, the peak
+offset, or none: the spot is no 5 x 5 peak of any proposal channel).
 
-Tuning seeds only unless ``--held-back`` or ``--fresh`` (for the final report):
-``python -m tests.detection.corpus.candidates [--frames N] [--default] [--why] [--cache DIR]``.
+Tuning seeds only unless ``--held-back`` or ``--fresh`` (for the final report);
+``--validation`` takes the verifier trainer's validation fifth instead (seeds 0 mod 5 of its
+training frames: tuning seeds 0-339 and extra seeds 1,000,000-1,001,549), where a change of
+the candidate stage is judged before the verifier is retrained on it:
+``python -m tests.detection.corpus.candidates [--frames N] [--default] [--why] [--lost]
+[--validation] [--cache DIR]``.
 """
 
 from __future__ import annotations
@@ -34,7 +41,22 @@ from tests.detection.corpus.generate import (
 )
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector, SpotDetection
 
-__all__ = ["CandidateScore", "candidate_list", "frames", "main", "measure"]
+__all__ = [
+    "LOSSES",
+    "VALIDATION_SEEDS",
+    "CandidateScore",
+    "candidate_list",
+    "frames",
+    "main",
+    "measure",
+    "where_lost",
+]
+
+#: the verifier trainer's validation fifth (``train_verifier``: seeds 0 mod 5 of its frames)
+VALIDATION_SEEDS = tuple(s for s in (*range(0, 340), *range(1_000_000, 1_001_550)) if s % 5 == 0)
+#: where :func:`where_lost` finds a missed spot, in the order it relaxes the limits
+LOSSES = ("max_candidates", "max_peaks", "depth_filter", "peak_offset", "no_peak")
+_ALL_PEAKS = 4096  # "no cap" on the peak proposals
 
 
 @dataclass
@@ -67,6 +89,28 @@ def candidate_list(
     return detector.proposed(frame.bgr)[0]
 
 
+def where_lost(frame: CorpusFrame, config: DetectorConfig) -> str:
+    """The first of :data:`LOSSES` whose relaxation makes a candidate of ``frame`` a hit (with
+    depth): every candidate instead of the first ``max_candidates``; then every peak above the
+    offset instead of the strongest ``max_peaks``; then no depth (the metric filters off);
+    then a peak offset of 0; else ``no_peak`` (no proposal channel peaks at the spot)."""
+    steps = (
+        ("max_candidates", {"max_candidates": None}, True),
+        ("max_peaks", {"max_candidates": None, "max_peaks": _ALL_PEAKS}, True),
+        ("depth_filter", {"max_candidates": None, "max_peaks": _ALL_PEAKS}, False),
+        (
+            "peak_offset",
+            {"max_candidates": None, "max_peaks": _ALL_PEAKS, "peak_offset": 0.0},
+            False,
+        ),
+    )
+    for name, over, use_depth in steps:
+        detector = LaserSpotDetector(replace(config, verify=False, **over))
+        if any(is_hit(frame, d)[0] for d in candidate_list(detector, frame, use_depth)):
+            return name
+    return LOSSES[-1]
+
+
 def frames(seeds: Iterable[int], cache: Path | None) -> Iterator[CorpusFrame]:
     """The corpus frames of ``seeds``, read from (and written to) ``cache`` when given
     (:mod:`.frame_cache`)."""
@@ -79,8 +123,10 @@ def measure(
     *,
     use_depth: bool = True,
     why: bool = False,
+    lost: bool = False,
 ) -> tuple[dict[str, CandidateScore], float]:
-    """Candidate recall per class and under ``"all"``, and the mean seconds per frame."""
+    """Candidate recall per class and under ``"all"``, and the mean seconds per frame;
+    ``why``: the default stage that refuses each missed spot; ``lost``: :func:`where_lost`."""
     detector = LaserSpotDetector(replace(config, verify=False))
     table: dict[str, CandidateScore] = {}
     spent, n = 0.0, 0
@@ -93,6 +139,8 @@ def measure(
         stage = None
         if frame.spot is not None and rank is None and why:
             stage = stage_that_kills(frame, replace(config, verify=False))
+        elif frame.spot is not None and rank is None and lost:
+            stage = where_lost(frame, config)
         for key in (frame.kind, "all"):
             s = table.setdefault(key, CandidateScore())
             s.frames += 1
@@ -132,17 +180,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-depth", action="store_true", help="colour only")
     parser.add_argument("--spots-only", action="store_true", help="skip the negative classes")
     parser.add_argument("--why", action="store_true", help="the stage that refuses each miss")
+    parser.add_argument("--lost", action="store_true", help="where the verified path loses each")
+    parser.add_argument("--validation", action="store_true", help="the verifier's validation fifth")
     parser.add_argument("--held-back", action="store_true", help="the held-back seeds (report)")
     parser.add_argument("--fresh", action="store_true", help="the second held-back set (report)")
     parser.add_argument("--cache", type=Path, default=None, help="keep the frames here")
     args = parser.parse_args(argv)
     seeds = list(FRESH_SEEDS if args.fresh else HELD_BACK_SEEDS if args.held_back else TUNING_SEEDS)
+    if args.validation:
+        seeds = list(VALIDATION_SEEDS)
     seeds = seeds[args.first : args.first + args.frames]
     if args.spots_only:
         seeds = [s for s in seeds if CLASSES[s % len(CLASSES)] in SPOT_CLASSES]
     config = DetectorConfig() if args.default else DetectorConfig.verified()
     table, seconds = measure(
-        config, frames(seeds, args.cache), use_depth=not args.no_depth, why=args.why
+        config, frames(seeds, args.cache), use_depth=not args.no_depth, why=args.why, lost=args.lost
     )
     print("\n".join(table_lines(table)))
     ranks = Counter(table["all"].ranks) if "all" in table else Counter()
