@@ -16,7 +16,8 @@ Tuning seeds only unless ``--held-back`` or ``--fresh`` (for the final report);
 training frames: tuning seeds 0-339 and extra seeds 1,000,000-1,001,549), where a change of
 the candidate stage is judged before the verifier is retrained on it:
 ``python -m tests.detection.corpus.candidates [--frames N] [--default] [--why] [--lost]
-[--validation] [--cache DIR]``.
+[--validation] [--peaks-by-rise] [--cache DIR]`` (``--peaks-by-rise``: the peak proposal
+ranked as before session 9, by the rise alone).
 """
 
 from __future__ import annotations
@@ -180,6 +181,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-depth", action="store_true", help="colour only")
     parser.add_argument("--spots-only", action="store_true", help="skip the negative classes")
     parser.add_argument("--why", action="store_true", help="the stage that refuses each miss")
+    parser.add_argument(
+        "--peaks-by-rise", action="store_true", help="peaks ranked by their rise (before session 9)"
+    )
     parser.add_argument("--lost", action="store_true", help="where the verified path loses each")
     parser.add_argument("--validation", action="store_true", help="the verifier's validation fifth")
     parser.add_argument("--held-back", action="store_true", help="the held-back seeds (report)")
@@ -193,6 +197,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.spots_only:
         seeds = [s for s in seeds if CLASSES[s % len(CLASSES)] in SPOT_CLASSES]
     config = DetectorConfig() if args.default else DetectorConfig.verified()
+    if args.peaks_by_rise:
+        config = replace(config, peak_texture_px=None)
     table, seconds = measure(
         config, frames(seeds, args.cache), use_depth=not args.no_depth, why=args.why, lost=args.lost
     )
