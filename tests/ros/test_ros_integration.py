@@ -236,9 +236,18 @@ def test_teach_the_carpet_over_dds(
         graph.spin_for(1.0)
         last_input = max(watcher.odom_s, watcher.frame_s)
         assert last_input < killed_at
-        late = [(t, c) for t, c in watcher.cmds if t > last_input + 0.2]
-        assert len(late) == 1, diagnosis
+        # The frames age first (15 Hz against odometry's 50 Hz), so the watchdog's zero comes
+        # max_age_s (0.3 s) after the last frame, while the reply to that frame comes well
+        # within 0.2 s of it. Counted from the last odometry instead, the zero fell inside
+        # the 0.2 s whenever the last frame was more than 0.1 s older than the last odometry.
+        late = [(t, c) for t, c in watcher.cmds if t > watcher.frame_s + 0.2]
+        timing = (
+            f"last frame {watcher.frame_s:.3f}, last odometry {watcher.odom_s:.3f}, killed "
+            f"{killed_at:.3f}, last commands at {[round(t, 3) for t, _ in watcher.cmds[-4:]]}"
+        )
+        assert len(late) == 1, f"{timing}\n{diagnosis}"
         assert _is_zero(late[0][1])
+        assert late[0][0] > last_input
 
         _sigint_leaves_a_zero(graph, watcher, teach)
     finally:
