@@ -77,21 +77,6 @@ def frame_spots(
     :data:`FRAME_FLOATS`; ``tables`` (5, 256) uint8 stacks the (3, 256) code bits and the
     (2, 256) verdicts, ``divisors`` (2, 256) int32 OpenCV's sdiv and hdiv tables. Plain
     arrays, not tuples: numba types them fast at each call."""
-    return _frame_rows(flat, w, ints, floats, tables, divisors, ox, oy)
-
-
-@compiled
-def _frame_rows(
-    flat: Any,
-    w: int,
-    ints: Any,
-    floats: Any,
-    tables: Any,
-    divisors: Any,
-    ox: int,
-    oy: int,
-) -> tuple[Any, Any]:
-    """:func:`frame_spots` (what it returns, from the same arguments)."""
     h = flat.shape[0]
     cell, pad = ints[0], ints[1]
     limits = (ints[2], ints[3], ints[4])
@@ -201,7 +186,7 @@ def frame_detections(
     array in well under a microsecond, where each array it returns costs a few (the caller
     owns ``out``)."""
     w = flat.shape[1] // 3
-    rows, open_ended = _frame_rows(
+    rows, open_ended = frame_spots(
         flat, w, ints, floats[: len(FRAME_FLOATS)], tables, divisors, 0, 0
     )
     n = len(rows)
