@@ -185,6 +185,15 @@ def _tail(path: Path) -> str:
     return path.read_text(errors="replace")[-3000:] if path.exists() else ""
 
 
+def _watchdog_stops(log: Path) -> int:
+    """How often the teach node's watchdog stopped the robot for stale input (its log)."""
+    text = log.read_text(errors="replace") if log.exists() else ""
+    return sum(
+        ("no frame for" in line or "odometry stopped" in line) and "stopping the robot" in line
+        for line in text.splitlines()
+    )
+
+
 def _diagnosis(watcher: Watcher, tmp_path: Path) -> str:
     teach, sim = _tail(tmp_path / "teach.log"), _tail(tmp_path / "sim.log")
     return f"states {_collapse(watcher.states)}\n--- teach\n{teach}\n--- sim\n{sim}"
@@ -230,24 +239,22 @@ def test_teach_the_carpet_over_dds(
         assert watcher.call("activate").success
         graph.spin_for(1.0)
         assert watcher.cmds_after(quiet_from), diagnosis
+        log = tmp_path / "teach.log"
+        stops_before = _watchdog_stops(log)  # a late frame while teaching also stops it
         sim.kill()
         killed_at = time.time()
         sim.wait(timeout=10)
+        assert graph.spin_until(lambda: _watchdog_stops(log) > stops_before, 10.0), diagnosis
+        graph.spin_for(1.0)  # the zero's delivery; then nothing more may come
+        published = len(watcher.cmds)
         graph.spin_for(1.0)
         last_input = max(watcher.odom_s, watcher.frame_s)
         assert last_input < killed_at
-        # The frames age first (15 Hz against odometry's 50 Hz), so the watchdog's zero comes
-        # max_age_s (0.3 s) after the last frame, while the reply to that frame comes well
-        # within 0.2 s of it. Counted from the last odometry instead, the zero fell inside
-        # the 0.2 s whenever the last frame was more than 0.1 s older than the last odometry.
-        late = [(t, c) for t, c in watcher.cmds if t > watcher.frame_s + 0.2]
-        timing = (
-            f"last frame {watcher.frame_s:.3f}, last odometry {watcher.odom_s:.3f}, killed "
-            f"{killed_at:.3f}, last commands at {[round(t, 3) for t, _ in watcher.cmds[-4:]]}"
-        )
-        assert len(late) == 1, f"{timing}\n{diagnosis}"
-        assert _is_zero(late[0][1])
-        assert late[0][0] > last_input
+        assert _watchdog_stops(log) == stops_before + 1, diagnosis  # one stop: one zero
+        assert len(watcher.cmds) == published, "published after the watchdog's zero"
+        last_t, last_cmd = watcher.cmds[-1]
+        assert _is_zero(last_cmd)
+        assert last_t > last_input  # it follows every input
 
         _sigint_leaves_a_zero(graph, watcher, teach)
     finally:
