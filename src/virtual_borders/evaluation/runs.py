@@ -172,13 +172,17 @@ def teach(
     spec: RunSpec,
     scenario: Scenario | None = None,
     on_frame: Callable[[TeachingLog], None] | None = None,
+    *,
+    region_rendering: bool = True,
 ) -> TaughtRun:
     """Carry out one simulated teaching run and score it. Without ``scenario``, the spec's is
     :func:`~virtual_borders.sim.scenario.shared_scenario`'s: loaded once per process, so
-    that the runs of a scenario share its world and renderer tables."""
+    that the runs of a scenario share its world and renderer tables. ``region_rendering``
+    (the laser pointer's runs): the camera renders only the pixels the session reads
+    (``Simulation``'s option; the same run to the bit), False renders every frame in full."""
     started = time.perf_counter()
     scen = scenario if scenario is not None else shared_scenario(spec.scenario)
-    sim, session, log_feedback = _simulated_session(spec, scen)
+    sim, session, log_feedback = _simulated_session(spec, scen, region_rendering)
 
     def clock() -> float:
         log_feedback.clock_s = sim.clock_s
@@ -227,9 +231,10 @@ def polygons_not_closed(committed: Sequence[CommittedBorder], scenario: Scenario
 
 
 def _simulated_session(
-    spec: RunSpec, scen: Scenario
+    spec: RunSpec, scen: Scenario, region_rendering: bool = True
 ) -> tuple[Simulation, TeachingSession, FeedbackLog]:
-    """The simulation and the teaching session of ``spec``'s device."""
+    """The simulation and the teaching session of ``spec``'s device (marker cards: every
+    frame rendered in full, the card drawn into it)."""
     log_feedback = FeedbackLog()
     if spec.device is DeviceKind.MARKER:
         from virtual_borders.sim.marker_sim import MarkerSimulation
@@ -249,7 +254,14 @@ def _simulated_session(
             scen.prior, feedback, spec.teaching, device=device, log_warnings=False
         )
         return cards, session, log_feedback
-    sim = Simulation(scen, spec.profile, spec.seed, start_index=spec.start_index, robot=spec.robot)
+    sim = Simulation(
+        scen,
+        spec.profile,
+        spec.seed,
+        start_index=spec.start_index,
+        robot=spec.robot,
+        region_rendering=region_rendering,
+    )
     feedback = FeedbackTee(sim, log_feedback)
     session = TeachingSession(scen.prior, feedback, spec.teaching, log_warnings=False)
     return sim, session, log_feedback

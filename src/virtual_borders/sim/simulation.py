@@ -75,6 +75,12 @@ class Simulation:
         borders: which ground-truth borders the person teaches (names or indices; default
             all, in order).
         max_duration_s: the run is ``done`` (``timed_out``) after this much simulated time.
+        region_rendering: :meth:`sense` gives frames whose pixels are rendered when a reader
+            asks for them (``SensorFrame.fill``, the read contract of
+            :mod:`virtual_borders.teaching.protocols`; the teaching session asks for its
+            search window, and for the whole frame before it reads beyond it), the same to
+            the bit where rendered. Off (every frame rendered in full) for readers that do
+            not ask, such as the live view and the ROS bridge.
     """
 
     def __init__(
@@ -89,12 +95,14 @@ class Simulation:
         camera: CameraConfig | None = None,
         borders: Sequence[str | int] | None = None,
         max_duration_s: float = 900.0,
+        region_rendering: bool = False,
     ) -> None:
         if not frame_rate_hz > 0:
             raise ConfigError(f"frame_rate_hz must be positive, got {frame_rate_hz}")
         self.scenario = scenario
         self.frame_period_s = 1.0 / frame_rate_hz
         self.max_duration_s = max_duration_s
+        self.region_rendering = region_rendering
         seeds = np.random.SeedSequence(seed).spawn(3)
         rng_robot, self._rng_camera, rng_person = (np.random.default_rng(s) for s in seeds)
         self.world = world_for(scenario)
@@ -165,8 +173,14 @@ class Simulation:
 
     # -- Robot ---------------------------------------------------------------------------
     def sense(self) -> SensorFrame:
-        """Render the camera's view now; ``pose`` is the robot's estimated pose."""
-        bgr, depth = self.renderer.render(self.robot.true_pose, self._spot, self._rng_camera)
+        """Render the camera's view now (with ``region_rendering``: begin it, its pixels
+        rendered as they are asked for); ``pose`` is the robot's estimated pose."""
+        if self.region_rendering:
+            region = self.renderer.begin(self.robot.true_pose, self._spot, self._rng_camera)
+            bgr, depth = region.bgr, region.depth
+        else:
+            region = None
+            bgr, depth = self.renderer.render(self.robot.true_pose, self._spot, self._rng_camera)
         return SensorFrame(
             stamp_s=self.clock_s,
             bgr=bgr,
@@ -174,6 +188,7 @@ class Simulation:
             camera_info=self.renderer.info,
             mount=self.renderer.mount,
             pose=self.robot.estimated_pose,
+            fill=region,
         )
 
     def drive(self, command: VelocityCommand) -> None:

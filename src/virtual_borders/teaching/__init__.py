@@ -5,7 +5,7 @@ from typing import TYPE_CHECKING
 from virtual_borders._lazy import lazy_exports
 
 if TYPE_CHECKING:
-    from virtual_borders.teaching.protocols import Robot, SensorFrame
+    from virtual_borders.teaching.protocols import FrameFill, PixelRect, Robot, SensorFrame
     from virtual_borders.teaching.run import FeedbackTee, TeachingLog, run_teaching
     from virtual_borders.teaching.session import (
         CommittedBorder,
@@ -17,6 +17,8 @@ if TYPE_CHECKING:
 __all__ = [
     "CommittedBorder",
     "FeedbackTee",
+    "FrameFill",
+    "PixelRect",
     "Robot",
     "SensorFrame",
     "SpotObservation",
@@ -28,6 +30,8 @@ __all__ = [
 
 _EXPORTS: dict[str, tuple[str, ...]] = {
     "protocols": (
+        "FrameFill",
+        "PixelRect",
         "Robot",
         "SensorFrame",
     ),

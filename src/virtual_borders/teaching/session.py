@@ -39,6 +39,8 @@ from virtual_borders.detection import (
     SpotDetection,
     locate_spot,
 )
+from virtual_borders.detection.base import search_window
+from virtual_borders.detection.depth import MAX_RADIUS_PX
 from virtual_borders.detection.temporal import FixedPointFilter, TemporalConfig
 from virtual_borders.errors import BorderError, ConfigError
 from virtual_borders.interaction import (
@@ -55,7 +57,7 @@ from virtual_borders.interaction import (
     Transition,
 )
 from virtual_borders.maps import OccupancyGrid
-from virtual_borders.teaching.protocols import SensorFrame
+from virtual_borders.teaching.protocols import PixelRect, SensorFrame
 
 if TYPE_CHECKING:
     from virtual_borders.detection.verify import Verifier
@@ -300,6 +302,7 @@ class TeachingSession:
     # -- internals ---------------------------------------------------------------------------
     def _process_device_frame(self, device: GuidanceDevice, frame: SensorFrame) -> VelocityCommand:
         """:meth:`process_frame` with another device: it gives the point and the events."""
+        frame.complete()  # another device reads the frame its own way
         reading = device.observe(frame)
         for event in reading.events:
             self.handle_event(event, frame.stamp_s)
@@ -322,13 +325,43 @@ class TeachingSession:
             and frame.stamp_s - self.last_spot.stamp_s <= self.config.search_window_timeout_s
         ):
             near = (last.u, last.v)
+        reads = None if near is None else self.read_rect(frame, near)
+        if reads is None:
+            frame.complete()
+        else:
+            frame.ensure(reads)
         detection = self._pick(frame, near)
         if detection is None and near is not None:
             # The window may have lost a fast-moving spot: one full-frame try before giving up.
+            frame.complete()
             detection = self._pick(frame, None)
         if detection is not None:
             self.last_detection = detection
         return detection
+
+    def read_rect(self, frame: SensorFrame, near: tuple[float, float]) -> PixelRect | None:
+        """The pixels that a detection searching the window around ``near`` reads, and
+        locating what it finds (the read contract, :mod:`~virtual_borders.teaching.
+        protocols`): the detector's ``search_window_px`` square, which it treats as an image
+        of its own, widened by the depth windows round a candidate (``spot_depth_m``'s
+        ``MAX_RADIUS_PX``: the metric filter, the fixed-point filter's and this session's
+        ``locate_spot``); None (the whole frame) for a detector that may read more: a
+        verifier (its patches), the peak proposal, the paper's detection alongside, the red
+        path, a working copy of another size (made from the whole frame)."""
+        cfg = self.config.detector
+        h, w = frame.bgr.shape[:2]
+        if (
+            cfg.search_window_px is None
+            or cfg.verify
+            or cfg.peak_offset is not None
+            or cfg.keep_default_detection
+            or cfg.red_path
+            or (cfg.working_width_px is not None and w > cfg.working_width_px)
+        ):
+            return None
+        x0, y0, x1, y1 = search_window((h, w), near, cfg)
+        m = MAX_RADIUS_PX
+        return PixelRect(y0 - m, y1 + m, x0 - m, x1 + m)
 
     def _pick(self, frame: SensorFrame, near: tuple[float, float] | None) -> SpotDetection | None:
         """The detector's best candidate that is not fixed to the world (a glint, an LED)."""

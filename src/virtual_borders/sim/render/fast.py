@@ -56,6 +56,7 @@ from virtual_borders.sim.render.camera import (
     RendererBase,
     floor_homography,
 )
+from virtual_borders.sim.render.region import Rect, RegionFrame, subtract
 from virtual_borders.sim.scenario import Scenario
 from virtual_borders.sim.world import World
 
@@ -90,12 +91,42 @@ def _texel_pairs(texture: npt.NDArray[np.uint8], border: int) -> tuple[npt.NDArr
 
 @dataclass(slots=True)
 class _Scene:
-    """The pose-dependent, noise-free part of a frame (reused while the robot stands)."""
+    """The pose-dependent, noise-free part of a frame (reused while the robot stands): the
+    walls of its pose and the pixels rendered so far (``done``, disjoint rectangles)."""
 
     key: tuple[float, float, float]
     base: npt.NDArray[np.uint8]
     z: npt.NDArray[np.float32]
     flags: npt.NDArray[np.uint8]
+    wall_dist: npt.NDArray[np.float32]
+    wall_shade: npt.NDArray[np.float32]
+    affine: npt.NDArray[np.float32]
+    done: list[Rect]
+
+
+@dataclass(frozen=True, slots=True)
+class _Spot:
+    """The laser spot's light as ``laser_light`` adds it (its geometry only)."""
+
+    window: npt.NDArray[np.int32]
+    centre: tuple[float, float]
+    inv: FloatArray
+    inv_halo: FloatArray
+    peak: float
+
+
+@dataclass(frozen=True, slots=True)
+class _Lights:
+    """What light a frame adds: each visible standby LED's window and centre, the spot."""
+
+    leds: list[tuple[npt.NDArray[np.int32], tuple[float, float]]]
+    spot: _Spot | None
+
+    def windows(self) -> list[Rect]:
+        spot = [] if self.spot is None else [self.spot.window]
+        return [(int(w[0]), int(w[1]), int(w[2]), int(w[3])) for w, _ in self.leds] + [
+            (int(w[0]), int(w[1]), int(w[2]), int(w[3])) for w in spot
+        ]
 
 
 class RgbdRenderer(RendererBase):
@@ -171,6 +202,10 @@ class RgbdRenderer(RendererBase):
         self._warp_rows_from = int(partial[-1]) + 1 if partial.size else 0
         self._scene: _Scene | None = None
         self.scene_reuses = 0  # frames whose scene (steps 1-2) was the last frame's
+        #: what :meth:`begin`'s frames hold where nothing is rendered yet: a colour and a
+        #: depth image copied into each (e.g. poison, to prove nothing reads them); None:
+        #: uninitialised memory
+        self.unrendered: tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint16]] | None = None
         fits = np.abs(self._color_bank).max(initial=0) <= np.iinfo(np.int8).max
         # the colour noise as int8 when it fits: half the bytes to read per frame
         self._noise_bank: npt.NDArray[np.int8] | npt.NDArray[np.int16] = (
@@ -238,11 +273,53 @@ class RgbdRenderer(RendererBase):
         )
         return out
 
-    def _scene_for(self, pose: Pose2D) -> _Scene:
+    def _scene_for(self, pose: Pose2D, rects: list[Rect] | None = None) -> _Scene:
+        """The scene of ``pose`` with at least the pixels of ``rects`` (None: every pixel)
+        rendered (the last frame's scene when the pose is its, with what it lacks added)."""
         key = (pose.x, pose.y, pose.yaw)
-        if self._scene is not None and self._scene.key == key:
-            self.scene_reuses += 1
-            return self._scene
+        scene = self._scene
+        if scene is None or scene.key != key:
+            scene = self._new_scene(pose, key, scene)
+        h = self.info.height
+        rects = [(0, h, 0, self.info.width)] if rects is None else rects
+        missing = subtract(rects, scene.done)
+        if missing and self._warp and not scene.done:  # the warped floor: the whole frame
+            warped_from = self._warp_floor(pose, scene.wall_dist, scene.base)
+            missing = [(0, h, 0, self.info.width)]
+        else:
+            warped_from = h
+        rays = self._rays
+        for rect in missing:
+            self._k.scene_pass(
+                self._bins,
+                self._floor_x,
+                self._floor_y,
+                rays.floor_dist,
+                rays.floor_depth,
+                rays.inv_horiz,
+                rays.slope,
+                scene.wall_dist,
+                scene.wall_shade,
+                self._pairs,
+                self._pairs_width,
+                scene.affine,
+                self._consts,
+                self._row_reach,
+                self._row_bins,
+                self._row_x,
+                warped_from,
+                np.array(rect, dtype=np.int32),
+                scene.base,
+                scene.z,
+                scene.flags,
+            )
+        scene.done.extend(missing)
+        return scene
+
+    def _new_scene(
+        self, pose: Pose2D, key: tuple[float, float, float], old: _Scene | None
+    ) -> _Scene:
+        """A scene of ``pose`` with its walls and no pixel rendered (in ``old``'s buffers)."""
         rays, k = self._rays, self._k
         cam = self._camera_xy(pose)
         angles = pose.yaw + rays.bin_azimuth
@@ -267,47 +344,24 @@ class RgbdRenderer(RendererBase):
             wall_dist,
             wall_shade,
         )
-        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
-        to_map = np.array([[c, -s, pose.x], [s, c, pose.y], [0.0, 0.0, 1.0]])
-        affine = (self._tex_affine @ to_map).astype(np.float32).ravel()
-        scene = self._scene
+        affine = (self._tex_affine @ self._to_map(pose)).astype(np.float32).ravel()
         h, w = self.info.height, self.info.width
-        if scene is None:
-            scene = _Scene(
-                key,
-                np.empty((h, w, 3), np.uint8),
-                np.empty((h, w), np.float32),
-                np.empty((h, w), np.uint8),
-            )
-        scene.key = key
-        warped_from = self._warp_floor(to_map, wall_dist, scene.base) if self._warp else h
-        k.scene_pass(
-            self._bins,
-            self._floor_x,
-            self._floor_y,
-            rays.floor_dist,
-            rays.floor_depth,
-            rays.inv_horiz,
-            rays.slope,
-            wall_dist,
-            wall_shade,
-            self._pairs,
-            self._pairs_width,
-            affine,
-            self._consts,
-            self._row_reach,
-            self._row_bins,
-            self._row_x,
-            warped_from,
-            scene.base,
-            scene.z,
-            scene.flags,
-        )
-        self._scene = scene
-        return scene
+        if old is None:
+            base = np.empty((h, w, 3), np.uint8)
+            z = np.empty((h, w), np.float32)
+            flags = np.empty((h, w), np.uint8)
+        else:
+            base, z, flags = old.base, old.z, old.flags
+        self._scene = _Scene(key, base, z, flags, wall_dist, wall_shade, affine, [])
+        return self._scene
+
+    @staticmethod
+    def _to_map(pose: Pose2D) -> FloatArray:
+        c, s = math.cos(pose.yaw), math.sin(pose.yaw)
+        return np.array([[c, -s, pose.x], [s, c, pose.y], [0.0, 0.0, 1.0]])
 
     def _warp_floor(
-        self, to_map: FloatArray, wall_dist: npt.NDArray[np.float32], base: npt.NDArray[np.uint8]
+        self, pose: Pose2D, wall_dist: npt.NDArray[np.float32], base: npt.NDArray[np.uint8]
     ) -> int:
         """``FloorSampling.WARP``: the floor colours of the rows that can show floor into
         ``base`` by ``cv2.warpPerspective``; the first such row (the image's height: none).
@@ -326,7 +380,7 @@ class RgbdRenderer(RendererBase):
         view = base[first:]
         out = cv2.warpPerspective(
             self.world.texture,
-            self._tex3 @ to_map @ self._floor_h @ shift,
+            self._tex3 @ self._to_map(pose) @ self._floor_h @ shift,
             (w, h - first),
             dst=view,
             flags=cv2.INTER_LINEAR | cv2.WARP_INVERSE_MAP,
@@ -345,10 +399,9 @@ class RgbdRenderer(RendererBase):
             return None
         return np.array([v_lo, v_hi, u_lo, u_hi], dtype=np.int32)
 
-    def _spot(
-        self, img: npt.NDArray[np.uint8], pose: Pose2D, xy: tuple[float, float], scene: _Scene
-    ) -> npt.NDArray[np.int32] | None:
-        """Add the laser spot (as the reference's ``_spot``); its window, or None."""
+    def _spot(self, pose: Pose2D, xy: tuple[float, float]) -> _Spot | None:
+        """The laser spot's light (as the reference's ``_spot``), or None when it is out of
+        view; whether a wall hides it is the scene's to say (:meth:`_add_light`)."""
         cfg = self.config
         centre = self._project(pose, xy[0], xy[1])
         if centre is None:
@@ -356,8 +409,6 @@ class RgbdRenderer(RendererBase):
         u0, v0, _ = centre
         if not (0 <= u0 < self.info.width - 0.5 and 0 <= v0 < self.info.height - 0.5):
             return None
-        if scene.flags[round(v0), round(u0)] != self._k.FLOOR:
-            return None  # hidden behind a wall
         pu = self._project(pose, xy[0] + _EPS_M, xy[1])
         pv = self._project(pose, xy[0], xy[1] + _EPS_M)
         if pu is None or pv is None:
@@ -378,18 +429,13 @@ class RgbdRenderer(RendererBase):
         if window is None:
             return None
         inv = np.array([c11, -s01, -s01, c00]) / det
-        inv_halo = inv / h2
-        self._k.laser_light(img, window, u0, v0, inv, inv_halo, peak, self._spot_params)
-        return window
+        return _Spot(window, (u0, v0), inv, inv / h2, peak)
 
-    def _standby_leds(
-        self, img: npt.NDArray[np.uint8], pose: Pose2D
-    ) -> list[npt.NDArray[np.int32]]:
+    def _standby_leds(self, pose: Pose2D) -> list[tuple[npt.NDArray[np.int32], tuple[float, float]]]:
+        """The window and centre of each standby LED in view and not behind a wall."""
         cam = self._camera_xy(pose)
-        windows = []
+        out = []
         var = self.config.psf_px**2 + 0.3
-        inv = np.array([1.0 / var, 0.0, 0.0, 1.0 / var])
-        gain = np.array([0.03, 0.12, 1.0])
         for led in self._leds:
             p = self._project(pose, led.xy[0], led.xy[1], led.height_m)
             if p is None or not (0 <= p[0] < self.info.width and 0 <= p[1] < self.info.height):
@@ -400,47 +446,33 @@ class RgbdRenderer(RendererBase):
                 continue
             window = self._window(p[0], p[1], math.ceil(4.0 * math.sqrt(var)) + 1)
             if window is not None:
-                self._k.splat(img, window, p[0], p[1], inv, 900.0, gain)
-                windows.append(window)
-        return windows
+                out.append((window, (p[0], p[1])))
+        return out
 
-    # -- the frame -----------------------------------------------------------------------
-    def render(
-        self,
-        true_pose: Pose2D,
-        spot_xy: tuple[float, float] | None,
-        rng: np.random.Generator,
-    ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint16]]:
-        """BGR uint8 (H, W, 3) and depth uint16 mm (H, W) seen from the robot at ``true_pose``
-        (map frame) with the laser spot at ``spot_xy`` (map metres) or none."""
-        cfg, k = self.config, self._k
-        scene = self._scene_for(true_pose)
-        oy, ox = int(rng.integers(0, BANK_PAD)), int(rng.integers(0, BANK_PAD))
-        gain = cfg.exposure * (1.0 + cfg.exposure_jitter * float(rng.standard_normal()))
-        h, w = self.info.height, self.info.width
-        img = np.empty((h, w, 3), np.uint8)
-        depth = np.empty((h, w), np.uint16)
-        use_gain = cfg.exposure_jitter > 0 or cfg.exposure != 1.0
-        k.finish_pass(
-            scene.base,
-            scene.z,
-            scene.flags,
-            np.float32(gain if use_gain else 0.0),
-            self._noise_bank,
-            self._depth_bank,
-            self._hole_bank,
-            oy,
-            ox,
-            self._dconsts,
-            self._iconsts,
-            img,
-            depth,
-        )
-        windows = self._standby_leds(img, true_pose) if self._leds else []
-        if spot_xy is not None:
-            window = self._spot(img, true_pose, spot_xy, scene)
-            if window is not None:
-                windows.append(window)
+    def _lights(self, frame: RegionFrame) -> _Lights:
+        leds = self._standby_leds(frame.pose) if self._leds else []
+        spot = None if frame.spot_xy is None else self._spot(frame.pose, frame.spot_xy)
+        return _Lights(leds, spot)
+
+    def _add_light(self, frame: RegionFrame, lights: _Lights, scene: _Scene) -> None:
+        """The LEDs' and the spot's light into the frame (every window rendered), then the
+        depth of their windows again."""
+        k, img = self._k, frame.bgr
+        var = self.config.psf_px**2 + 0.3
+        inv = np.array([1.0 / var, 0.0, 0.0, 1.0 / var])
+        gain = np.array([0.03, 0.12, 1.0])
+        windows = []
+        for window, (u, v) in lights.leds:
+            k.splat(img, window, u, v, inv, 900.0, gain)
+            windows.append(window)
+        spot = lights.spot
+        if spot is not None and scene.flags[round(spot.centre[1]), round(spot.centre[0])] == k.FLOOR:
+            u0, v0 = spot.centre
+            k.laser_light(
+                img, spot.window, u0, v0, spot.inv, spot.inv_halo, spot.peak, self._spot_params
+            )
+            windows.append(spot.window)  # (a spot behind a wall is not drawn)
+        oy, ox, _ = frame.noise
         for window in windows:
             k.redepth(
                 img,
@@ -453,9 +485,84 @@ class RgbdRenderer(RendererBase):
                 self._dconsts,
                 self._iconsts,
                 window,
-                depth,
+                frame.depth,
             )
-        return img, depth
+
+    # -- the frame -----------------------------------------------------------------------
+    def render(
+        self,
+        true_pose: Pose2D,
+        spot_xy: tuple[float, float] | None,
+        rng: np.random.Generator,
+    ) -> tuple[npt.NDArray[np.uint8], npt.NDArray[np.uint16]]:
+        """BGR uint8 (H, W, 3) and depth uint16 mm (H, W) seen from the robot at ``true_pose``
+        (map frame) with the laser spot at ``spot_xy`` (map metres) or none."""
+        frame = self.begin(true_pose, spot_xy, rng)
+        frame.complete()
+        return frame.bgr, frame.depth
+
+    def begin(
+        self,
+        true_pose: Pose2D,
+        spot_xy: tuple[float, float] | None,
+        rng: np.random.Generator,
+    ) -> RegionFrame:
+        """:meth:`render`'s frame with no pixel rendered yet: its random draws are made (the
+        same as :meth:`render`'s, in the same order), its pixels are rendered by
+        :meth:`RegionFrame.ensure` and :meth:`RegionFrame.complete`, equal to the bit to
+        :meth:`render`'s. The pixels not rendered hold ``unrendered``'s (if set; else
+        uninitialised memory)."""
+        cfg = self.config
+        oy, ox = int(rng.integers(0, BANK_PAD)), int(rng.integers(0, BANK_PAD))
+        gain = cfg.exposure * (1.0 + cfg.exposure_jitter * float(rng.standard_normal()))
+        h, w = self.info.height, self.info.width
+        if self.unrendered is None:
+            img = np.empty((h, w, 3), np.uint8)
+            depth = np.empty((h, w), np.uint16)
+        else:
+            img, depth = self.unrendered[0].copy(), self.unrendered[1].copy()
+        return RegionFrame(self, true_pose, spot_xy, (oy, ox, gain), img, depth)
+
+    def fill(self, frame: RegionFrame, rect: Rect) -> None:
+        """Render the pixels of ``rect`` that ``frame`` lacks (with its first rectangle,
+        the windows of its lights too, and then the light): :class:`RegionFrame` calls this."""
+        first = not frame.lit
+        lights = self._lights(frame) if first else None
+        wanted = [rect] if lights is None else [rect, *lights.windows()]
+        missing = subtract(wanted, frame.done)
+        if not missing:
+            return
+        if first and self._scene is not None and self._scene.key == (
+            frame.pose.x,
+            frame.pose.y,
+            frame.pose.yaw,
+        ):
+            self.scene_reuses += 1
+        scene = self._scene_for(frame.pose, missing)
+        cfg = self.config
+        oy, ox, gain = frame.noise
+        use_gain = cfg.exposure_jitter > 0 or cfg.exposure != 1.0
+        for part in missing:
+            self._k.finish_pass(
+                scene.base,
+                scene.z,
+                scene.flags,
+                np.float32(gain if use_gain else 0.0),
+                self._noise_bank,
+                self._depth_bank,
+                self._hole_bank,
+                oy,
+                ox,
+                self._dconsts,
+                self._iconsts,
+                np.array(part, dtype=np.int32),
+                frame.bgr,
+                frame.depth,
+            )
+        frame.done.extend(missing)
+        if lights is not None:
+            self._add_light(frame, lights, scene)
+            frame.lit = True
 
 
 def warm_up_renderer() -> None:

@@ -63,10 +63,13 @@ def finish_pass(
     ox: int,
     dconsts: F32,
     iconsts: I32,
+    rect: I32,
     img: U8,
     depth: U16,
 ) -> None:  # pragma: no cover - compiled
-    """The sensor: exposure ``gain`` (``cv2.convertScaleAbs``; 0: none), colour noise from the
+    """The sensor, in the pixels of ``rect`` = (v_lo, v_hi, u_lo, u_hi) (half-open; each
+    pixel's noise is the banks' at its own position moved by (oy, ox), so a pixel comes out
+    the same in any rectangle): exposure ``gain`` (``cv2.convertScaleAbs``; 0: none), colour noise from the
     bank at offset (oy, ox) (a saturating add; int8, or int16 when the noise does not fit) into
     ``img``; the depth image (mm, 0: hole)
     into ``depth``.
@@ -81,26 +84,27 @@ def finish_pass(
     base2 = base.reshape(h, w * 3)
     img2 = img.reshape(h, w * 3)
     bank2 = color_bank.reshape(color_bank.shape[0], color_bank.shape[1] * 3)
-    by_colour = np.empty(w, np.uint8)
-    for v in range(h):
+    v_lo, v_hi, u_lo, u_hi = rect[0], rect[1], rect[2], rect[3]
+    by_colour = np.empty(u_hi - u_lo, np.uint8)
+    for v in range(v_lo, v_hi):
         _row_colour(
-            base2[v],
-            bank2[oy + v, 3 * ox : 3 * ox + 3 * w],
+            base2[v, 3 * u_lo : 3 * u_hi],
+            bank2[oy + v, 3 * (ox + u_lo) : 3 * (ox + u_hi)],
             one_gain,
             np.float32(iconsts[0]),
             np.float32(iconsts[1]),
-            img2[v],
+            img2[v, 3 * u_lo : 3 * u_hi],
             by_colour,
         )
         _row_depth(
-            z[v],
-            flags[v],
-            depth_bank[oy + v, ox : ox + w],
-            hole_bank[oy + v, ox : ox + w],
+            z[v, u_lo:u_hi],
+            flags[v, u_lo:u_hi],
+            depth_bank[oy + v, ox + u_lo : ox + u_hi],
+            hole_bank[oy + v, ox + u_lo : ox + u_hi],
             by_colour,
             dconsts,
             iconsts[2] != 0,
-            depth[v],
+            depth[v, u_lo:u_hi],
         )
 
 

@@ -382,11 +382,16 @@ def scene_pass(
     row_bins: I32,
     row_x: bool,
     warped_from: int,
+    rect: I32,
     base: U8,
     z: F32,
     flags: U8,
 ) -> None:  # pragma: no cover - compiled
-    """The frame without noise: ``base`` colours, ``z`` optical depth (m) and ``flags``.
+    """The frame without noise: ``base`` colours, ``z`` optical depth (m) and ``flags``, in
+    the pixels of ``rect`` = (v_lo, v_hi, u_lo, u_hi) (half-open; the whole frame: every
+    pixel). Every pixel's values are the same to the bit whatever rectangle it is rendered
+    in: the per-pixel arithmetic reads only that pixel's tables, and a row's all-floor test
+    is made on the whole row.
 
     ``pairs`` is the floor texture with a 2-texel border of the border colour, one texel per
     uint32 (B | G << 8 | R << 16) and each packed with its right neighbour into a uint64,
@@ -418,51 +423,80 @@ def scene_pass(
     q10 = np.zeros(w, np.uint32)
     q11 = np.zeros(w, np.uint32)
     nearest = _min_table(wall_dist)
-    for v in range(h):
+    v_lo, v_hi, u_lo, u_hi = rect[0], rect[1], rect[2], rect[3]
+    c_lo, c_hi = 3 * u_lo, 3 * u_hi
+    for v in range(v_lo, v_hi):
         # no wall bin of the row nearer than its farthest floor point: every pixel is floor
         # (``_row_class``: floor unless the wall's distance is below the pixel's)
         if _range_min(nearest, row_bins[v, 0], row_bins[v, 1]) >= row_reach[v]:
             if v >= warped_from:
-                _row_floor_only(floor_depth[v], z[v], flags[v])
+                _row_floor_only(floor_depth[v, u_lo:u_hi], z[v, u_lo:u_hi], flags[v, u_lo:u_hi])
                 continue
-            z[v] = floor_depth[v]
-            flags[v] = FLOOR
-            _coords(floor_x[v], floor_y[v], row_x, affine, pairs_width, thp, ax, cy, index)
-            _row_fetch(pairs, pairs_width, index, q00, q01, q10, q11)
-            _row_floor_colours(ax, cy, q00, q01, q10, q11, base2[v])
+            z[v, u_lo:u_hi] = floor_depth[v, u_lo:u_hi]
+            flags[v, u_lo:u_hi] = FLOOR
+            _coords(
+                floor_x[v, u_lo:u_hi],
+                floor_y[v, u_lo:u_hi],
+                row_x,
+                affine,
+                pairs_width,
+                thp,
+                ax[u_lo:u_hi],
+                cy[u_lo:u_hi],
+                index[u_lo:u_hi],
+            )
+            _row_fetch(
+                pairs,
+                pairs_width,
+                index[u_lo:u_hi],
+                q00[u_lo:u_hi],
+                q01[u_lo:u_hi],
+                q10[u_lo:u_hi],
+                q11[u_lo:u_hi],
+            )
+            _row_floor_colours(
+                ax[u_lo:u_hi],
+                cy[u_lo:u_hi],
+                q00[u_lo:u_hi],
+                q01[u_lo:u_hi],
+                q10[u_lo:u_hi],
+                q11[u_lo:u_hi],
+                base2[v, c_lo:c_hi],
+            )
             continue
         if v >= warped_from:
             _row_warped(
-                bins[v],
-                floor_dist[v],
-                floor_depth[v],
-                inv_horiz[v],
-                slope[v],
+                bins[v, u_lo:u_hi],
+                floor_dist[v, u_lo:u_hi],
+                floor_depth[v, u_lo:u_hi],
+                inv_horiz[v, u_lo:u_hi],
+                slope[v, u_lo:u_hi],
                 wall_dist,
                 wall_shade,
                 consts,
-                z[v],
-                flags[v],
-                base2[v],
+                z[v, u_lo:u_hi],
+                flags[v, u_lo:u_hi],
+                base2[v, c_lo:c_hi],
             )
             continue
         lo, hi = _row_classify(
-            bins[v],
-            floor_dist[v],
-            floor_depth[v],
-            inv_horiz[v],
-            slope[v],
+            bins[v, u_lo:u_hi],
+            floor_dist[v, u_lo:u_hi],
+            floor_depth[v, u_lo:u_hi],
+            inv_horiz[v, u_lo:u_hi],
+            slope[v, u_lo:u_hi],
             wall_dist,
             wall_shade,
             consts,
-            level,
-            sel,
-            z[v],
-            flags[v],
-            wdr,
-            shr,
+            level[u_lo:u_hi],
+            sel[u_lo:u_hi],
+            z[v, u_lo:u_hi],
+            flags[v, u_lo:u_hi],
+            wdr[u_lo:u_hi],
+            shr[u_lo:u_hi],
         )
         if hi > lo:  # texture taps only over the span of floor pixels
+            lo, hi = lo + u_lo, hi + u_lo
             _coords(
                 floor_x[v, lo:hi],
                 floor_y[v, lo:hi],
@@ -477,4 +511,15 @@ def scene_pass(
             _row_fetch(
                 pairs, pairs_width, index[lo:hi], q00[lo:hi], q01[lo:hi], q10[lo:hi], q11[lo:hi]
             )
-        _row_colours(consts, ax, cy, sel, level, q00, q01, q10, q11, base2[v])
+        _row_colours(
+            consts,
+            ax[u_lo:u_hi],
+            cy[u_lo:u_hi],
+            sel[u_lo:u_hi],
+            level[u_lo:u_hi],
+            q00[u_lo:u_hi],
+            q01[u_lo:u_hi],
+            q10[u_lo:u_hi],
+            q11[u_lo:u_hi],
+            base2[v, c_lo:c_hi],
+        )
