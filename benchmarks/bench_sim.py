@@ -13,8 +13,13 @@ step, and a whole simulated teaching run.
   follower, session, robot) in simulated seconds per wall second (the real-time factor),
   the share of its wall time spent rendering, the milliseconds per step (rendering and the
   rest), the real-time factor by CPU time, and the share of frames that reused the last
-  frame's scene pass (the robot had not moved since); once with the exact floor, once with
-  ``FloorSampling.WARP`` (keys ``teach_warp_``).
+  frame's scene pass (the robot had not moved since); with region rendering (the teaching
+  runs' default: only the pixels the session reads, ``Simulation(region_rendering=True)``)
+  and the exact floor, with every frame rendered in full (keys ``teach_full_``, last), and
+  with ``FloorSampling.WARP`` (keys ``teach_warp_``; region rendering, the scene pass in
+  full); last the share of frames that needed the whole frame, the mean share of the pixels
+  rendered and the ratio of the two real-time factors (keys ``teach_region_``). The
+  renderer figures (``render``) are whole frames.
 
 With ``--floor``, the floor drawn by one homography per frame (``floor``, issue 15's first
 idea: the floor is a plane seen through the renderer's ideal pinhole, so pixel -> texture is
@@ -47,6 +52,7 @@ import math
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
+from dataclasses import dataclass
 from typing import Protocol
 
 import cv2
@@ -68,6 +74,7 @@ from virtual_borders.sim import (
 )
 from virtual_borders.sim.render import FloorSampling, RendererBase
 from virtual_borders.sim.render.camera import floor_homography as camera_floor_homography
+from virtual_borders.sim.render.region import RegionFrame
 from virtual_borders.sim.scenario import Scenario
 from virtual_borders.sim.world import World
 
@@ -138,17 +145,36 @@ def bench_step(name: str, frames: int) -> tuple[float, float]:
     return rate, seen / max(visible, 1)
 
 
+@dataclass(frozen=True)
+class TeachFigures:
+    """One teaching run's figures (:func:`bench_teach`)."""
+
+    simulated_s: float
+    factor: float  # simulated s per wall s
+    render_share: float  # of the wall time
+    steps: int
+    cpu_factor: float  # simulated s per CPU s
+    reused: int  # frames whose scene pass was the last frame's
+    full_frames: int  # frames rendered in full (all of them without region rendering)
+    pixel_share: float  # mean share of a frame's pixels rendered
+
+
 def bench_teach(
-    name: str, duration_s: float, floor: FloorSampling = FloorSampling.EXACT
-) -> tuple[float, float, float, int, float, int]:
+    name: str, duration_s: float, floor: FloorSampling = FloorSampling.EXACT, region: bool = True
+) -> TeachFigures:
     """A teaching run of ``name`` (at most ``duration_s`` simulated; the simulation's camera
-    with ``floor`` sampling, the rest of its defaults): simulated seconds, the
+    with ``floor`` sampling, the rest of its defaults; ``region``: region rendering, the
+    teaching runs' default, else every frame in full): simulated seconds, the
     real-time factor (simulated s per wall s), the share of wall time spent rendering, the
-    number of steps (camera frames), simulated s per s of CPU time and the number of frames
+    number of steps (camera frames), simulated s per s of CPU time, the number of frames
     whose scene pass was the last frame's (the robot had not moved: only the sensor pass and
-    the spot were redone)."""
+    the spot were redone), the frames that were rendered in full and the mean share of the
+    pixels rendered."""
     rendering, cpu = [0.0], [0.0]
+    shares: list[float] = []
+    last: list[RegionFrame] = []
     original = RgbdRenderer.render
+    original_begin, original_fill = RgbdRenderer.begin, RgbdRenderer.fill
     original_init = RgbdRenderer.__init__
 
     def init(
@@ -165,29 +191,56 @@ def bench_teach(
         t0 = time.perf_counter()
         out = original(self, true_pose, spot_xy, rng)
         rendering[0] += time.perf_counter() - t0
+        shares.append(1.0)
         return out
 
+    def timed_begin(
+        self: RgbdRenderer,
+        true_pose: Pose2D,
+        spot_xy: tuple[float, float] | None,
+        rng: np.random.Generator,
+    ) -> RegionFrame:
+        if last:  # the frame before is read by now
+            shares.append(last[0].rendered_px / (self.info.width * self.info.height))
+        t0 = time.perf_counter()
+        frame = original_begin(self, true_pose, spot_xy, rng)
+        rendering[0] += time.perf_counter() - t0
+        last[:] = [frame]
+        return frame
+
+    def timed_fill(self: RgbdRenderer, frame: RegionFrame, rect: tuple[int, int, int, int]) -> None:
+        t0 = time.perf_counter()
+        original_fill(self, frame, rect)
+        rendering[0] += time.perf_counter() - t0
+
     RgbdRenderer.__init__ = init  # type: ignore[method-assign]
-    teach(RunSpec(name, max_duration_s=1.0))  # load the scenario's caches and the kernels
+    teach(RunSpec(name, max_duration_s=1.0), region_rendering=region)  # caches, kernels
     RgbdRenderer.render = timed  # type: ignore[method-assign]
+    RgbdRenderer.begin = timed_begin  # type: ignore[method-assign]
+    RgbdRenderer.fill = timed_fill  # type: ignore[method-assign]
     try:
         t0, c0 = time.perf_counter(), time.process_time()
-        run = teach(RunSpec(name, max_duration_s=duration_s))
+        run = teach(RunSpec(name, max_duration_s=duration_s), region_rendering=region)
         wall = time.perf_counter() - t0
         cpu[0] = time.process_time() - c0
     finally:
         RgbdRenderer.render = original  # type: ignore[method-assign]
+        RgbdRenderer.begin = original_begin  # type: ignore[method-assign]
+        RgbdRenderer.fill = original_fill  # type: ignore[method-assign]
         RgbdRenderer.__init__ = original_init  # type: ignore[method-assign]
+    if last:
+        shares.append(last[0].rendered_px / (last[0].depth.size))
     simulated = run.result.total_time_s
     steps = len(run.log.times_s)
-    reused = run.simulation.renderer.scene_reuses
-    return (
+    return TeachFigures(
         simulated,
         simulated / wall,
         rendering[0] / wall,
         steps,
         simulated / max(cpu[0], 1e-9),
-        reused,
+        run.simulation.renderer.scene_reuses,
+        sum(s == 1.0 for s in shares),
+        float(np.mean(shares)) if shares else 1.0,
     )
 
 
@@ -378,12 +431,10 @@ def _print_profiles(frames: int, teach_s: float, figures: dict[str, float]) -> N
 
 
 def _report_teach(
-    out: tuple[float, float, float, int, float, int],
-    floor: FloorSampling,
-    key: str,
-    figures: dict[str, float],
+    out: TeachFigures, floor: FloorSampling, key: str, figures: dict[str, float]
 ) -> None:
-    simulated, factor, share, steps, cpu_factor, reused = out
+    simulated, factor, share, steps = out.simulated_s, out.factor, out.render_share, out.steps
+    cpu_factor, reused = out.cpu_factor, out.reused
     step_ms = 1000 * simulated / factor / max(steps, 1)
     figures[f"teach{key}_simulated_s_lab-01"] = round(simulated, 1)
     figures[f"teach{key}_realtime_factor_lab-01"] = round(factor, 2)
@@ -392,12 +443,31 @@ def _report_teach(
     figures[f"teach{key}_scene_reused_share_lab-01"] = round(reused / max(steps, 1), 3)
     figures[f"teach{key}_step_ms_render_lab-01"] = round(step_ms * share, 2)
     figures[f"teach{key}_step_ms_other_lab-01"] = round(step_ms * (1 - share), 2)
+    how = "region rendering" if key != "_full" else "every frame in full"
     print(
-        f"teaching run lab-01 ({floor.value} floor): {simulated:.1f} s simulated at "
+        f"teaching run lab-01 ({floor.value} floor, {how}): {simulated:.1f} s simulated at "
         f"{factor:.2f} x real time (rendering {100 * share:.0f}% of the wall time); per step "
         f"{step_ms:.2f} ms: rendering {step_ms * share:.2f} ms, the rest (person, detector, "
         f"session, robot) {step_ms * (1 - share):.2f} ms; by CPU time {cpu_factor:.2f} x real "
-        f"time; {reused} of {steps} frames reused the last frame's scene (the robot stood still)"
+        f"time; {reused} of {steps} frames reused the last frame's scene (the robot stood "
+        f"still); {out.full_frames} frames rendered in full, {100 * out.pixel_share:.1f}% of "
+        "the pixels rendered on average"
+    )
+
+
+def _report_regions(region: TeachFigures, full: TeachFigures, figures: dict[str, float]) -> None:
+    """The region-rendering keys (after every other, last in the JSON line)."""
+    _report_teach(full, FloorSampling.EXACT, "_full", figures)
+    steps = max(region.steps, 1)
+    figures["teach_region_full_frame_share_lab-01"] = round(region.full_frames / steps, 3)
+    figures["teach_region_pixel_share_lab-01"] = round(region.pixel_share, 3)
+    figures["teach_region_speedup_lab-01"] = round(region.factor / full.factor, 2)
+    figures["teach_region_cpu_speedup_lab-01"] = round(region.cpu_factor / full.cpu_factor, 2)
+    print(
+        f"region rendering against every frame in full (lab-01, same run): "
+        f"{region.factor / full.factor:.2f} x by the wall clock, "
+        f"{region.cpu_factor / full.cpu_factor:.2f} x by CPU time; "
+        f"{100 * region.full_frames / steps:.1f}% of the frames needed the whole frame"
     )
 
 
@@ -439,12 +509,20 @@ def main() -> None:
     figures["detected_fraction_carpet"] = round(detected, 3)
     print(f"whole step (render+detect+locate+follow+drive) carpet: {step_fps:6.1f} steps/s")
     print(f"  spot detected in {100 * detected:.1f}% of the frames with the spot in view")
-    for floor, key in ((FloorSampling.EXACT, ""), (FloorSampling.WARP, "_warp")):
-        _report_teach(bench_teach("lab-01", args.teach_s, floor), floor, key, figures)
+    region = bench_teach("lab-01", args.teach_s)
+    full = bench_teach("lab-01", args.teach_s, region=False)
+    _report_teach(region, FloorSampling.EXACT, "", figures)
+    _report_teach(
+        bench_teach("lab-01", args.teach_s, FloorSampling.WARP),
+        FloorSampling.WARP,
+        "_warp",
+        figures,
+    )
     if args.floor:
         _print_floor(args.frames, figures)
     if args.profile:
         _print_profiles(args.frames, args.teach_s, figures)
+    _report_regions(region, full, figures)
     print(json.dumps(figures))
 
 

@@ -274,15 +274,16 @@ class RgbdRenderer(RendererBase):
         return out
 
     def _scene_for(self, pose: Pose2D, rects: list[Rect] | None = None) -> _Scene:
-        """The scene of ``pose`` with at least the pixels of ``rects`` (None: every pixel)
-        rendered (the last frame's scene when the pose is its, with what it lacks added)."""
+        """The scene of ``pose`` with at least the pixels of ``rects`` (disjoint; None: every
+        pixel) rendered (the last frame's scene when the pose is its, with what it lacks
+        added)."""
         key = (pose.x, pose.y, pose.yaw)
         scene = self._scene
         if scene is None or scene.key != key:
             scene = self._new_scene(pose, key, scene)
         h = self.info.height
         rects = [(0, h, 0, self.info.width)] if rects is None else rects
-        missing = subtract(rects, scene.done)
+        missing = subtract(rects, scene.done) if scene.done else list(rects)
         if missing and self._warp and not scene.done:  # the warped floor: the whole frame
             warped_from = self._warp_floor(pose, scene.wall_dist, scene.base)
             missing = [(0, h, 0, self.info.width)]
@@ -431,7 +432,9 @@ class RgbdRenderer(RendererBase):
         inv = np.array([c11, -s01, -s01, c00]) / det
         return _Spot(window, (u0, v0), inv, inv / h2, peak)
 
-    def _standby_leds(self, pose: Pose2D) -> list[tuple[npt.NDArray[np.int32], tuple[float, float]]]:
+    def _standby_leds(
+        self, pose: Pose2D
+    ) -> list[tuple[npt.NDArray[np.int32], tuple[float, float]]]:
         """The window and centre of each standby LED in view and not behind a wall."""
         cam = self._camera_xy(pose)
         out = []
@@ -466,7 +469,10 @@ class RgbdRenderer(RendererBase):
             k.splat(img, window, u, v, inv, 900.0, gain)
             windows.append(window)
         spot = lights.spot
-        if spot is not None and scene.flags[round(spot.centre[1]), round(spot.centre[0])] == k.FLOOR:
+        if (
+            spot is not None
+            and scene.flags[round(spot.centre[1]), round(spot.centre[0])] == k.FLOOR
+        ):
             u0, v0 = spot.centre
             k.laser_light(
                 img, spot.window, u0, v0, spot.inv, spot.inv_halo, spot.peak, self._spot_params
@@ -521,7 +527,9 @@ class RgbdRenderer(RendererBase):
             depth = np.empty((h, w), np.uint16)
         else:
             img, depth = self.unrendered[0].copy(), self.unrendered[1].copy()
-        return RegionFrame(self, true_pose, spot_xy, (oy, ox, gain), img, depth)
+        return RegionFrame(
+            self, pose=true_pose, spot_xy=spot_xy, noise=(oy, ox, gain), bgr=img, depth=depth
+        )
 
     def fill(self, frame: RegionFrame, rect: Rect) -> None:
         """Render the pixels of ``rect`` that ``frame`` lacks (with its first rectangle,
@@ -532,10 +540,15 @@ class RgbdRenderer(RendererBase):
         missing = subtract(wanted, frame.done)
         if not missing:
             return
-        if first and self._scene is not None and self._scene.key == (
-            frame.pose.x,
-            frame.pose.y,
-            frame.pose.yaw,
+        if (
+            first
+            and self._scene is not None
+            and self._scene.key
+            == (
+                frame.pose.x,
+                frame.pose.y,
+                frame.pose.yaw,
+            )
         ):
             self.scene_reuses += 1
         scene = self._scene_for(frame.pose, missing)

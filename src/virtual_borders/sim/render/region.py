@@ -17,6 +17,7 @@ rendered twice (the sensor pass would overwrite the light the spot added).
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -46,7 +47,8 @@ def _union(intervals: list[tuple[int, int]]) -> list[tuple[int, int]]:
 
 def _minus(want: list[tuple[int, int]], have: list[tuple[int, int]]) -> list[tuple[int, int]]:
     out: list[tuple[int, int]] = []
-    for lo, hi in want:
+    for w_lo, hi in want:
+        lo = w_lo
         for h_lo, h_hi in have:
             if h_hi <= lo or h_lo >= hi:
                 continue
@@ -69,10 +71,12 @@ def subtract(wanted: Sequence[Rect], done: Sequence[Rect]) -> list[Rect]:
     """Disjoint rectangles covering the pixels of ``wanted`` that no rectangle of ``done``
     covers (bands of rows between the rectangles' edges; a band continues the rectangle
     above it when its columns are the same)."""
+    if not done and len(wanted) == 1:
+        return [wanted[0]] if wanted[0][0] < wanted[0][1] and wanted[0][2] < wanted[0][3] else []
     edges = sorted({r[0] for r in (*wanted, *done)} | {r[1] for r in (*wanted, *done)})
     out: list[Rect] = []
     open_: dict[tuple[int, int], int] = {}  # columns -> index in out of the rect ending here
-    for v_a, v_b in zip(edges, edges[1:], strict=False):
+    for v_a, v_b in itertools.pairwise(edges):
         spans = _minus(_columns(wanted, v_a, v_b), _columns(done, v_a, v_b))
         next_open: dict[tuple[int, int], int] = {}
         for span in spans:
@@ -103,6 +107,7 @@ class RegionFrame:
     def __init__(
         self,
         renderer: RgbdRenderer,
+        *,
         pose: Pose2D,
         spot_xy: tuple[float, float] | None,
         noise: tuple[int, int, float],

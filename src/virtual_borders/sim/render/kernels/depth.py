@@ -69,10 +69,9 @@ def finish_pass(
 ) -> None:  # pragma: no cover - compiled
     """The sensor, in the pixels of ``rect`` = (v_lo, v_hi, u_lo, u_hi) (half-open; each
     pixel's noise is the banks' at its own position moved by (oy, ox), so a pixel comes out
-    the same in any rectangle): exposure ``gain`` (``cv2.convertScaleAbs``; 0: none), colour noise from the
-    bank at offset (oy, ox) (a saturating add; int8, or int16 when the noise does not fit) into
-    ``img``; the depth image (mm, 0: hole)
-    into ``depth``.
+    the same in any rectangle): exposure ``gain`` (``cv2.convertScaleAbs``; 0: none), colour
+    noise from the bank at offset (oy, ox) (a saturating add; int8, or int16 when the noise
+    does not fit) into ``img``; the depth image (mm, 0: hole) into ``depth``.
 
     ``dconsts`` = (noise per m (0: none), disparity constant k (0: no steps), min m, max m,
     1e-3, 1, 1000, 0.5); ``iconsts`` = (saturation DN, dark DN, random holes on). Per row, one
