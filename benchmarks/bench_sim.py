@@ -159,22 +159,28 @@ class TeachFigures:
     pixel_share: float  # mean share of a frame's pixels rendered
 
 
-def bench_teach(
-    name: str, duration_s: float, floor: FloorSampling = FloorSampling.EXACT, region: bool = True
-) -> TeachFigures:
-    """A teaching run of ``name`` (at most ``duration_s`` simulated; the simulation's camera
-    with ``floor`` sampling, the rest of its defaults; ``region``: region rendering, the
-    teaching runs' default, else every frame in full): simulated seconds, the
-    real-time factor (simulated s per wall s), the share of wall time spent rendering, the
-    number of steps (camera frames), simulated s per s of CPU time, the number of frames
-    whose scene pass was the last frame's (the robot had not moved: only the sensor pass and
-    the spot were redone), the frames that were rendered in full and the mean share of the
-    pixels rendered."""
-    rendering, cpu = [0.0], [0.0]
-    shares: list[float] = []
-    last: list[RegionFrame] = []
-    original = RgbdRenderer.render
-    original_begin, original_fill = RgbdRenderer.begin, RgbdRenderer.fill
+class _RenderTiming:
+    """Wall time spent rendering and each frame's share of pixels rendered, by wrappers of
+    ``RgbdRenderer.render``, ``begin`` and ``fill`` (:func:`_timed_rendering`)."""
+
+    def __init__(self) -> None:
+        self.seconds = 0.0
+        self.shares: list[float] = []
+        self.last: RegionFrame | None = None  # the region frame begun last
+        self.inside = False  # in render (whose begin and fill are its own)
+
+    def frame_done(self) -> None:
+        """The frame begun last has been read: count its share."""
+        if self.last is not None:
+            self.shares.append(self.last.rendered_px / self.last.depth.size)
+            self.last = None
+
+
+@contextmanager
+def _timed_rendering(floor: FloorSampling) -> Iterator[_RenderTiming]:
+    """The fast renderer with ``floor`` sampling by default, timed (see :class:`_RenderTiming`)."""
+    timing = _RenderTiming()
+    original, begin, fill = RgbdRenderer.render, RgbdRenderer.begin, RgbdRenderer.fill
     original_init = RgbdRenderer.__init__
 
     def init(
@@ -189,9 +195,13 @@ def bench_teach(
         rng: np.random.Generator,
     ) -> tuple[np.typing.NDArray[np.uint8], np.typing.NDArray[np.uint16]]:
         t0 = time.perf_counter()
-        out = original(self, true_pose, spot_xy, rng)
-        rendering[0] += time.perf_counter() - t0
-        shares.append(1.0)
+        timing.inside = True
+        try:
+            out = original(self, true_pose, spot_xy, rng)
+        finally:
+            timing.inside = False
+        timing.seconds += time.perf_counter() - t0
+        timing.shares.append(1.0)
         return out
 
     def timed_begin(
@@ -200,44 +210,60 @@ def bench_teach(
         spot_xy: tuple[float, float] | None,
         rng: np.random.Generator,
     ) -> RegionFrame:
-        if last:  # the frame before is read by now
-            shares.append(last[0].rendered_px / (self.info.width * self.info.height))
+        if timing.inside:
+            return begin(self, true_pose, spot_xy, rng)
+        timing.frame_done()
         t0 = time.perf_counter()
-        frame = original_begin(self, true_pose, spot_xy, rng)
-        rendering[0] += time.perf_counter() - t0
-        last[:] = [frame]
-        return frame
+        timing.last = begin(self, true_pose, spot_xy, rng)
+        timing.seconds += time.perf_counter() - t0
+        return timing.last
 
     def timed_fill(self: RgbdRenderer, frame: RegionFrame, rect: tuple[int, int, int, int]) -> None:
         t0 = time.perf_counter()
-        original_fill(self, frame, rect)
-        rendering[0] += time.perf_counter() - t0
+        fill(self, frame, rect)
+        if not timing.inside:
+            timing.seconds += time.perf_counter() - t0
 
     RgbdRenderer.__init__ = init  # type: ignore[method-assign]
-    teach(RunSpec(name, max_duration_s=1.0), region_rendering=region)  # caches, kernels
     RgbdRenderer.render = timed  # type: ignore[method-assign]
     RgbdRenderer.begin = timed_begin  # type: ignore[method-assign]
     RgbdRenderer.fill = timed_fill  # type: ignore[method-assign]
     try:
+        yield timing
+    finally:
+        RgbdRenderer.render = original  # type: ignore[method-assign]
+        RgbdRenderer.begin = begin  # type: ignore[method-assign]
+        RgbdRenderer.fill = fill  # type: ignore[method-assign]
+        RgbdRenderer.__init__ = original_init  # type: ignore[method-assign]
+    timing.frame_done()
+
+
+def bench_teach(
+    name: str, duration_s: float, floor: FloorSampling = FloorSampling.EXACT, region: bool = True
+) -> TeachFigures:
+    """A teaching run of ``name`` (at most ``duration_s`` simulated; the simulation's camera
+    with ``floor`` sampling, the rest of its defaults; ``region``: region rendering, the
+    teaching runs' default, else every frame in full): simulated seconds, the
+    real-time factor (simulated s per wall s), the share of wall time spent rendering, the
+    number of steps (camera frames), simulated s per s of CPU time, the number of frames
+    whose scene pass was the last frame's (the robot had not moved: only the sensor pass and
+    the spot were redone), the frames that were rendered in full and the mean share of the
+    pixels rendered."""
+    with _timed_rendering(floor):
+        teach(RunSpec(name, max_duration_s=1.0), region_rendering=region)  # caches, kernels
+    with _timed_rendering(floor) as timing:
         t0, c0 = time.perf_counter(), time.process_time()
         run = teach(RunSpec(name, max_duration_s=duration_s), region_rendering=region)
         wall = time.perf_counter() - t0
-        cpu[0] = time.process_time() - c0
-    finally:
-        RgbdRenderer.render = original  # type: ignore[method-assign]
-        RgbdRenderer.begin = original_begin  # type: ignore[method-assign]
-        RgbdRenderer.fill = original_fill  # type: ignore[method-assign]
-        RgbdRenderer.__init__ = original_init  # type: ignore[method-assign]
-    if last:
-        shares.append(last[0].rendered_px / (last[0].depth.size))
+        cpu = time.process_time() - c0
     simulated = run.result.total_time_s
-    steps = len(run.log.times_s)
+    shares = timing.shares
     return TeachFigures(
         simulated,
         simulated / wall,
-        rendering[0] / wall,
-        steps,
-        simulated / max(cpu[0], 1e-9),
+        timing.seconds / wall,
+        len(run.log.times_s),
+        simulated / max(cpu, 1e-9),
         run.simulation.renderer.scene_reuses,
         sum(s == 1.0 for s in shares),
         float(np.mean(shares)) if shares else 1.0,
@@ -455,6 +481,17 @@ def _report_teach(
     )
 
 
+def _teach_pairs(teach_s: float, pairs: int = 2) -> tuple[TeachFigures, TeachFigures]:
+    """The lab-01 teaching run with region rendering and with every frame in full,
+    alternating, ``pairs`` times each: the faster run of each (by CPU time)."""
+    region: list[TeachFigures] = []
+    full: list[TeachFigures] = []
+    for _ in range(pairs):
+        region.append(bench_teach("lab-01", teach_s))
+        full.append(bench_teach("lab-01", teach_s, region=False))
+    return max(region, key=lambda f: f.cpu_factor), max(full, key=lambda f: f.cpu_factor)
+
+
 def _report_regions(region: TeachFigures, full: TeachFigures, figures: dict[str, float]) -> None:
     """The region-rendering keys (after every other, last in the JSON line)."""
     _report_teach(full, FloorSampling.EXACT, "_full", figures)
@@ -509,8 +546,7 @@ def main() -> None:
     figures["detected_fraction_carpet"] = round(detected, 3)
     print(f"whole step (render+detect+locate+follow+drive) carpet: {step_fps:6.1f} steps/s")
     print(f"  spot detected in {100 * detected:.1f}% of the frames with the spot in view")
-    region = bench_teach("lab-01", args.teach_s)
-    full = bench_teach("lab-01", args.teach_s, region=False)
+    region, full = _teach_pairs(args.teach_s)
     _report_teach(region, FloorSampling.EXACT, "", figures)
     _report_teach(
         bench_teach("lab-01", args.teach_s, FloorSampling.WARP),

@@ -325,7 +325,7 @@ class TeachingSession:
             and frame.stamp_s - self.last_spot.stamp_s <= self.config.search_window_timeout_s
         ):
             near = (last.u, last.v)
-        reads = None if near is None else self.read_rect(frame, near)
+        reads = None if near is None else self._read_rect(frame, near)
         if reads is None:
             frame.complete()
         else:
@@ -339,7 +339,7 @@ class TeachingSession:
             self.last_detection = detection
         return detection
 
-    def read_rect(self, frame: SensorFrame, near: tuple[float, float]) -> PixelRect | None:
+    def _read_rect(self, frame: SensorFrame, near: tuple[float, float]) -> PixelRect | None:
         """The pixels that a detection searching the window around ``near`` reads, and
         locating what it finds (the read contract, :mod:`~virtual_borders.teaching.
         protocols`): the detector's ``search_window_px`` square, which it treats as an image
