@@ -426,8 +426,9 @@ def profile_teach(name: str, duration_s: float) -> dict[str, float]:
     from virtual_borders.teaching.session import TeachingSession
 
     teach(RunSpec(name, max_duration_s=1.0))
-    targets: list[tuple[object, str, str]] = [
-        (RgbdRenderer, "render", "render"),
+    targets: list[tuple[object, str, str]] = [  # (region rendering: begin, then fill)
+        (RgbdRenderer, "begin", "render"),
+        (RgbdRenderer, "fill", "render"),
         (SimulatedPerson, "update", "person"),
         (TeachingSession, "process_frame", "session"),
         (DiffDriveRobot, "step", "robot"),
