@@ -215,7 +215,9 @@ class TeachingObserver:
 
     # -- for a caller that runs the session itself (the ROS node's frame callback) ------------
     def frame_seen(self, frame: SensorFrame) -> None:
-        """A frame arrived (before the session processes it): keep it, publish the picture."""
+        """A frame arrived (before the session processes it): keep it, publish the picture
+        (the whole frame: asked for first, ``SensorFrame.complete``)."""
+        frame.complete()
         self._frame = frame
         self._add_to_path(frame.pose)
         view = CameraView(frame.stamp_s, frame.bgr, frame.camera_info, frame.mount, frame.pose)
