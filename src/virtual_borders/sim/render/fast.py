@@ -27,6 +27,11 @@ passes:
 4. the laser spot and standby LEDs are added in their small windows, whose depth holes are
    then recomputed (``redepth``).
 
+Steps 2-4 work on pixel rectangles: :meth:`RgbdRenderer.begin` starts a frame
+(:class:`~virtual_borders.sim.render.region.RegionFrame`) whose rectangles are rendered as a
+reader asks for them, each pixel the same to the bit as :meth:`RgbdRenderer.render`'s (which
+is ``begin`` and ``complete``); the scene cache keeps which rectangles it holds.
+
 Per-pose-independent tables (every pixel's ray, floor point in ``base_link``, azimuth bin;
 the noise banks; the texture) are computed once, by :class:`RendererBase`. The frames equal
 the reference's up to rounding in a few pixels (tests/sim/test_sim_render_fast.py states the
@@ -48,7 +53,6 @@ from virtual_borders.frames import Pose2D
 from virtual_borders.sim.render.camera import (
     BACKGROUND_BGR,
     BANK_PAD,
-    HALO_SCALE,
     WALL_BGR,
     WHITE_RED_DN,
     CameraConfig,
@@ -56,6 +60,7 @@ from virtual_borders.sim.render.camera import (
     RendererBase,
     floor_homography,
 )
+from virtual_borders.sim.render.light_windows import Lights, light_window, spot_light
 from virtual_borders.sim.render.region import Rect, RegionFrame, subtract
 from virtual_borders.sim.scenario import Scenario
 from virtual_borders.sim.world import World
@@ -66,7 +71,6 @@ if TYPE_CHECKING:
 __all__ = ["RgbdRenderer", "warm_up_renderer"]
 
 FloatArray = npt.NDArray[np.float64]
-_EPS_M = 1e-3  # finite-difference step of the spot's Jacobian (as the reference)
 _BORDER_DN = 40  # the floor outside the texture (the reference's remap borderValue)
 
 
@@ -102,31 +106,6 @@ class _Scene:
     wall_shade: npt.NDArray[np.float32]
     affine: npt.NDArray[np.float32]
     done: list[Rect]
-
-
-@dataclass(frozen=True, slots=True)
-class _Spot:
-    """The laser spot's light as ``laser_light`` adds it (its geometry only)."""
-
-    window: npt.NDArray[np.int32]
-    centre: tuple[float, float]
-    inv: FloatArray
-    inv_halo: FloatArray
-    peak: float
-
-
-@dataclass(frozen=True, slots=True)
-class _Lights:
-    """What light a frame adds: each visible standby LED's window and centre, the spot."""
-
-    leds: list[tuple[npt.NDArray[np.int32], tuple[float, float]]]
-    spot: _Spot | None
-
-    def windows(self) -> list[Rect]:
-        spot = [] if self.spot is None else [self.spot.window]
-        return [(int(w[0]), int(w[1]), int(w[2]), int(w[3])) for w, _ in self.leds] + [
-            (int(w[0]), int(w[1]), int(w[2]), int(w[3])) for w in spot
-        ]
 
 
 class RgbdRenderer(RendererBase):
@@ -393,45 +372,6 @@ class RgbdRenderer(RendererBase):
         return first
 
     # -- light sources ---------------------------------------------------------------------
-    def _window(self, u0: float, v0: float, half: int) -> npt.NDArray[np.int32] | None:
-        u_lo, u_hi = max(round(u0) - half, 0), min(round(u0) + half + 1, self.info.width)
-        v_lo, v_hi = max(round(v0) - half, 0), min(round(v0) + half + 1, self.info.height)
-        if u_lo >= u_hi or v_lo >= v_hi:
-            return None
-        return np.array([v_lo, v_hi, u_lo, u_hi], dtype=np.int32)
-
-    def _spot(self, pose: Pose2D, xy: tuple[float, float]) -> _Spot | None:
-        """The laser spot's light (as the reference's ``_spot``), or None when it is out of
-        view; whether a wall hides it is the scene's to say (:meth:`_add_light`)."""
-        cfg = self.config
-        centre = self._project(pose, xy[0], xy[1])
-        if centre is None:
-            return None
-        u0, v0, _ = centre
-        if not (0 <= u0 < self.info.width - 0.5 and 0 <= v0 < self.info.height - 0.5):
-            return None
-        pu = self._project(pose, xy[0] + _EPS_M, xy[1])
-        pv = self._project(pose, xy[0], xy[1] + _EPS_M)
-        if pu is None or pv is None:
-            return None
-        j00, j10 = (pu[0] - u0) / _EPS_M, (pu[1] - v0) / _EPS_M
-        j01, j11 = (pv[0] - u0) / _EPS_M, (pv[1] - v0) / _EPS_M
-        var_f = (cfg.spot_diameter_m / 2.3548) ** 2
-        s00 = var_f * (j00 * j00 + j01 * j01)
-        s01 = var_f * (j00 * j10 + j01 * j11)
-        s11 = var_f * (j10 * j10 + j11 * j11)
-        psf2 = cfg.psf_px**2
-        c00, c11 = s00 + psf2, s11 + psf2
-        det_spot, det = s00 * s11 - s01 * s01, c00 * c11 - s01 * s01
-        peak = cfg.spot_radiance_dn * math.sqrt(max(det_spot, 0.0) / det)
-        h2 = HALO_SCALE**2
-        half = math.ceil(4.0 * math.sqrt(max(c00 * h2, c11 * h2))) + 1
-        window = self._window(u0, v0, half)
-        if window is None:
-            return None
-        inv = np.array([c11, -s01, -s01, c00]) / det
-        return _Spot(window, (u0, v0), inv, inv / h2, peak)
-
     def _standby_leds(
         self, pose: Pose2D
     ) -> list[tuple[npt.NDArray[np.int32], tuple[float, float]]]:
@@ -447,17 +387,20 @@ class RgbdRenderer(RendererBase):
             reach = math.hypot(led.xy[0] - cam[0], led.xy[1] - cam[1])
             if float(self.cast(cam, np.array([angle]))[0]) < reach - 0.05:
                 continue
-            window = self._window(p[0], p[1], math.ceil(4.0 * math.sqrt(var)) + 1)
+            window = light_window(self.info, p[0], p[1], math.ceil(4.0 * math.sqrt(var)) + 1)
             if window is not None:
                 out.append((window, (p[0], p[1])))
         return out
 
-    def _lights(self, frame: RegionFrame) -> _Lights:
+    def _lights(self, frame: RegionFrame) -> Lights:
         leds = self._standby_leds(frame.pose) if self._leds else []
-        spot = None if frame.spot_xy is None else self._spot(frame.pose, frame.spot_xy)
-        return _Lights(leds, spot)
+        pose, xy = frame.pose, frame.spot_xy
+        spot = None
+        if xy is not None:
+            spot = spot_light(self.config, xy, lambda x, y: self._project(pose, x, y))
+        return Lights(leds, spot)
 
-    def _add_light(self, frame: RegionFrame, lights: _Lights, scene: _Scene) -> None:
+    def _add_light(self, frame: RegionFrame, lights: Lights, scene: _Scene) -> None:
         """The LEDs' and the spot's light into the frame (every window rendered), then the
         depth of their windows again."""
         k, img = self._k, frame.bgr

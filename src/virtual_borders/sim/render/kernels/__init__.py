@@ -21,6 +21,10 @@ the same order and precision, so that frames agree to the last digit almost ever
 - ``laser_light`` and ``splat`` add the spot's and an LED's light to a window (float64, as the
   reference), and ``redepth`` recomputes the depth holes of a window after that.
 
+``scene_pass`` and ``finish_pass`` take a pixel rectangle (the whole frame, or a part of it
+for region rendering, :mod:`virtual_borders.sim.render.region`); a pixel's values do not
+depend on the rectangle.
+
 Flags per pixel: ``FLOOR`` (0), ``WALL`` (1), ``NOTHING`` (2: above the walls or no surface).
 """
 
