@@ -15,7 +15,7 @@ import numpy.typing as npt
 
 from virtual_borders.detection.camera import CameraInfo, CameraMount
 from virtual_borders.detection.config import DEFAULT_CONFIG, DetectorConfig, SpotDetection
-from virtual_borders.detection.depth import check_depth
+from virtual_borders.detection.depth import MAX_RADIUS_PX, check_depth
 from virtual_borders.detection.peaks import BLOB, Proposals, merged, peak_candidates
 from virtual_borders.detection.scale import WorkingFrame, to_working
 from virtual_borders.detection.stages import Geometry, rank
@@ -96,6 +96,39 @@ class WindowedDetector:
             if config.keep_default_detection
             else None
         )
+
+    def reads(
+        self, shape: tuple[int, int], near: tuple[float, float]
+    ) -> tuple[int, int, int, int] | None:
+        """The pixels (x0, y0, x1, y1; may reach beyond the frame) of an (H, W) frame that
+        :meth:`candidates` with ``near`` reads, colour and depth: the search window, which it
+        treats as an image of its own, widened by the largest depth window read round a
+        candidate (:data:`.depth.MAX_RADIUS_PX`, the metric filter's). None when it may read
+        anywhere: no search window, a verifier (its patches and rings reach beyond the
+        window), the peak proposal, the paper's detection alongside, the red path, or a
+        working copy of another size (made from the whole frame). Kept beside the code that
+        reads, so that a reader that renders frames lazily asks for the right pixels; the
+        simulator's poisoned-pixel tests (tests/sim/test_region_teaching.py) fail if it does
+        not hold.
+
+        >>> LaserSpotDetector().reads((480, 640), (320.0, 240.0))
+        (228, 148, 412, 332)
+        >>> LaserSpotDetector(DetectorConfig.verified()).reads((480, 640), (320.0, 240.0))
+        """
+        cfg = self.config
+        h, w = shape
+        if (
+            cfg.search_window_px is None
+            or cfg.verify
+            or cfg.peak_offset is not None
+            or cfg.keep_default_detection
+            or cfg.red_path
+            or (cfg.working_width_px is not None and w > cfg.working_width_px)
+        ):
+            return None
+        x0, y0, x1, y1 = search_window((h, w), near, cfg)
+        m = MAX_RADIUS_PX
+        return x0 - m, y0 - m, x1 + m, y1 + m
 
     def detect(
         self,

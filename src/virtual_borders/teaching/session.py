@@ -39,8 +39,6 @@ from virtual_borders.detection import (
     SpotDetection,
     locate_spot,
 )
-from virtual_borders.detection.base import search_window
-from virtual_borders.detection.depth import MAX_RADIUS_PX
 from virtual_borders.detection.temporal import FixedPointFilter, TemporalConfig
 from virtual_borders.errors import BorderError, ConfigError
 from virtual_borders.interaction import (
@@ -342,26 +340,15 @@ class TeachingSession:
     def _read_rect(self, frame: SensorFrame, near: tuple[float, float]) -> PixelRect | None:
         """The pixels that a detection searching the window around ``near`` reads, and
         locating what it finds (the read contract, :mod:`~virtual_borders.teaching.
-        protocols`): the detector's ``search_window_px`` square, which it treats as an image
-        of its own, widened by the depth windows round a candidate (``spot_depth_m``'s
-        ``MAX_RADIUS_PX``: the metric filter, the fixed-point filter's and this session's
-        ``locate_spot``); None (the whole frame) for a detector that may read more: a
-        verifier (its patches), the peak proposal, the paper's detection alongside, the red
-        path, a working copy of another size (made from the whole frame)."""
-        cfg = self.config.detector
-        h, w = frame.bgr.shape[:2]
-        if (
-            cfg.search_window_px is None
-            or cfg.verify
-            or cfg.peak_offset is not None
-            or cfg.keep_default_detection
-            or cfg.red_path
-            or (cfg.working_width_px is not None and w > cfg.working_width_px)
-        ):
+        protocols`): what the detector says it reads (``WindowedDetector.reads``: its
+        window and the depth windows round a candidate, which also cover the fixed-point
+        filter's and this session's ``locate_spot`` round a detection inside the window);
+        None (the whole frame) for a detector that may read anywhere."""
+        reads = self._detector.reads(frame.bgr.shape[:2], near)
+        if reads is None:
             return None
-        x0, y0, x1, y1 = search_window((h, w), near, cfg)
-        m = MAX_RADIUS_PX
-        return PixelRect(y0 - m, y1 + m, x0 - m, x1 + m)
+        x0, y0, x1, y1 = reads
+        return PixelRect(y0, y1, x0, x1)
 
     def _pick(self, frame: SensorFrame, near: tuple[float, float] | None) -> SpotDetection | None:
         """The detector's best candidate that is not fixed to the world (a glint, an LED)."""
