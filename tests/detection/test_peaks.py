@@ -134,10 +134,14 @@ def test_peak_knobs_are_checked() -> None:
         DetectorConfig(max_peaks=0)
     with pytest.raises(ConfigError, match="peak_texture_px"):
         DetectorConfig(peak_texture_px=0)
+    with pytest.raises(ConfigError, match="learned_peak_rank needs peak_texture_px"):
+        DetectorConfig(learned_peak_rank=True)
 
 
-def test_both_detectors_propose_the_same_candidates_with_peaks() -> None:
-    config = DetectorConfig.verified(verify=False)  # the proposals, whatever the model
+@pytest.mark.parametrize("learned", [False, True])
+def test_both_detectors_propose_the_same_candidates_with_peaks(learned: bool) -> None:
+    # the proposals, whatever the model
+    config = DetectorConfig.verified(verify=False, learned_peak_rank=learned)
     for seed in (3, 11):
         frame = lf.make_frame(seed)
         args = (frame.bgr, frame.depth, lf.CAMERA)
@@ -163,8 +167,9 @@ def _same_peaks(
     return len(ref)
 
 
-def test_compiled_peaks_are_the_reference_on_generated_frames() -> None:
-    config = DetectorConfig.verified()
+@pytest.mark.parametrize("learned", [False, True])
+def test_compiled_peaks_are_the_reference_on_generated_frames(learned: bool) -> None:
+    config = DetectorConfig.verified(learned_peak_rank=learned)
     proposed = 0
     for seed in (*range(10_000, 10_012), *range(0, 60, 7)):
         frame = lf.make_frame(seed)
@@ -175,11 +180,12 @@ def test_compiled_peaks_are_the_reference_on_generated_frames() -> None:
     assert proposed > 200  # the frames do propose: the comparison is not of empty lists
 
 
-def test_compiled_peaks_are_the_reference_on_corpus_and_plain_frames() -> None:
+@pytest.mark.parametrize("learned", [False, True])
+def test_compiled_peaks_are_the_reference_on_corpus_and_plain_frames(learned: bool) -> None:
     from tests.detection.corpus.generate import TUNING_SEEDS, make_frame
     from tests.detection.corpus.plain import PLAIN_SEEDS, make_plain_frame
 
-    config = DetectorConfig.verified()
+    config = DetectorConfig.verified(learned_peak_rank=learned)
     proposed = 0
     for frame in [make_frame(TUNING_SEEDS[i]) for i in range(0, 400, 50)] + [
         make_plain_frame(PLAIN_SEEDS[i]) for i in range(0, 40, 5)
@@ -214,16 +220,18 @@ def test_compiled_peaks_are_the_reference_on_simulator_frames() -> None:
     st.integers(0, 2**32 - 1),
     st.sampled_from([0.0, 3.0, 8.0, 8.5, 40.0, 254.0, 255.0]),
     st.sampled_from([(1, 2), (2, 5), (1, 6)]),
-    st.tuples(st.booleans(), st.sampled_from([None, 1, 10])),
+    st.tuples(st.booleans(), st.sampled_from([None, 1, 10, "learned"])),
 )
 def test_compiled_peaks_are_the_reference_on_small_random_images(
     size: tuple[int, int],
     seed: int,
     offset: float,
     boxes: tuple[int, int],
-    levels_texture: tuple[bool, int | None],
+    levels_texture: tuple[bool, int | str | None],
 ) -> None:
-    levels, texture = levels_texture  # texture: the peaks ranked by how they stand out
+    levels, rank = levels_texture  # the peaks ranked by how they stand out, or learned
+    texture = 10 if rank == "learned" else rank
+    assert texture is None or isinstance(texture, int)
     # few grey levels make plateaus: ties of contrast and of value in a 5 x 5 box, the
     # maxima's hardest case; images smaller than the boxes mirror more than once
     h, w = size
@@ -237,14 +245,19 @@ def test_compiled_peaks_are_the_reference_on_small_random_images(
         peak_outer_px=boxes[1],
         max_peaks=3,
         peak_texture_px=texture,
+        learned_peak_rank=rank == "learned",
     )
     _same_peaks(img, config, Geometry(), origin=(7, 11))
 
 
-@pytest.mark.parametrize("texture", [None, 10])
-def test_compiled_peaks_are_the_reference_in_search_windows(texture: int | None) -> None:
+@pytest.mark.parametrize(("texture", "learned"), [(None, False), (10, False), (10, True)])
+def test_compiled_peaks_are_the_reference_in_search_windows(
+    texture: int | None, learned: bool
+) -> None:
     # the limit on each channel's peaks binds
-    config = DetectorConfig.verified(max_peaks=40, peak_texture_px=texture)
+    config = DetectorConfig.verified(
+        max_peaks=40, peak_texture_px=texture, learned_peak_rank=learned
+    )
     frame = lf.make_frame(10_004)
     geometry = Geometry(frame.depth, lf.CAMERA, lf.MOUNT)
     for x0, y0, x1, y1 in ((0, 0, 97, 61), (301, 203, 640, 480), (100, 50, 103, 53)):

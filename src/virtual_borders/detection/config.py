@@ -104,6 +104,11 @@ class DetectorConfig:
             (their standard deviation + 1 DN) over the (2 peak_texture_px + 1) square box in
             the same channel (a faint spot on a plain floor ranks above the grains of a
             textured one; session 9).
+        learned_peak_rank: with ``peak_texture_px`` set, the peaks are ranked instead by a
+            logistic score over cheap cues at the peak (:mod:`.peak_rank`, the model in
+            ``peak_rank.json``: the rise and its texture score in red excess, R and V, the
+            share of R's rise that is red excess, V and its ring, clipping, how sharp the
+            peak is, the channel; session 10).
         keep_default_detection: the default pipeline's own detection (:data:`DEFAULT_CONFIG`
             with this pointer colour, on the same frame) is always among the candidates, first,
             and the verifier is told which one it is; so the verified path sees every spot the
@@ -143,6 +148,7 @@ class DetectorConfig:
     peak_outer_px: int = 5
     max_peaks: int = 16
     peak_texture_px: int | None = None
+    learned_peak_rank: bool = False
     keep_default_detection: bool = False
     verify: bool = False
 
@@ -199,6 +205,8 @@ class DetectorConfig:
             isinstance(self.peak_texture_px, int) and 1 <= self.peak_texture_px <= 64
         ):
             raise ConfigError("peak_texture_px must be an integer in [1, 64] or None")
+        if self.learned_peak_rank and self.peak_texture_px is None:
+            raise ConfigError("learned_peak_rank needs peak_texture_px (its cues use it)")
         if not (isinstance(self.clipped_hue_margin, int) and 0 <= self.clipped_hue_margin <= 30):
             raise ConfigError("clipped_hue_margin must be an integer in [0, 30]")
         if not (self.blur_allowance_px >= 0.0 and math.isfinite(self.blur_allowance_px)):

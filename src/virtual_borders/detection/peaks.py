@@ -43,6 +43,13 @@ import numpy.typing as npt
 
 from virtual_borders.detection.config import DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import spot_depth_m
+from virtual_borders.detection.peak_rank import (
+    PeakMaps,
+    PeakRanker,
+    default_peak_ranker,
+    peak_features,
+    peak_maps,
+)
 from virtual_borders.detection.stages import Geometry, depth_filter
 
 __all__ = [
@@ -143,6 +150,8 @@ def _channels(bgr: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
 Texture = tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]
 _Index = npt.NDArray[np.int32] | npt.NDArray[np.int64]
 _TEXTURE_FLOOR_DN = 1.0  # added to the standard deviation: a flat floor has none
+#: the arrays the learned ranking reads its cues from, and its model
+Learned = tuple[PeakMaps, PeakRanker]
 
 
 def standing(contrast: npt.NDArray[np.uint8], half_px: int | None) -> Texture | None:
@@ -161,6 +170,22 @@ def standing(contrast: npt.NDArray[np.uint8], half_px: int | None) -> Texture | 
     return mean.reshape(contrast.shape), sd.reshape(contrast.shape)
 
 
+def _learned(
+    config: DetectorConfig,
+    channels: npt.NDArray[np.uint8],
+    contrast: npt.NDArray[np.uint8],
+    rings: npt.NDArray[np.uint8],
+    texture: Texture | None,
+) -> Learned | None:
+    """The learned ranking's arrays and model when ``config.learned_peak_rank`` (which
+    needs ``peak_texture_px``: its cues include the texture score), else None."""
+    if not config.learned_peak_rank or texture is None:
+        return None
+    return peak_maps(channels, contrast.reshape(channels.shape), rings, texture), (
+        default_peak_ranker()
+    )
+
+
 def _top(
     rows: _Index,
     cols: _Index,
@@ -169,12 +194,20 @@ def _top(
     *,
     limit: int,
     texture: Texture | None,
+    learned: Learned | None = None,
 ) -> list[tuple[float, int, int, int]]:
     """(strength, row, column, channel) of channel ``k``'s peaks (``strength``: the integer
     keys contrast << 8 | value, in row-major order), the ``limit`` strongest; with
     ``texture`` the strength is how far the contrast stands out of its surround's
-    (:func:`standing`). What both detectors do with the same arrays."""
-    if texture is None:
+    (:func:`standing`); with ``learned`` it is the learned ranking's logit
+    (:mod:`.peak_rank`). What both detectors do with the same arrays."""
+    if learned is not None:
+        maps, ranker = learned
+        score = ranker.scores(peak_features(maps, rows, cols, k))
+        if len(score) > limit:
+            top = np.argpartition(-score, limit - 1)[:limit]
+            rows, cols, score = rows[top], cols[top], score[top]
+    elif texture is None:
         if len(strength) > limit:
             top = np.argpartition(-strength, limit - 1)[:limit]
             rows, cols, strength = rows[top], cols[top], strength[top]
@@ -196,6 +229,8 @@ def _maxima(
     offset: float,
     limit: int,
     texture: Texture | None = None,
+    *,
+    learned: Learned | None = None,
 ) -> list[tuple[float, int, int, int]]:
     """(contrast, row, column, channel) of the 5 x 5 local maxima above ``offset`` in each
     channel of the (H, W, C) ``contrast``, at most the ``limit`` strongest of each channel.
@@ -208,7 +243,8 @@ def _maxima(
     for k in range(key.shape[2]):
         c = key[:, :, k]
         rows, cols = np.nonzero((c >= dilated[:, :, k]) & ((c >> np.uint16(8)) > offset))
-        out += _top(rows, cols, c[rows, cols].astype(np.int32), k, limit=limit, texture=texture)
+        strength = c[rows, cols].astype(np.int32)
+        out += _top(rows, cols, strength, k, limit=limit, texture=texture, learned=learned)
     return out
 
 
@@ -285,11 +321,12 @@ def peak_candidates(
     )
     limit = 4 * config.max_peaks
     texture = standing(contrast, config.peak_texture_px)
+    learned = _learned(config, channels, contrast, rings, texture)
     peaks: list[tuple[float, int, int, int]] = []
     for k in range(channels.shape[2]):
         rows, cols, strength = found_rows[starts[k] : starts[k + 1]].T
         # the same arrays as _maxima's: the same picks among ties
-        peaks += _top(rows, cols, strength, k, limit=limit, texture=texture)
+        peaks += _top(rows, cols, strength, k, limit=limit, texture=texture, learned=learned)
     value = channels[:, :, 2]
     found: list[SpotDetection] = []
     axes: list[float] = []
@@ -342,7 +379,9 @@ def reference_peak_candidates(
     contrast, rings = peak_contrast(channels, config.peak_inner_px, config.peak_outer_px)
     rings = rings.reshape(channels.shape)
     texture = standing(contrast, config.peak_texture_px)
-    peaks = _maxima(contrast, channels, config.peak_offset, 4 * config.max_peaks, texture)
+    learned = _learned(config, channels, contrast, rings, texture)
+    limit = 4 * config.max_peaks
+    peaks = _maxima(contrast, channels, config.peak_offset, limit, texture, learned=learned)
     value = channels[:, :, 2]
     found: list[SpotDetection] = []
     for _, row, col, k in _strongest(peaks, config.max_peaks):

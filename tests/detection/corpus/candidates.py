@@ -16,8 +16,9 @@ Tuning seeds only unless ``--held-back`` or ``--fresh`` (for the final report);
 training frames: tuning seeds 0-339 and extra seeds 1,000,000-1,001,549), where a change of
 the candidate stage is judged before the verifier is retrained on it:
 ``python -m tests.detection.corpus.candidates [--frames N] [--default] [--why] [--lost]
-[--validation] [--peaks-by-rise] [--cache DIR]`` (``--peaks-by-rise``: the peak proposal
-ranked as before session 9, by the rise alone).
+[--validation] [--peaks-by-rise] [--learned-rank] [--cache DIR]`` (``--peaks-by-rise``: the
+peak proposal ranked as before session 9, by the rise alone; ``--learned-rank``: by the
+learned score of :mod:`virtual_borders.detection.peak_rank`).
 """
 
 from __future__ import annotations
@@ -184,6 +185,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--peaks-by-rise", action="store_true", help="peaks ranked by their rise (before session 9)"
     )
+    parser.add_argument(
+        "--learned-rank", action="store_true", help="peaks ranked by the learned score (session 10)"
+    )
     parser.add_argument("--lost", action="store_true", help="where the verified path loses each")
     parser.add_argument("--validation", action="store_true", help="the verifier's validation fifth")
     parser.add_argument("--held-back", action="store_true", help="the held-back seeds (report)")
@@ -199,6 +203,8 @@ def main(argv: list[str] | None = None) -> int:
     config = DetectorConfig() if args.default else DetectorConfig.verified()
     if args.peaks_by_rise:
         config = replace(config, peak_texture_px=None)
+    if args.learned_rank:
+        config = replace(config, learned_peak_rank=True)
     table, seconds = measure(
         config, frames(seeds, args.cache), use_depth=not args.no_depth, why=args.why, lost=args.lost
     )

@@ -6,7 +6,9 @@ frame with a spot it is also a miss). Run ``python -m tests.detection.corpus.eva
 table on the held-back seeds (``--fresh`` for the second held-back set, 700000-700679;
 ``--tuning`` for the tuning seeds, ``--no-depth`` without depth,
 ``--verified`` for :meth:`DetectorConfig.verified`, ``--table`` for every column of the README's
-table in one pass; ``--cache DIR`` reads and keeps the frames in a folder, see
+table in one pass, ``--peak-ranks`` for the verified path with session 9's and the learned
+peak ranking side by side, ``--validation`` on the verifier trainer's validation fifth (seeds
+0 mod 5 of its corpus frames) instead; ``--cache DIR`` reads and keeps the frames in a folder, see
 :mod:`.frame_cache`).
 """
 
@@ -137,6 +139,17 @@ def columns() -> dict[str, Detect]:
     }
 
 
+def rank_columns() -> dict[str, Detect]:
+    """The verified path with session 9's texture-ranked peaks and with the learned ranking
+    (:mod:`virtual_borders.detection.peak_rank`), with depth and colour only."""
+    out: dict[str, Detect] = {}
+    for name, learned in (("texture rank", False), ("learned rank", True)):
+        detector = LaserSpotDetector(DetectorConfig.verified(learned_peak_rank=learned))
+        out[f"{name} (depth)"] = detector_fn(detector, True)
+        out[f"{name} (colour only)"] = detector_fn(detector, False)
+    return out
+
+
 def readme_table(tables: dict[str, dict[str, Score]]) -> list[str]:
     """One row per class, one column per detector: P / R (and the median error in px) for
     spot classes, false alarms for the negative ones."""
@@ -172,15 +185,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--table", action="store_true", help="every detector of the README table, one pass"
     )
+    parser.add_argument(
+        "--validation", action="store_true", help="the verifier trainer's validation fifth"
+    )
+    parser.add_argument(
+        "--peak-ranks",
+        action="store_true",
+        help="the verified path with session 9's and with the learned peak ranking",
+    )
     parser.add_argument("--cache", type=Path, default=None, help="frames cached by frame_cache")
     parser.add_argument("--limit", type=int, default=0)
     args = parser.parse_args(argv)
     seeds = list(TUNING_SEEDS if args.tuning else FRESH_SEEDS if args.fresh else HELD_BACK_SEEDS)
+    if args.validation:
+        from tests.detection.corpus.candidates import VALIDATION_SEEDS
+
+        seeds = list(VALIDATION_SEEDS)
     if args.limit:
         seeds = seeds[: args.limit]
     frames = cached_frames(seeds, args.cache)
-    if args.table:
-        detectors = columns()
+    if args.table or args.peak_ranks:
+        detectors = rank_columns() if args.peak_ranks else columns()
         tables: dict[str, dict[str, Score]] = {name: {} for name in detectors}
         for frame in frames:
             for name, detect in detectors.items():
