@@ -1,23 +1,27 @@
 """Fit and judge the learned ranking of the peak proposals (``detection/peak_rank.py``).
 
-Tuning seeds only: the corpus' seeds 0-679 and 1,000,000-1,001,549; the frames whose seed is
-0 mod 5 (:data:`~tests.detection.corpus.candidates.VALIDATION_SEEDS` among them) are the
-validation fifth and never fitted on. For every frame, ``collect`` lists every peak the
-proposal finds (all of them, before any cap: the 5 x 5 maxima above ``peak_offset`` in each
-channel) with its cues (:func:`~virtual_borders.detection.peak_rank.peak_features`) and
-session 9's texture score, into ``DIR/<seed>.npz``. The label: the peak nearest the true
-spot within the evaluation's hit radius max(3 px, 2 sigma) is the spot; other peaks within
-that radius are left out of the fit (fragments of the same spot), every other peak is not
-the spot. ``fit`` fits a logistic regression (scikit-learn, lbfgs, fixed data: the same cache
-gives the same file) on each training frame's positive, its hardest negatives (the
-``--hard`` highest by session 9's score) and ``--random`` more drawn with a fixed seed
-(weighted up to stand for all the frame's other peaks), and prints, on the validation
-fifth, how often the spot is among the ``max_peaks`` peaks the proposal keeps (the same
-cross-channel suppression as :func:`~virtual_borders.detection.peaks._strongest`), for
-session 9's ranking, the ranking by rise and the fitted one.
+Tuning seeds only (:data:`SEEDS`: the corpus' seeds 0-679 and 1,000,000-1,001,549); the
+frames whose seed is 0 mod 5 (:data:`~tests.detection.corpus.candidates.VALIDATION_SEEDS`
+among them) are the validation fifth and never fitted on. For every frame, ``collect``
+lists every peak the proposal finds (all of them, before any cap: the 5 x 5 maxima above
+``peak_offset`` in each channel) with its cues
+(:func:`~virtual_borders.detection.peak_rank.peak_features`) and session 9's texture score,
+into ``DIR/<seed>.npz``. The label: the peak nearest the true spot within the evaluation's
+hit radius max(3 px, 2 sigma) is the spot; other peaks within that radius are left out of
+the fit (fragments of the same spot), every other peak is not the spot. ``fit`` fits a
+logistic regression (scikit-learn, lbfgs; the same caches give the same file) on each
+training frame's positive (weighted down where the paper's detection or one of the first
+16 blobs is the spot already: there the peaks do not matter), its ``--hard`` hardest
+negatives (highest by session 9's score) and ``--random`` more drawn with seed 0 (weighted
+up to stand for the frame's other peaks), and prints, on the validation fifth, how often
+the spot is among the ``max_peaks`` peaks the proposal keeps (the same cross-channel
+suppression as :func:`~virtual_borders.detection.peaks._strongest`) and in the capped
+merged list (:func:`merged_hit`), for the ranking by rise, session 9's and the fitted one.
 
-``python -m tests.detection.corpus.peak_rank collect --frames /tmp/cand/frames --out DIR``
-then ``python -m tests.detection.corpus.peak_rank fit --cache DIR [--save PATH]``.
+``python -m tests.detection.corpus.peak_rank collect --frames FRAMES --out PEAKS`` and
+``collect --blobs --frames FRAMES --out BLOBS`` (the paper's detection and the blobs of each
+frame), then ``fit --cache PEAKS --blobs BLOBS [--save PATH]`` (FRAMES: a
+:mod:`.frame_cache` folder; frames not in it are rendered into it).
 """
 
 from __future__ import annotations
@@ -36,6 +40,7 @@ import numpy.typing as npt
 
 from tests.detection.corpus.evaluate import HIT_PX
 from tests.detection.corpus.frame_cache import cached_frames
+from tests.detection.corpus.generate import CLASSES
 from virtual_borders.detection import DetectorConfig, LaserSpotDetector
 from virtual_borders.detection.peak_rank import PEAK_FEATURES, PeakRanker, peak_features, peak_maps
 from virtual_borders.detection.peaks import PAPER
@@ -57,8 +62,14 @@ Floats = npt.NDArray[np.float64]
 if TYPE_CHECKING:
     Array = npt.NDArray[np.generic[object]]
     Arrays = dict[str, Array]
-#: every tuning seed the ranking may see (fitted on those not 0 mod 5)
-SEEDS = (*range(0, 680), *range(1_000_000, 1_001_550))
+#: every tuning seed the ranking sees (fitted on those not 0 mod 5): the corpus' 0-679 and
+#: 1,000,000-1,001,549, but for the neg_glint frames of 340-679 (session 9's frame cache has
+#: none: their glints changed, and only the trainer's seeds were rendered again)
+SEEDS = tuple(
+    s
+    for s in (*range(0, 680), *range(1_000_000, 1_001_550))
+    if s < 340 or s >= 680 or CLASSES[s % len(CLASSES)] != "neg_glint"
+)
 _COVERED_FIRST = 17  # the paper's detection and the first 16 blobs
 
 
@@ -95,8 +106,7 @@ def frame_peaks(bgr: npt.NDArray[np.uint8], config: DetectorConfig) -> Arrays:
 def collect(frames_dir: Path, out: Path, seeds: Iterable[int]) -> None:
     config = DetectorConfig.verified()
     out.mkdir(parents=True, exist_ok=True)
-    there = [s for s in seeds if (frames_dir / f"{s}.npz").exists()]  # never render here
-    for i, frame in enumerate(cached_frames(there, frames_dir)):
+    for i, frame in enumerate(cached_frames(seeds, frames_dir)):
         path = out / f"{frame.seed}.npz"
         if path.exists():
             continue
@@ -126,8 +136,7 @@ def collect_blobs(frames_dir: Path, out: Path, seeds: Iterable[int]) -> None:
     config = replace(DetectorConfig.verified(), verify=False, peak_offset=None, max_candidates=None)
     detector = LaserSpotDetector(config)
     out.mkdir(parents=True, exist_ok=True)
-    there = [s for s in seeds if (frames_dir / f"{s}.npz").exists()]
-    for frame in cached_frames(there, frames_dir):
+    for frame in cached_frames(seeds, frames_dir):
         path = out / f"{frame.seed}.npz"
         if path.exists():
             continue
