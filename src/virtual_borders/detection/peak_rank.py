@@ -35,9 +35,11 @@ from virtual_borders.errors import ConfigError
 __all__ = [
     "DEFAULT_PEAK_RANKER_PATH",
     "PEAK_FEATURES",
+    "Learned",
     "PeakMaps",
     "PeakRanker",
     "default_peak_ranker",
+    "learned_ranking",
     "load_peak_ranker",
     "peak_features",
     "peak_maps",
@@ -189,3 +191,22 @@ DEFAULT_PEAK_RANKER_PATH = Path(__file__).with_name("peak_rank.json")
 def default_peak_ranker() -> PeakRanker:
     """The shipped ranking (``peak_rank.json`` next to this module), read once."""
     return load_peak_ranker(DEFAULT_PEAK_RANKER_PATH)
+
+
+#: the arrays the learned ranking reads its cues from, and its model
+Learned = tuple[PeakMaps, PeakRanker]
+
+
+def learned_ranking(
+    enabled: bool,
+    channels: npt.NDArray[np.uint8],
+    contrast: npt.NDArray[np.uint8],
+    rings: npt.NDArray[np.uint8],
+    texture: tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]] | None,
+) -> Learned | None:
+    """The arrays and the shipped model of the learned ranking when ``enabled``
+    (``DetectorConfig.learned_peak_rank``, which needs the texture: its cues use it), else
+    None (the peaks ranked as before)."""
+    if not enabled or texture is None:
+        return None
+    return peak_maps(channels, contrast, rings, texture), default_peak_ranker()

@@ -19,7 +19,9 @@ contrast stands out of the contrasts around it: (contrast - their mean) / (their
 deviation + 1 DN) over the (2 ``peak_texture_px`` + 1) box, in its channel (:func:`standing`):
 on a textured floor thousands of grains rise by as much as a faint spot, which then ranked in
 the hundreds; on the validation fifth the share of spot frames with a candidate at the spot
-rose from 0.798 to 0.825 at about the same number of candidates. Each
+rose from 0.798 to 0.825 at about the same number of candidates. With
+``learned_peak_rank`` (the verified path, session 10) the strength is the logit of a small
+learned score over cues at the peak (:mod:`.peak_rank`; 0.848 there). Each
 proposal's centre is the centroid of the channel's rise above the ring over the 5 x 5 box
 around it, its area the pixels of that box above half the peak's rise, and with depth it
 passes the same metric filters as a blob (diameter, height above the floor plane). It is
@@ -43,13 +45,7 @@ import numpy.typing as npt
 
 from virtual_borders.detection.config import DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import spot_depth_m
-from virtual_borders.detection.peak_rank import (
-    PeakMaps,
-    PeakRanker,
-    default_peak_ranker,
-    peak_features,
-    peak_maps,
-)
+from virtual_borders.detection.peak_rank import Learned, learned_ranking, peak_features
 from virtual_borders.detection.stages import Geometry, depth_filter
 
 __all__ = [
@@ -150,8 +146,6 @@ def _channels(bgr: npt.NDArray[np.uint8]) -> npt.NDArray[np.uint8]:
 Texture = tuple[npt.NDArray[np.float32], npt.NDArray[np.float32]]
 _Index = npt.NDArray[np.int32] | npt.NDArray[np.int64]
 _TEXTURE_FLOOR_DN = 1.0  # added to the standard deviation: a flat floor has none
-#: the arrays the learned ranking reads its cues from, and its model
-Learned = tuple[PeakMaps, PeakRanker]
 
 
 def standing(contrast: npt.NDArray[np.uint8], half_px: int | None) -> Texture | None:
@@ -168,22 +162,6 @@ def standing(contrast: npt.NDArray[np.uint8], half_px: int | None) -> Texture | 
     )
     sd = np.sqrt(np.maximum(square - mean * mean, np.float32(0.0)))
     return mean.reshape(contrast.shape), sd.reshape(contrast.shape)
-
-
-def _learned(
-    config: DetectorConfig,
-    channels: npt.NDArray[np.uint8],
-    contrast: npt.NDArray[np.uint8],
-    rings: npt.NDArray[np.uint8],
-    texture: Texture | None,
-) -> Learned | None:
-    """The learned ranking's arrays and model when ``config.learned_peak_rank`` (which
-    needs ``peak_texture_px``: its cues include the texture score), else None."""
-    if not config.learned_peak_rank or texture is None:
-        return None
-    return peak_maps(channels, contrast.reshape(channels.shape), rings, texture), (
-        default_peak_ranker()
-    )
 
 
 def _top(
@@ -321,7 +299,7 @@ def peak_candidates(
     )
     limit = 4 * config.max_peaks
     texture = standing(contrast, config.peak_texture_px)
-    learned = _learned(config, channels, contrast, rings, texture)
+    learned = learned_ranking(config.learned_peak_rank, channels, contrast, rings, texture)
     peaks: list[tuple[float, int, int, int]] = []
     for k in range(channels.shape[2]):
         rows, cols, strength = found_rows[starts[k] : starts[k + 1]].T
@@ -379,7 +357,7 @@ def reference_peak_candidates(
     contrast, rings = peak_contrast(channels, config.peak_inner_px, config.peak_outer_px)
     rings = rings.reshape(channels.shape)
     texture = standing(contrast, config.peak_texture_px)
-    learned = _learned(config, channels, contrast, rings, texture)
+    learned = learned_ranking(config.learned_peak_rank, channels, contrast, rings, texture)
     limit = 4 * config.max_peaks
     peaks = _maxima(contrast, channels, config.peak_offset, limit, texture, learned=learned)
     value = channels[:, :, 2]
