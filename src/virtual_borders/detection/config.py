@@ -104,6 +104,11 @@ class DetectorConfig:
             (their standard deviation + 1 DN) over the (2 peak_texture_px + 1) square box in
             the same channel (a faint spot on a plain floor ranks above the grains of a
             textured one; session 9).
+        learned_peak_rank: with ``peak_texture_px`` set, the peaks are ranked instead by a
+            logistic score over cheap cues at the peak (:mod:`.peak_rank`, the model in
+            ``peak_rank.json``: the rise and its texture score in red excess, R and V, the
+            share of R's rise that is red excess, V and its ring, clipping, how sharp the
+            peak is, the channel; session 10).
         keep_default_detection: the default pipeline's own detection (:data:`DEFAULT_CONFIG`
             with this pointer colour, on the same frame) is always among the candidates, first,
             and the verifier is told which one it is; so the verified path sees every spot the
@@ -143,6 +148,7 @@ class DetectorConfig:
     peak_outer_px: int = 5
     max_peaks: int = 16
     peak_texture_px: int | None = None
+    learned_peak_rank: bool = False
     keep_default_detection: bool = False
     verify: bool = False
 
@@ -199,6 +205,8 @@ class DetectorConfig:
             isinstance(self.peak_texture_px, int) and 1 <= self.peak_texture_px <= 64
         ):
             raise ConfigError("peak_texture_px must be an integer in [1, 64] or None")
+        if self.learned_peak_rank and self.peak_texture_px is None:
+            raise ConfigError("learned_peak_rank needs peak_texture_px (its cues use it)")
         if not (isinstance(self.clipped_hue_margin, int) and 0 <= self.clipped_hue_margin <= 30):
             raise ConfigError("clipped_hue_margin must be an integer in [0, 30]")
         if not (self.blur_allowance_px >= 0.0 and math.isfinite(self.blur_allowance_px)):
@@ -228,11 +236,11 @@ class DetectorConfig:
         """Loose pixel and blob thresholds that propose more candidates, and the verification
         stage on: the red path (red excess and grey level above their surround, 20 each)
         proposes spots the AND mask misses, elongated spots pass (``max_diameter_m`` 6 cm),
-        the peak proposal (:mod:`.peaks`, rises of 8 DN over a 2-5 px ring, the 16 that stand
-        out most from the rises within 10 px) adds small and off-hue spots, the default
-        pipeline's own detection is always a candidate, and the first 32 candidates (the
-        default's detection, then blobs, brightest first, and peaks, strongest first,
-        alternately) are verified."""
+        the peak proposal (:mod:`.peaks`, rises of 8 DN over a 2-5 px ring, the 16 best by
+        the learned ranking of :mod:`.peak_rank`, session 10) adds small and off-hue spots,
+        the default pipeline's own detection is always a candidate, and the first 32
+        candidates (the default's detection, then blobs, brightest first, and peaks, best
+        first, alternately) are verified."""
         loose: dict[str, object] = {
             "min_saturation": 25,
             "clipped_hue_margin": 10,
@@ -248,6 +256,7 @@ class DetectorConfig:
             "peak_offset": 8.0,
             "max_peaks": 16,
             "peak_texture_px": 10,
+            "learned_peak_rank": True,
             "keep_default_detection": True,
             "max_candidates": 32,
             "verify": True,

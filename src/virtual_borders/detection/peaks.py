@@ -19,7 +19,9 @@ contrast stands out of the contrasts around it: (contrast - their mean) / (their
 deviation + 1 DN) over the (2 ``peak_texture_px`` + 1) box, in its channel (:func:`standing`):
 on a textured floor thousands of grains rise by as much as a faint spot, which then ranked in
 the hundreds; on the validation fifth the share of spot frames with a candidate at the spot
-rose from 0.798 to 0.825 at about the same number of candidates. Each
+rose from 0.798 to 0.825 at about the same number of candidates. With
+``learned_peak_rank`` (the verified path, session 10) the strength is the logit of a small
+learned score over cues at the peak (:mod:`.peak_rank`; 0.848 there). Each
 proposal's centre is the centroid of the channel's rise above the ring over the 5 x 5 box
 around it, its area the pixels of that box above half the peak's rise, and with depth it
 passes the same metric filters as a blob (diameter, height above the floor plane). It is
@@ -43,6 +45,7 @@ import numpy.typing as npt
 
 from virtual_borders.detection.config import DetectorConfig, SpotDetection
 from virtual_borders.detection.depth import spot_depth_m
+from virtual_borders.detection.peak_rank import Learned, learned_ranking, peak_features
 from virtual_borders.detection.stages import Geometry, depth_filter
 
 __all__ = [
@@ -169,12 +172,20 @@ def _top(
     *,
     limit: int,
     texture: Texture | None,
+    learned: Learned | None = None,
 ) -> list[tuple[float, int, int, int]]:
     """(strength, row, column, channel) of channel ``k``'s peaks (``strength``: the integer
     keys contrast << 8 | value, in row-major order), the ``limit`` strongest; with
     ``texture`` the strength is how far the contrast stands out of its surround's
-    (:func:`standing`). What both detectors do with the same arrays."""
-    if texture is None:
+    (:func:`standing`); with ``learned`` it is the learned ranking's logit
+    (:mod:`.peak_rank`). What both detectors do with the same arrays."""
+    if learned is not None:
+        maps, ranker = learned
+        score = ranker.scores(peak_features(maps, rows, cols, k))
+        if len(score) > limit:
+            top = np.argpartition(-score, limit - 1)[:limit]
+            rows, cols, score = rows[top], cols[top], score[top]
+    elif texture is None:
         if len(strength) > limit:
             top = np.argpartition(-strength, limit - 1)[:limit]
             rows, cols, strength = rows[top], cols[top], strength[top]
@@ -196,6 +207,8 @@ def _maxima(
     offset: float,
     limit: int,
     texture: Texture | None = None,
+    *,
+    learned: Learned | None = None,
 ) -> list[tuple[float, int, int, int]]:
     """(contrast, row, column, channel) of the 5 x 5 local maxima above ``offset`` in each
     channel of the (H, W, C) ``contrast``, at most the ``limit`` strongest of each channel.
@@ -208,7 +221,8 @@ def _maxima(
     for k in range(key.shape[2]):
         c = key[:, :, k]
         rows, cols = np.nonzero((c >= dilated[:, :, k]) & ((c >> np.uint16(8)) > offset))
-        out += _top(rows, cols, c[rows, cols].astype(np.int32), k, limit=limit, texture=texture)
+        strength = c[rows, cols].astype(np.int32)
+        out += _top(rows, cols, strength, k, limit=limit, texture=texture, learned=learned)
     return out
 
 
@@ -285,11 +299,12 @@ def peak_candidates(
     )
     limit = 4 * config.max_peaks
     texture = standing(contrast, config.peak_texture_px)
+    learned = learned_ranking(config.learned_peak_rank, channels, contrast, rings, texture)
     peaks: list[tuple[float, int, int, int]] = []
     for k in range(channels.shape[2]):
         rows, cols, strength = found_rows[starts[k] : starts[k + 1]].T
         # the same arrays as _maxima's: the same picks among ties
-        peaks += _top(rows, cols, strength, k, limit=limit, texture=texture)
+        peaks += _top(rows, cols, strength, k, limit=limit, texture=texture, learned=learned)
     value = channels[:, :, 2]
     found: list[SpotDetection] = []
     axes: list[float] = []
@@ -342,7 +357,9 @@ def reference_peak_candidates(
     contrast, rings = peak_contrast(channels, config.peak_inner_px, config.peak_outer_px)
     rings = rings.reshape(channels.shape)
     texture = standing(contrast, config.peak_texture_px)
-    peaks = _maxima(contrast, channels, config.peak_offset, 4 * config.max_peaks, texture)
+    learned = learned_ranking(config.learned_peak_rank, channels, contrast, rings, texture)
+    limit = 4 * config.max_peaks
+    peaks = _maxima(contrast, channels, config.peak_offset, limit, texture, learned=learned)
     value = channels[:, :, 2]
     found: list[SpotDetection] = []
     for _, row, col, k in _strongest(peaks, config.max_peaks):

@@ -16,8 +16,10 @@ Tuning seeds only unless ``--held-back`` or ``--fresh`` (for the final report);
 training frames: tuning seeds 0-339 and extra seeds 1,000,000-1,001,549), where a change of
 the candidate stage is judged before the verifier is retrained on it:
 ``python -m tests.detection.corpus.candidates [--frames N] [--default] [--why] [--lost]
-[--validation] [--peaks-by-rise] [--cache DIR]`` (``--peaks-by-rise``: the peak proposal
-ranked as before session 9, by the rise alone).
+[--validation] [--peaks-by-rise] [--texture-rank] [--cache DIR]`` (the peaks ranked by the
+learned score of :mod:`virtual_borders.detection.peak_rank`, session 10; ``--peaks-by-rise``:
+as before session 9, by the rise alone; ``--texture-rank``: as in session 9, by how the rise
+stands out of the texture).
 """
 
 from __future__ import annotations
@@ -184,6 +186,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--peaks-by-rise", action="store_true", help="peaks ranked by their rise (before session 9)"
     )
+    parser.add_argument(
+        "--texture-rank", action="store_true", help="peaks ranked as in session 9 (texture)"
+    )
     parser.add_argument("--lost", action="store_true", help="where the verified path loses each")
     parser.add_argument("--validation", action="store_true", help="the verifier's validation fifth")
     parser.add_argument("--held-back", action="store_true", help="the held-back seeds (report)")
@@ -197,6 +202,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.spots_only:
         seeds = [s for s in seeds if CLASSES[s % len(CLASSES)] in SPOT_CLASSES]
     config = DetectorConfig() if args.default else DetectorConfig.verified()
+    if args.peaks_by_rise or args.texture_rank:
+        config = replace(config, learned_peak_rank=False)
     if args.peaks_by_rise:
         config = replace(config, peak_texture_px=None)
     table, seconds = measure(
