@@ -236,8 +236,8 @@ class DetectorConfig:
         """Loose pixel and blob thresholds that propose more candidates, and the verification
         stage on: the red path (red excess and grey level above their surround, 20 each)
         proposes spots the AND mask misses, elongated spots pass (``max_diameter_m`` 6 cm),
-        the peak proposal (:mod:`.peaks`, rises of 8 DN over a 2-5 px ring, the 16 best by
-        the learned ranking of :mod:`.peak_rank`, session 10) adds small and off-hue spots,
+        the peak proposal (:mod:`.peaks`, rises of 8 DN over a 2-5 px ring, the 16 that stand
+        out most from the rises within 10 px) adds small and off-hue spots,
         the default pipeline's own detection is always a candidate, and the first 32
         candidates (the default's detection, then blobs, brightest first, and peaks, best
         first, alternately) are verified."""
@@ -256,7 +256,6 @@ class DetectorConfig:
             "peak_offset": 8.0,
             "max_peaks": 16,
             "peak_texture_px": 10,
-            "learned_peak_rank": True,
             "keep_default_detection": True,
             "max_candidates": 32,
             "verify": True,

@@ -20,8 +20,8 @@ deviation + 1 DN) over the (2 ``peak_texture_px`` + 1) box, in its channel (:fun
 on a textured floor thousands of grains rise by as much as a faint spot, which then ranked in
 the hundreds; on the validation fifth the share of spot frames with a candidate at the spot
 rose from 0.798 to 0.825 at about the same number of candidates. With
-``learned_peak_rank`` (the verified path, session 10) the strength is the logit of a small
-learned score over cues at the peak (:mod:`.peak_rank`; 0.848 there). Each
+``learned_peak_rank`` (opt-in, tried in session 10) the strength is the logit of a small
+learned score over cues at the peak (:mod:`.peak_rank`; 0.848 there, but no gain end to end). Each
 proposal's centre is the centroid of the channel's rise above the ring over the 5 x 5 box
 around it, its area the pixels of that box above half the peak's rise, and with depth it
 passes the same metric filters as a blob (diameter, height above the floor plane). It is

@@ -16,10 +16,10 @@ Tuning seeds only unless ``--held-back`` or ``--fresh`` (for the final report);
 training frames: tuning seeds 0-339 and extra seeds 1,000,000-1,001,549), where a change of
 the candidate stage is judged before the verifier is retrained on it:
 ``python -m tests.detection.corpus.candidates [--frames N] [--default] [--why] [--lost]
-[--validation] [--peaks-by-rise] [--texture-rank] [--cache DIR]`` (the peaks ranked by the
-learned score of :mod:`virtual_borders.detection.peak_rank`, session 10; ``--peaks-by-rise``:
-as before session 9, by the rise alone; ``--texture-rank``: as in session 9, by how the rise
-stands out of the texture).
+[--validation] [--peaks-by-rise] [--learned-rank] [--cache DIR]`` (the peaks ranked as
+``verified()`` does, by how the rise stands out of the texture, session 9; ``--peaks-by-rise``:
+as before session 9, by the rise alone; ``--learned-rank``: by the learned score of
+:mod:`virtual_borders.detection.peak_rank`, tried in session 10 and left opt-in).
 """
 
 from __future__ import annotations
@@ -187,7 +187,7 @@ def main(argv: list[str] | None = None) -> int:
         "--peaks-by-rise", action="store_true", help="peaks ranked by their rise (before session 9)"
     )
     parser.add_argument(
-        "--texture-rank", action="store_true", help="peaks ranked as in session 9 (texture)"
+        "--learned-rank", action="store_true", help="peaks ranked by the learned score (opt-in)"
     )
     parser.add_argument("--lost", action="store_true", help="where the verified path loses each")
     parser.add_argument("--validation", action="store_true", help="the verifier's validation fifth")
@@ -202,8 +202,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.spots_only:
         seeds = [s for s in seeds if CLASSES[s % len(CLASSES)] in SPOT_CLASSES]
     config = DetectorConfig() if args.default else DetectorConfig.verified()
-    if args.peaks_by_rise or args.texture_rank:
-        config = replace(config, learned_peak_rank=False)
+    if args.learned_rank and not args.peaks_by_rise:
+        config = replace(config, learned_peak_rank=True)
     if args.peaks_by_rise:
         config = replace(config, peak_texture_px=None)
     table, seconds = measure(
