@@ -73,6 +73,7 @@ class Watcher:
         self.posterior: list[OccupancyGridMsg] = []
         self.masks: list[OccupancyGridMsg] = []
         self.cmds: list[tuple[float, Twist]] = []
+        self.cmds_before_active = 0  # commands received before the first active=True
         self.active: list[tuple[float, bool]] = []
         self.amcl: list[float] = []  # stamps
         self.odom_s = self.frame_s = 0.0  # newest stamps
@@ -86,9 +87,7 @@ class Watcher:
         node.create_subscription(
             OccupancyGridMsg, "keepout_filter_mask", self.masks.append, LATCHED_QOS
         )
-        node.create_subscription(
-            Twist, CMD_TOPIC, lambda m: self.cmds.append((time.time(), m)), COMMAND_QOS
-        )
+        node.create_subscription(Twist, CMD_TOPIC, self._cmd, COMMAND_QOS)
         node.create_subscription(
             Bool,
             "virtual_borders/active",
@@ -103,6 +102,11 @@ class Watcher:
         )
         node.create_subscription(Odometry, "odom", self._odom, ODOM_QOS)
         node.create_subscription(CameraInfoMsg, "camera/color/camera_info", self._info, SENSOR_QOS)
+
+    def _cmd(self, msg: Twist) -> None:
+        if not any(a for _, a in self.active):
+            self.cmds_before_active += 1
+        self.cmds.append((time.time(), msg))
 
     def _odom(self, msg: Odometry) -> None:
         self.odom_s = max(self.odom_s, conv.stamp_to_s(msg.header.stamp))
@@ -219,9 +223,12 @@ def test_teach_the_carpet_over_dds(
         assert len(watcher.amcl) >= 5, diagnosis
         assert float(np.min(np.diff(watcher.amcl))) >= 0.5 - 1e-6
         # nothing on the velocity topic before the operator activated the node
-        activated = min(t for t, a in watcher.active if a)
+        # (counted, not timed: the node publishes ``active`` before its first command, but two
+        # topics may reach this participant in either order, so the first command may overtake
+        # it; a node that drove while inactive would have sent one a frame)
+        assert any(a for _, a in watcher.active), diagnosis
         assert watcher.cmds, diagnosis
-        assert min(t for t, _ in watcher.cmds) >= activated - 0.05
+        assert watcher.cmds_before_active <= 1, (watcher.cmds_before_active, diagnosis)
 
         # a fault in a frame callback: a zero after that frame, then silence
         asked = time.time()

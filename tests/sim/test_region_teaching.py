@@ -17,11 +17,11 @@ import pytest
 
 from virtual_borders.detection import LaserSpotDetector, SpotDetection
 from virtual_borders.evaluation.experiments import multi_user_specs, single_user_specs
-from virtual_borders.evaluation.runs import RunSpec
+from virtual_borders.evaluation.runs import RunSpec, _simulated_session
 from virtual_borders.sim import load_scenario
 from virtual_borders.sim.render.region import RegionFrame
 from virtual_borders.sim.simulation import Simulation
-from virtual_borders.teaching import FeedbackTee, TeachingSession, run_teaching
+from virtual_borders.teaching import run_teaching
 from virtual_borders.teaching.protocols import PixelRect, SensorFrame
 
 H, W = 480, 640
@@ -54,17 +54,8 @@ class Outcome:
 def _run(spec: RunSpec, region: bool) -> Outcome:
     """``spec``'s run as ``evaluation.runs.teach`` makes it, on region-rendered frames
     poisoned where unrendered, or on whole frames."""
-    scen = load_scenario(spec.scenario)
-    sim = Simulation(
-        scen,
-        spec.profile,
-        spec.seed,
-        start_index=spec.start_index,
-        robot=spec.robot,
-        region_rendering=region,
-    )
+    sim, session, _ = _simulated_session(spec, load_scenario(spec.scenario), region)
     sim.renderer.unrendered = poison()
-    session = TeachingSession(scen.prior, FeedbackTee(sim), spec.teaching, log_warnings=False)
     detections: list[SpotDetection | None] = []
     rendered: list[float] = []
     last: list[SensorFrame] = []

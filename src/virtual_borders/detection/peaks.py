@@ -182,22 +182,16 @@ def _top(
     if learned is not None:
         maps, ranker = learned
         score = ranker.scores(peak_features(maps, rows, cols, k))
-        if len(score) > limit:
-            top = np.argpartition(-score, limit - 1)[:limit]
-            rows, cols, score = rows[top], cols[top], score[top]
     elif texture is None:
-        if len(strength) > limit:
-            top = np.argpartition(-strength, limit - 1)[:limit]
-            rows, cols, strength = rows[top], cols[top], strength[top]
-        score = strength / 256.0
+        score = strength / 256.0  # exact: the same order as the integer keys
     else:
         mean, sd = texture
         score = (strength / 256.0 - mean[rows, cols, k].astype(np.float64)) / (
             sd[rows, cols, k].astype(np.float64) + _TEXTURE_FLOOR_DN
         )
-        if len(score) > limit:
-            top = np.argpartition(-score, limit - 1)[:limit]
-            rows, cols, score = rows[top], cols[top], score[top]
+    if len(score) > limit:
+        top = np.argpartition(-score, limit - 1)[:limit]
+        rows, cols, score = rows[top], cols[top], score[top]
     return list(zip(score.tolist(), rows.tolist(), cols.tolist(), [k] * len(rows), strict=True))
 
 

@@ -93,6 +93,11 @@ def _texel_pairs(texture: npt.NDArray[np.uint8], border: int) -> tuple[npt.NDArr
     return np.ascontiguousarray(pairs).ravel(), int(pairs.shape[1])
 
 
+def _pose_key(pose: Pose2D) -> tuple[float, float, float]:
+    """What a scene is cached by: the pose it was rendered from, exactly."""
+    return (pose.x, pose.y, pose.yaw)
+
+
 @dataclass(slots=True)
 class _Scene:
     """The pose-dependent, noise-free part of a frame (reused while the robot stands): the
@@ -256,7 +261,7 @@ class RgbdRenderer(RendererBase):
         """The scene of ``pose`` with at least the pixels of ``rects`` (disjoint; None: every
         pixel) rendered (the last frame's scene when the pose is its, with what it lacks
         added)."""
-        key = (pose.x, pose.y, pose.yaw)
+        key = _pose_key(pose)
         scene = self._scene
         if scene is None or scene.key != key:
             scene = self._new_scene(pose, key, scene)
@@ -483,16 +488,7 @@ class RgbdRenderer(RendererBase):
         missing = subtract(wanted, frame.done)
         if not missing:
             return
-        if (
-            first
-            and self._scene is not None
-            and self._scene.key
-            == (
-                frame.pose.x,
-                frame.pose.y,
-                frame.pose.yaw,
-            )
-        ):
+        if first and self._scene is not None and self._scene.key == _pose_key(frame.pose):
             self.scene_reuses += 1
         scene = self._scene_for(frame.pose, missing)
         cfg = self.config

@@ -42,10 +42,8 @@ class Lights:
     spot: SpotLight | None
 
     def windows(self) -> list[tuple[int, int, int, int]]:
-        spot = [] if self.spot is None else [self.spot.window]
-        return [(int(w[0]), int(w[1]), int(w[2]), int(w[3])) for w, _ in self.leds] + [
-            (int(w[0]), int(w[1]), int(w[2]), int(w[3])) for w in spot
-        ]
+        windows = [w for w, _ in self.leds] + ([] if self.spot is None else [self.spot.window])
+        return [(int(w[0]), int(w[1]), int(w[2]), int(w[3])) for w in windows]
 
 
 def light_window(info: CameraInfo, u0: float, v0: float, half: int) -> Window | None:
